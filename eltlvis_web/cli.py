@@ -1,0 +1,68 @@
+"""The ``eltlvis`` command (contracts.md, "Command line").
+
+Each sub-command lives in its own module under :mod:`eltlvis_web.commands` with two functions,
+``add_arguments(parser)`` and ``run(args) -> int``, imported only when that sub-command runs.
+Bad input (:class:`planner.errors.PlannerError`) prints ``error: <what>: <where>: <why>`` on
+stderr and exits 2; an impossible specification (:class:`planner.errors.NoPlanError`) exits 3.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from typing import Sequence
+
+from planner.errors import NoPlanError, PlannerError
+
+COMMANDS = {
+    "serve": "the browser interface (default map: the bundled lab)",
+    "translate": "LTL formula → Büchi automaton (HOA, DOT or JSON)",
+    "spec": "LTLvis graph file → LTL formula",
+    "match": "sketch → best matching path on a roadmap",
+    "plan": "optimal plan for a formula, following sketches where allowed",
+    "simulate": "drive a plan with the simulated TurtleBot",
+    "replay": "run a session script headless and write its results",
+    "roadmap": "build a roadmap automatically from a map's free space",
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="eltlvis",
+        description="E-LTLvis Web: sketch-based LTL planning for a mobile robot.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for name, help_text in COMMANDS.items():
+        module = importlib.import_module(f"eltlvis_web.commands.{name}")
+        command = sub.add_parser(name, help=help_text, description=help_text)
+        module.add_arguments(command)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point: parse ``argv``, run the sub-command, turn errors into messages and exit codes."""
+    args = build_parser().parse_args(argv)
+    module = importlib.import_module(f"eltlvis_web.commands.{args.command}")
+    try:
+        return module.run(args)
+    except NoPlanError as exc:
+        print('{"plan": null, "reason": %s}' % _json_string(exc.why or str(exc)))
+        print(f"error: {exc}", file=sys.stderr)
+        return 3
+    except PlannerError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+def _json_string(text: str) -> str:
+    import json
+
+    return json.dumps(text)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

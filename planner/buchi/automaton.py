@@ -1,0 +1,72 @@
+"""The Büchi automaton data type (the report's Def. "BA"), with Boolean guards as labels.
+
+A transition's label is a *guard*: a disjunction of cubes over the automaton's atomic
+propositions ``aps``. A cube is a pair of bit masks ``(pos, neg)`` over the indices of ``aps``;
+a letter (the set of propositions true now, also a bit mask) satisfies the cube when every
+``pos`` bit is set and no ``neg`` bit is. The empty guard ``()`` is false; ``((0, 0),)`` is true.
+So ten propositions cost no more than two: letters are never enumerated.
+
+Acceptance is state-based: a run is accepting when it visits ``accepting`` infinitely often.
+
+>>> ba = BuchiAutomaton(aps=("a",), num_states=2, initial=(0,), accepting=frozenset({1}),
+...                     edges=((0, ((0, 0),), 0), (0, ((1, 0),), 1), (1, ((0, 0),), 1)))
+>>> ba.successors(0, ba.letter({"a"})), ba.successors(0, ba.letter(set()))
+((0, 1), (0,))
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Iterable
+
+Cube = tuple[int, int]
+Guard = tuple[Cube, ...]
+TRUE_GUARD: Guard = ((0, 0),)
+FALSE_GUARD: Guard = ()
+
+
+def guard_holds(guard: Guard, letter: int) -> bool:
+    """Whether the letter (bit mask of true propositions) satisfies the guard."""
+    return any(letter & pos == pos and not letter & neg for pos, neg in guard)
+
+
+@dataclass(frozen=True, eq=False)
+class BuchiAutomaton:
+    """``B = (Q, Q_init, δ, Σ = 2^aps, F)``: states ``0..num_states-1``, guarded edges."""
+
+    aps: tuple[str, ...]
+    num_states: int
+    initial: tuple[int, ...]
+    accepting: frozenset[int]
+    edges: tuple[tuple[int, Guard, int], ...]
+    """Each edge is ``(source, guard, target)``."""
+    formula: str = ""
+    _out: dict = field(default_factory=dict, repr=False, compare=False)
+    _succ: dict = field(default_factory=dict, repr=False, compare=False)
+
+    @property
+    def num_edges(self) -> int:
+        return len(self.edges)
+
+    def letter(self, props: Iterable[str]) -> int:
+        """The letter (bit mask over ``aps``) for a set of true propositions; others are ignored."""
+        true = set(props)
+        return sum(1 << i for i, ap in enumerate(self.aps) if ap in true)
+
+    def out_edges(self, state: int) -> tuple[tuple[Guard, int], ...]:
+        """The ``(guard, target)`` pairs leaving ``state``."""
+        if not self._out:
+            table: dict[int, list[tuple[Guard, int]]] = {s: [] for s in range(self.num_states)}
+            for src, guard, dst in self.edges:
+                table[src].append((guard, dst))
+            self._out.update({s: tuple(v) for s, v in table.items()})
+        return self._out[state]
+
+    def successors(self, state: int, letter: int) -> tuple[int, ...]:
+        """States reachable from ``state`` by reading ``letter``, sorted, without repeats (cached)."""
+        key = (state, letter)
+        hit = self._succ.get(key)
+        if hit is None:
+            hit = tuple(sorted({dst for guard, dst in self.out_edges(state) if guard_holds(guard, letter)}))
+            self._succ[key] = hit
+        return hit

@@ -1,0 +1,25 @@
+"""LTL formulas: syntax tree, parser, printer, normal forms, lasso semantics (algorithms.md §2)."""
+
+from planner.ltl.formula import (
+    FALSE,
+    TRUE,
+    And,
+    Equiv,
+    Finally,
+    Formula,
+    Globally,
+    Implies,
+    Next,
+    Not,
+    Or,
+    Prop,
+    Release,
+    StrongRelease,
+    Until,
+    WeakUntil,
+)
+
+__all__ = [
+    "FALSE", "TRUE", "And", "Equiv", "Finally", "Formula", "Globally", "Implies", "Next", "Not",
+    "Or", "Prop", "Release", "StrongRelease", "Until", "WeakUntil",
+]

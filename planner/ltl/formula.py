@@ -1,0 +1,150 @@
+"""The LTL syntax tree: immutable, hashable formulas (algorithms.md §2).
+
+One class, :class:`Formula`, with an operator name ``op``, a tuple of sub-formulas ``args``
+and, for atomic propositions, a ``name``. Equal trees are equal and hash alike, so formulas
+can key dicts and sets (the Büchi translator relies on this).
+
+Operators (``op``): ``"ap"`` atomic proposition, ``"true"``, ``"false"``, ``"!"`` not,
+``"&"`` and, ``"|"`` or, ``"->"`` implies, ``"<->"`` equivalent, ``"X"`` next,
+``"F"`` eventually, ``"G"`` always, ``"U"`` until, ``"R"`` release, ``"W"`` weak until,
+``"M"`` strong release. Binary operators have exactly two arguments.
+
+>>> f = And(Prop("q0"), Finally(Prop("q2")))
+>>> f.op, f.args[1].args[0].name
+('&', 'q2')
+>>> f == And(Prop("q0"), Finally(Prop("q2")))
+True
+"""
+
+from __future__ import annotations
+
+from typing import Iterator
+
+CONSTANTS = ("true", "false")
+UNARY = ("!", "X", "F", "G")
+BOOLEAN_BINARY = ("&", "|", "->", "<->")
+TEMPORAL_BINARY = ("U", "R", "W", "M")
+BINARY = BOOLEAN_BINARY + TEMPORAL_BINARY
+OPERATORS = ("ap",) + CONSTANTS + UNARY + BINARY
+
+
+class Formula:
+    """An LTL formula node. Build with the helper constructors below, not directly."""
+
+    __slots__ = ("op", "args", "name", "_hash")
+
+    op: str
+    args: tuple["Formula", ...]
+    name: str
+
+    def __init__(self, op: str, args: tuple["Formula", ...] = (), name: str = "") -> None:
+        if op not in OPERATORS:
+            raise ValueError(f"unknown LTL operator {op!r}")
+        arity = 0 if op == "ap" or op in CONSTANTS else 1 if op in UNARY else 2
+        if len(args) != arity:
+            raise ValueError(f"operator {op!r} takes {arity} argument(s), got {len(args)}")
+        object.__setattr__(self, "op", op)
+        object.__setattr__(self, "args", tuple(args))
+        object.__setattr__(self, "name", name)
+        object.__setattr__(self, "_hash", hash((op, self.args, name)))
+
+    def __setattr__(self, key: str, value: object) -> None:
+        raise AttributeError("Formula is immutable")
+
+    def __hash__(self) -> int:
+        return self._hash
+
+    def __eq__(self, other: object) -> bool:
+        if self is other:
+            return True
+        if not isinstance(other, Formula) or self._hash != other._hash:
+            return False
+        return self.op == other.op and self.name == other.name and self.args == other.args
+
+    def __reduce__(self) -> tuple:
+        return (Formula, (self.op, self.args, self.name))
+
+    def __repr__(self) -> str:
+        if self.op == "ap":
+            return f"Prop({self.name!r})"
+        if self.op in CONSTANTS:
+            return self.op.upper()
+        return f"Formula({self.op!r}, {self.args!r})"
+
+    def __str__(self) -> str:
+        from planner.ltl.printer import to_string
+
+        return to_string(self)
+
+    def subformulas(self) -> Iterator["Formula"]:
+        """Every sub-formula, this one included, children before parents (post-order)."""
+        for arg in self.args:
+            yield from arg.subformulas()
+        yield self
+
+    def props(self) -> frozenset[str]:
+        """The names of the atomic propositions that occur in the formula."""
+        return frozenset(f.name for f in self.subformulas() if f.op == "ap")
+
+
+TRUE = Formula("true")
+FALSE = Formula("false")
+
+
+def Prop(name: str) -> Formula:
+    """The atomic proposition ``name``."""
+    return Formula("ap", (), name)
+
+
+def Not(f: Formula) -> Formula:
+    return Formula("!", (f,))
+
+
+def And(a: Formula, b: Formula) -> Formula:
+    return Formula("&", (a, b))
+
+
+def Or(a: Formula, b: Formula) -> Formula:
+    return Formula("|", (a, b))
+
+
+def Implies(a: Formula, b: Formula) -> Formula:
+    return Formula("->", (a, b))
+
+
+def Equiv(a: Formula, b: Formula) -> Formula:
+    return Formula("<->", (a, b))
+
+
+def Next(f: Formula) -> Formula:
+    return Formula("X", (f,))
+
+
+def Finally(f: Formula) -> Formula:
+    return Formula("F", (f,))
+
+
+def Globally(f: Formula) -> Formula:
+    return Formula("G", (f,))
+
+
+def Until(a: Formula, b: Formula) -> Formula:
+    return Formula("U", (a, b))
+
+
+def Release(a: Formula, b: Formula) -> Formula:
+    return Formula("R", (a, b))
+
+
+def WeakUntil(a: Formula, b: Formula) -> Formula:
+    return Formula("W", (a, b))
+
+
+def StrongRelease(a: Formula, b: Formula) -> Formula:
+    return Formula("M", (a, b))
+
+
+RESERVED_NAMES = frozenset(
+    {"true", "false", "True", "False", "X", "F", "G", "U", "R", "V", "W", "M"}
+)
+"""Words the parser reads as constants or operators, so never as proposition names."""
