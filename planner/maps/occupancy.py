@@ -1,0 +1,455 @@
+"""Occupancy maps: a map image plus its ROS map_server YAML, in the map frame of contracts.md.
+
+A map is a grid of pixels, each *occupied*, *free* or *unknown*, read with map_server's rules
+(ROS ``map_server`` / Nav2 ``nav2_map_server``): the pixel's shade is the mean of its colour
+channels (in ``trinary`` mode an alpha channel is averaged in too), ``occ = (255 - shade) / 255``
+(``shade / 255`` with ``negate``); ``occ > occupied_thresh`` is occupied, ``occ < free_thresh`` is
+free, anything else unknown. ``scale`` mode makes a not fully opaque pixel unknown; ``raw`` mode
+takes the pixel value as the occupancy percentage (0 … 100; above 100 is unknown) and applies the
+same two thresholds to it. Arrays have row 0 at the top, as the image.
+
+Coordinates (contracts.md, "Coordinates"): metres, x right, y up; ``origin`` is the world
+position of the image's lower-left corner; pixel (u, v) has its centre at
+``x = origin_x + (u + 0.5)·res``, ``y = origin_y + (H - v - 0.5)·res``.
+
+>>> m = map_from_array(np.array([[0, 254], [254, 254]], dtype=np.uint8), resolution=0.5)
+>>> m.occupied.tolist(), m.size_m
+([[True, False], [False, False]], (1.0, 1.0))
+>>> m.pixel_to_world(0, 0)
+(0.25, 0.75)
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import math
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import yaml
+from PIL import Image, UnidentifiedImageError
+from scipy import ndimage
+
+from planner.errors import MapError, PlannerError
+from planner.maps.files import roadmap_path
+from planner.roadmap import Roadmap
+
+MAX_PIXELS = 50_000_000
+"""Larger images are refused (decompression bombs; the largest real map we know is ~2 MP)."""
+
+MAX_FILE_BYTES = 256 * 1024 * 1024
+DEFAULT_RESOLUTION = 0.01
+"""Metres per pixel of a bare image without a roadmap file (contracts.md, "Map")."""
+
+IMAGE_FORMATS = ("PNG", "JPEG", "PPM")
+"""Pillow's names for PNG, JPEG and the Netpbm family (PGM/PPM/PBM)."""
+
+Mode = Literal["trinary", "scale", "raw"]
+
+
+@dataclass(frozen=True, eq=False)
+class OccupancyMap:
+    """A map image classified into occupied / free / unknown pixels, with its place in the world.
+
+    ``image`` is the picture to show (uint8, ``L`` greyscale (H, W) or RGB (H, W, 3), row 0 at
+    the top); ``occupied``, ``free`` and ``unknown`` are (H, W) boolean arrays that partition the
+    pixels. ``source`` is the file that was opened (the YAML, or the bare image; ``None`` for
+    uploaded bytes; its roadmap file is ``roadmap_path(source)``), ``image_name`` the image
+    file's name and ``sha256`` the hash of the image file's bytes.
+    """
+
+    image: np.ndarray
+    resolution: float
+    origin: tuple[float, float]
+    occupied: np.ndarray
+    free: np.ndarray
+    unknown: np.ndarray
+    source: Path | None = None
+    image_name: str = ""
+    sha256: str = ""
+
+    @property
+    def width(self) -> int:
+        """Image width W in pixels (columns u = 0 … W-1)."""
+        return int(self.occupied.shape[1])
+
+    @property
+    def height(self) -> int:
+        """Image height H in pixels (rows v = 0 … H-1, row 0 at the top)."""
+        return int(self.occupied.shape[0])
+
+    @property
+    def size_m(self) -> tuple[float, float]:
+        """(width, height) of the map in metres."""
+        return (self.width * self.resolution, self.height * self.resolution)
+
+    @property
+    def bounds(self) -> tuple[float, float, float, float]:
+        """(x_min, y_min, x_max, y_max) of the image's area in the world, metres."""
+        ox, oy = self.origin
+        w, h = self.size_m
+        return (ox, oy, ox + w, oy + h)
+
+    def pixel_to_world(self, u: Any, v: Any) -> tuple[Any, Any]:
+        """World position (x, y) of pixel (u, v)'s centre; works on numbers and numpy arrays."""
+        x = self.origin[0] + (np.asarray(u, dtype=float) + 0.5) * self.resolution
+        y = self.origin[1] + (self.height - np.asarray(v, dtype=float) - 0.5) * self.resolution
+        return (_plain(x), _plain(y))
+
+    def world_to_pixel(self, x: Any, y: Any) -> tuple[Any, Any]:
+        """Continuous pixel coordinates (u, v) of a world point: the inverse of ``pixel_to_world``.
+
+        Pixel (u, v) covers ``[u - 0.5, u + 0.5) × [v - 0.5, v + 0.5)`` in these coordinates;
+        ``pixel_of`` gives the whole pixel that contains the point.
+        """
+        u = (np.asarray(x, dtype=float) - self.origin[0]) / self.resolution - 0.5
+        v = self.height - (np.asarray(y, dtype=float) - self.origin[1]) / self.resolution - 0.5
+        return (_plain(u), _plain(v))
+
+    def pixel_of(self, x: Any, y: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Integer (u, v) of the pixel containing each world point (may lie outside the image)."""
+        u, v = self.world_to_pixel(x, y)
+        return (np.floor(np.asarray(u) + 0.5).astype(np.int64), np.floor(np.asarray(v) + 0.5).astype(np.int64))
+
+    @cached_property
+    def distance_to_obstacle(self) -> np.ndarray:
+        """(H, W) float array: metres from each pixel's centre to the nearest not-free pixel's centre.
+
+        Not-free pixels (occupied or unknown) have 0; the outside of the image counts as not
+        free, so a free pixel on the border has one pixel's width. Computed once, on first use
+        (exact Euclidean distance transform).
+        """
+        padded = np.pad(self.free, 1, constant_values=False)
+        distance = ndimage.distance_transform_edt(padded)[1:-1, 1:-1] * self.resolution
+        distance.setflags(write=False)
+        return distance
+
+    def clearance(self, x: Any, y: Any) -> Any:
+        """``distance_to_obstacle`` at world points (the value of the pixel containing each point).
+
+        Points outside the image have clearance 0.
+        """
+        u, v = self.pixel_of(x, y)
+        inside = (u >= 0) & (u < self.width) & (v >= 0) & (v < self.height)
+        out = np.zeros(np.shape(u), dtype=float)
+        out[inside] = self.distance_to_obstacle[v[inside], u[inside]]
+        return _plain(out)
+
+    def is_free(self, x: Any, y: Any) -> Any:
+        """Whether each world point lies on a free pixel (outside the image: not free)."""
+        return _plain(np.asarray(self.clearance(x, y)) > 0)
+
+
+def _plain(a: np.ndarray) -> Any:
+    """A 0-d array as a Python scalar; other arrays unchanged."""
+    a = np.asarray(a)
+    return a.item() if a.ndim == 0 else a
+
+
+def classify(
+    image: Image.Image,
+    *,
+    negate: bool = False,
+    occupied_thresh: float = 0.65,
+    free_thresh: float = 0.196,
+    mode: Mode = "trinary",
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(occupied, free, unknown) boolean arrays of a Pillow image by map_server's rules.
+
+    >>> img = Image.fromarray(np.array([[0, 205, 254]], dtype=np.uint8))
+    >>> [a.tolist() for a in classify(img)]
+    [[[True, False, False]], [[False, False, True]], [[False, True, False]]]
+    """
+    channels, alpha = _channels(image)
+    if mode == "trinary" and alpha is not None:
+        channels = np.concatenate([channels, alpha[..., None]], axis=-1)
+    shade = channels.mean(axis=-1)
+    if mode == "raw":
+        value = np.rint(255.0 - shade if negate else shade)
+        occ = value / 100.0
+        valid = value <= 100
+    else:
+        occ = shade / 255.0 if negate else (255.0 - shade) / 255.0
+        valid = np.ones(shade.shape, dtype=bool)
+        if mode == "scale" and alpha is not None:
+            valid = alpha >= 255
+    occupied = valid & (occ > occupied_thresh)
+    free = valid & (occ < free_thresh)
+    unknown = ~(occupied | free)
+    return occupied, free, unknown
+
+
+def _channels(image: Image.Image) -> tuple[np.ndarray, np.ndarray | None]:
+    """Colour channels (H, W, C) on a 0 … 255 scale, and the alpha channel (H, W) if any."""
+    if image.mode in ("I;16", "I;16B", "I;16L", "I"):
+        grey = np.asarray(image, dtype=float)
+        scale = 257.0 if grey.max(initial=0) > 255 or image.mode.startswith("I;16") else 1.0
+        return (grey / scale)[..., None], None
+    has_alpha = image.mode in ("RGBA", "LA", "PA") or "transparency" in image.info
+    if image.mode in ("L", "1") and not has_alpha:
+        return np.asarray(image.convert("L"), dtype=float)[..., None], None
+    if image.mode in ("L", "LA") or (image.mode == "P" and _grey_palette(image)):
+        la = np.asarray(image.convert("LA"), dtype=float)
+        return la[..., :1], (la[..., 1] if has_alpha else None)
+    rgba = np.asarray(image.convert("RGBA"), dtype=float)
+    return rgba[..., :3], (rgba[..., 3] if has_alpha else None)
+
+
+def _grey_palette(image: Image.Image) -> bool:
+    palette = image.getpalette() or []
+    rgb = np.asarray(palette[: len(palette) // 3 * 3]).reshape(-1, 3)
+    return bool(np.all(rgb == rgb[:, :1]))
+
+
+def _display(image: Image.Image) -> np.ndarray:
+    """The picture to show: greyscale stays ``L`` (H, W), anything else becomes RGB (H, W, 3)."""
+    if image.mode in ("I;16", "I;16B", "I;16L", "I"):
+        grey = np.asarray(image, dtype=float)
+        scale = 257.0 if grey.max(initial=0) > 255 or image.mode.startswith("I;16") else 1.0
+        return np.clip(np.rint(grey / scale), 0, 255).astype(np.uint8)
+    if image.mode in ("L", "LA", "1") or (image.mode == "P" and _grey_palette(image)):
+        return np.asarray(image.convert("L"), dtype=np.uint8)
+    return np.asarray(image.convert("RGB"), dtype=np.uint8)
+
+
+def decode_image(data: bytes, what: str) -> Image.Image:
+    """Decode PNG / JPEG / PGM bytes with Pillow, refusing bombs, other formats and broken files."""
+    try:
+        image = Image.open(io.BytesIO(data), formats=IMAGE_FORMATS)
+    except UnidentifiedImageError:
+        raise MapError(what, "image", "not a PNG, JPEG or PGM image") from None
+    except Image.DecompressionBombError:
+        raise MapError(what, "image", f"too large (more than {MAX_PIXELS:,} pixels)") from None
+    except (OSError, SyntaxError, ValueError) as exc:
+        raise MapError(what, "image", f"not a readable image ({exc})") from None
+    width, height = image.size
+    if width * height > MAX_PIXELS:
+        raise MapError(
+            what, "image", f"too large: {width} x {height} pixels (at most {MAX_PIXELS:,} pixels)"
+        )
+    if width == 0 or height == 0:
+        raise MapError(what, "image", "the image has no pixels")
+    try:
+        image.load()
+    except Image.DecompressionBombError:
+        raise MapError(what, "image", f"too large (more than {MAX_PIXELS:,} pixels)") from None
+    except (OSError, SyntaxError, ValueError, EOFError) as exc:
+        raise MapError(what, "image", f"corrupt or truncated image ({exc})") from None
+    return image
+
+
+@dataclass(frozen=True)
+class MapMeta:
+    """The fields of a map_server YAML file (defaults are those of a bare image)."""
+
+    image: str
+    resolution: float = DEFAULT_RESOLUTION
+    origin: tuple[float, float] = (0.0, 0.0)
+    negate: bool = False
+    occupied_thresh: float = 0.65
+    free_thresh: float = 0.196
+    mode: Mode = "trinary"
+
+
+REQUIRED_KEYS = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh")
+"""Keys ROS map_server requires in a map YAML (``mode`` is optional, default ``trinary``)."""
+
+
+def parse_map_yaml(text: str | bytes, what: str = "map yaml") -> MapMeta:
+    """Read and check a map_server YAML text.
+
+    >>> parse_map_yaml("image: a.pgm\\nresolution: 0.05\\norigin: [-1, 2, 0]\\nnegate: 0\\n"
+    ...                "occupied_thresh: 0.65\\nfree_thresh: 0.196\\n").origin
+    (-1.0, 2.0)
+    """
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"line {mark.line + 1} column {mark.column + 1}" if mark is not None else "file"
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise MapError(what, where, f"not valid YAML: {problem}") from None
+    except UnicodeDecodeError:
+        raise MapError(what, "file", "not UTF-8 text") from None
+    if not isinstance(data, dict):
+        raise MapError(what, "file", "expected a map_server YAML mapping (image, resolution, origin, …)")
+    for key in REQUIRED_KEYS:
+        if key not in data:
+            raise MapError(what, key, "required key is missing")
+    image = data["image"]
+    if not isinstance(image, str) or not image.strip():
+        raise MapError(what, "image", "must be the image file's name")
+    resolution = _number(data["resolution"], what, "resolution")
+    if resolution <= 0:
+        raise MapError(what, "resolution", f"must be positive metres per pixel, got {resolution}")
+    origin = data["origin"]
+    if not isinstance(origin, list) or len(origin) not in (2, 3):
+        raise MapError(what, "origin", "must be [x, y, yaw]")
+    ox, oy, *yaw = (_number(c, what, f"origin[{i}]") for i, c in enumerate(origin))
+    if yaw and yaw[0] != 0:
+        raise MapError(what, "origin[2]", f"rotated maps are not supported (yaw {yaw[0]}); use yaw 0")
+    negate = data["negate"]
+    if negate not in (0, 1) or isinstance(negate, float):
+        raise MapError(what, "negate", f"must be 0 or 1, got {negate!r}")
+    occupied_thresh = _number(data["occupied_thresh"], what, "occupied_thresh")
+    free_thresh = _number(data["free_thresh"], what, "free_thresh")
+    for key, value in (("occupied_thresh", occupied_thresh), ("free_thresh", free_thresh)):
+        if not 0 <= value <= 1:
+            raise MapError(what, key, f"must be a probability between 0 and 1, got {value}")
+    if free_thresh > occupied_thresh:
+        raise MapError(what, "free_thresh", f"must not exceed occupied_thresh ({occupied_thresh})")
+    mode = data.get("mode", "trinary")
+    if mode not in ("trinary", "scale", "raw"):
+        raise MapError(what, "mode", f"must be trinary, scale or raw, got {mode!r}")
+    return MapMeta(
+        image=image,
+        resolution=resolution,
+        origin=(ox, oy),
+        negate=bool(negate),
+        occupied_thresh=occupied_thresh,
+        free_thresh=free_thresh,
+        mode=mode,
+    )
+
+
+def _number(value: Any, what: str, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise MapError(what, where, f"must be a finite number, got {value!r}")
+    return float(value)
+
+
+def map_from_image(
+    image: Image.Image,
+    meta: MapMeta,
+    *,
+    source: Path | None = None,
+    sha256: str = "",
+) -> OccupancyMap:
+    """Classify a decoded image with the settings ``meta``."""
+    occupied, free, unknown = classify(
+        image,
+        negate=meta.negate,
+        occupied_thresh=meta.occupied_thresh,
+        free_thresh=meta.free_thresh,
+        mode=meta.mode,
+    )
+    for array in (occupied, free, unknown):
+        array.setflags(write=False)
+    display = _display(image)
+    display.setflags(write=False)
+    return OccupancyMap(
+        image=display,
+        resolution=meta.resolution,
+        origin=meta.origin,
+        occupied=occupied,
+        free=free,
+        unknown=unknown,
+        source=source,
+        image_name=Path(meta.image).name,
+        sha256=sha256,
+    )
+
+
+def map_from_array(
+    pixels: np.ndarray,
+    *,
+    resolution: float = DEFAULT_RESOLUTION,
+    origin: tuple[float, float] = (0.0, 0.0),
+    name: str = "array.png",
+) -> OccupancyMap:
+    """A map from a uint8 greyscale or RGB array with map_server's default thresholds (tests, demos)."""
+    if resolution <= 0 or not math.isfinite(resolution):
+        raise MapError("map", "resolution", f"must be positive metres per pixel, got {resolution}")
+    meta = MapMeta(image=name, resolution=float(resolution), origin=(float(origin[0]), float(origin[1])))
+    return map_from_image(Image.fromarray(np.asarray(pixels, dtype=np.uint8)), meta)
+
+
+def load_map_bytes(
+    image_data: bytes,
+    *,
+    name: str = "upload",
+    yaml_text: str | bytes | None = None,
+    resolution: float | None = None,
+    origin: tuple[float, float] = (0.0, 0.0),
+) -> OccupancyMap:
+    """A map from uploaded bytes: the image and, optionally, its map_server YAML text.
+
+    Nothing is read from disk: the YAML's ``image`` key only names the uploaded image. Without
+    YAML, ``resolution`` (default 0.01 m/px) and ``origin`` place the image. ``name`` is the
+    upload's file name, used in messages.
+    """
+    what = f"map {name}"
+    if len(image_data) > MAX_FILE_BYTES:
+        raise MapError(what, "image", f"larger than {MAX_FILE_BYTES // 2**20} MiB")
+    if yaml_text is not None:
+        meta = parse_map_yaml(yaml_text, what=f"map yaml {name}")
+    else:
+        if resolution is None:
+            resolution = DEFAULT_RESOLUTION
+        if not math.isfinite(resolution) or resolution <= 0:
+            raise MapError(what, "resolution", f"must be positive metres per pixel, got {resolution}")
+        meta = MapMeta(image=Path(name).name, resolution=float(resolution), origin=origin)
+    image = decode_image(image_data, what)
+    return map_from_image(image, meta, sha256=hashlib.sha256(image_data).hexdigest())
+
+
+def _read(path: Path, what: str) -> bytes:
+    try:
+        if path.stat().st_size > MAX_FILE_BYTES:
+            raise MapError(what, "file", f"larger than {MAX_FILE_BYTES // 2**20} MiB")
+        return path.read_bytes()
+    except FileNotFoundError:
+        raise MapError(what, "", "no such file") from None
+    except IsADirectoryError:
+        raise MapError(what, "", "is a folder, not a file") from None
+    except PermissionError:
+        raise MapError(what, "", "permission denied") from None
+
+
+def load_map(path: str | Path, resolution: float | None = None) -> OccupancyMap:
+    """Load a map_server YAML (and the image it names) or a bare PNG / JPEG / PGM image.
+
+    A bare image is placed by ``resolution`` if given, else by the ``map`` record of the roadmap
+    file beside it (``<stem>.roadmap.json``), else at 0.01 m/px with origin (0, 0).
+    """
+    path = Path(path)
+    if path.suffix.lower() in (".yaml", ".yml"):
+        meta = parse_map_yaml(_read(path, f"map yaml {path}"), what=f"map yaml {path}")
+        image_path = (path.parent / meta.image) if not Path(meta.image).is_absolute() else Path(meta.image)
+        if resolution is not None:
+            raise MapError(f"map {path}", "resolution", "a map YAML sets its own resolution")
+        what = f"map image {image_path} (named by {path.name})"
+        data = _read(image_path, what)
+        return map_from_image(
+            decode_image(data, what), meta, source=path, sha256=hashlib.sha256(data).hexdigest()
+        )
+    what = f"map {path}"
+    data = _read(path, what)
+    origin = (0.0, 0.0)
+    if resolution is None:
+        resolution, origin = _placement_from_roadmap(path)
+    if not math.isfinite(resolution) or resolution <= 0:
+        raise MapError(what, "resolution", f"must be positive metres per pixel, got {resolution}")
+    meta = MapMeta(image=path.name, resolution=float(resolution), origin=origin)
+    return map_from_image(decode_image(data, what), meta, source=path, sha256=hashlib.sha256(data).hexdigest())
+
+
+def _placement_from_roadmap(image_path: Path) -> tuple[float, tuple[float, float]]:
+    """Resolution and origin recorded in the roadmap file beside a bare image, else the defaults.
+
+    A roadmap file that cannot be read is left for ``open_roadmap`` to report.
+    """
+    candidate = roadmap_path(image_path)
+    if not candidate.is_file():
+        return DEFAULT_RESOLUTION, (0.0, 0.0)
+    try:
+        ref = Roadmap.load(candidate).map
+    except PlannerError:
+        return DEFAULT_RESOLUTION, (0.0, 0.0)
+    if ref is None:
+        return DEFAULT_RESOLUTION, (0.0, 0.0)
+    return ref.resolution, ref.origin
