@@ -18,8 +18,11 @@ from planner.ltl.formula import (
     Until,
     WeakUntil,
 )
+from planner.ltl.parser import parse
+from planner.ltl.printer import to_spin, to_string
 
 __all__ = [
     "FALSE", "TRUE", "And", "Equiv", "Finally", "Formula", "Globally", "Implies", "Next", "Not",
-    "Or", "Prop", "Release", "StrongRelease", "Until", "WeakUntil",
+    "Or", "Prop", "Release", "StrongRelease", "Until", "WeakUntil", "parse", "to_spin",
+    "to_string",
 ]

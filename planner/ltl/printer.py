@@ -1,19 +1,115 @@
-"""Formula → text. Placeholder-free minimal version: fully parenthesised Spot syntax.
+"""Formula → text (algorithms.md §2).
 
-The LTL issue replaces this with a printer that uses Spot's precedence to drop parentheses.
+:func:`to_string` (also ``str(formula)``) prints Spot syntax with the fewest parentheses that
+still parse back to the same tree under Spot's precedence (see :mod:`planner.ltl.parser`):
+``parse(to_string(f)) == f`` for every formula. :func:`to_spin` prints every binary operator in
+parentheses, with the ``&& || [] <>`` spellings, for LTL2BA and spin, whose precedence differs
+from Spot's (there ``a || b && c`` means ``(a || b) && c``).
+
+Both walk the tree bottom-up without recursion, each shared sub-tree printed once.
+
+>>> from planner.ltl.parser import parse
+>>> f = parse("(a U b) U c & !(d -> e)")
+>>> to_string(f)
+'(a U b) U c & !(d -> e)'
+>>> to_spin(f)
+'(((a U b) U c) && !(d -> e))'
 """
 
 from __future__ import annotations
 
+from typing import Callable
+
 from planner.ltl.formula import Formula
+from planner.ltl.parser import PRECEDENCE, RIGHT_ASSOCIATIVE
+
+ATOM_LEVEL = 7
+UNARY_LEVEL = 6
+
+
+def _level(f: Formula) -> int:
+    if not f.args:
+        return ATOM_LEVEL
+    if len(f.args) == 1:
+        return UNARY_LEVEL
+    return PRECEDENCE[f.op]
+
+
+def _bottom_up(f: Formula, show: Callable[[Formula, list[str]], str]) -> str:
+    """``show(node, texts of its children)`` for every node, children first, each node once."""
+    done: dict[Formula, str] = {}
+    stack = [f]
+    while stack:
+        node = stack[-1]
+        if node in done:
+            stack.pop()
+            continue
+        pending = [arg for arg in node.args if arg not in done]
+        if pending:
+            stack.extend(pending)
+            continue
+        stack.pop()
+        done[node] = show(node, [done[arg] for arg in node.args])
+    return done[f]
+
+
+def _show_spot(f: Formula, texts: list[str]) -> str:
+    if f.op == "ap":
+        return f.name
+    if not f.args:
+        return f.op
+    if len(f.args) == 1:
+        (arg,) = f.args
+        text = texts[0] if _level(arg) >= UNARY_LEVEL else f"({texts[0]})"
+        return f"!{text}" if f.op == "!" else f"{f.op} {text}"
+    level = PRECEDENCE[f.op]
+    right_assoc = f.op in RIGHT_ASSOCIATIVE
+    left, right = f.args
+    left_text, right_text = texts
+    if _level(left) < level or (_level(left) == level and right_assoc):
+        left_text = f"({left_text})"
+    if _level(right) < level or (_level(right) == level and not right_assoc):
+        right_text = f"({right_text})"
+    return f"{left_text} {f.op} {right_text}"
+
+
+SPIN_NAMES = {"!": "!", "X": "X", "F": "<>", "G": "[]", "&": "&&", "|": "||", "R": "V"}
+
+
+def _show_spin(f: Formula, texts: list[str]) -> str:
+    if f.op == "ap":
+        return f.name
+    if not f.args:
+        return f.op
+    name = SPIN_NAMES.get(f.op, f.op)
+    if len(f.args) == 1:
+        return f"{name}{texts[0]}" if name in ("!", "<>", "[]") else f"{name} {texts[0]}"
+    a, b = texts
+    if f.op == "W":
+        return f"({b} V ({b} || {a}))"
+    if f.op == "M":
+        return f"({b} U ({b} && {a}))"
+    return f"({a} {name} {b})"
 
 
 def to_string(f: Formula) -> str:
-    """Print ``f`` in Spot syntax, fully parenthesised: ``(q0 & (F q2))``."""
-    if f.op == "ap":
-        return f.name
-    if f.op in ("true", "false"):
-        return f.op
-    if len(f.args) == 1:
-        return f"({f.op} {to_string(f.args[0])})"
-    return f"({to_string(f.args[0])} {f.op} {to_string(f.args[1])})"
+    """Spot syntax with minimal parentheses: ``q0 & G F (q1 & F q2)``.
+
+    >>> from planner.ltl.formula import And, Finally, Not, Prop
+    >>> to_string(And(Prop("q0"), Finally(Not(Prop("obs")))))
+    'q0 & F !obs'
+    """
+    return _bottom_up(f, _show_spot)
+
+
+def to_spin(f: Formula) -> str:
+    """LTL2BA / spin syntax, every binary operator parenthesised: ``(q0 && []<>q1)``.
+
+    LTL2BA and spin have no ``W`` or ``M``: ``a W b`` is printed as ``b V (b || a)`` and
+    ``a M b`` as ``b U (b && a)``, which mean the same.
+
+    >>> from planner.ltl.parser import parse
+    >>> to_spin(parse("q0 & G F q1"))
+    '(q0 && []<>q1)'
+    """
+    return _bottom_up(f, _show_spin)
