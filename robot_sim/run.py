@@ -1,0 +1,229 @@
+"""The run loop: drive a plan with the simulated TurtleBot on the map (algorithms.md §7).
+
+:class:`Simulation` is the stepping API (the browser calls :meth:`Simulation.step` once per
+frame and draws :attr:`Simulation.pose`); :func:`simulate` steps it to the end headless, much
+faster than real time. Each step runs the follower once, then pymunk in substeps of at most
+:data:`MAX_SUBSTEP` seconds (the robot moves a few millimetres per substep, far less than its
+radius, so it cannot tunnel through a wall). A collision is a new contact with a wall: the robot
+goes from touching no wall to touching one.
+
+A target the robot cannot get closer to for :attr:`Simulation.give_up` seconds (say, behind a
+wall) is skipped; the monitor then reports the run as violated at that step.
+
+>>> from planner.plan import Cost
+>>> rm = Roadmap.model_validate({"format": "eltlvis-roadmap", "version": 1,
+...     "nodes": [{"id": "a", "x": 0, "y": 0}, {"id": "b", "x": 1, "y": 0}],
+...     "edges": [{"u": "a", "v": "b"}]})
+>>> plan = Plan(formula="a & G F b", start="a", prefix=["a"], suffix=["b", "a"],
+...             cost=Cost(prefix=0, suffix=2, total=2))
+>>> run = simulate(rm, plan)
+>>> run.reached, run.collisions, str(run.monitor)
+(('a', 'b', 'a', 'b'), 0, 'satisfied so far')
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pymunk
+
+from planner.plan import Plan
+from planner.roadmap import Roadmap
+from robot_sim.follower import Pursuit, Stop, pursuit, stops, turn_at
+from robot_sim.monitor import Verdict, check_word
+from robot_sim.robot import ROBOT, Robot, TurtleBot
+from robot_sim.world import WALL, Occupancy, add_walls, map_segments
+
+#: The longest physics substep (s).
+MAX_SUBSTEP = 1 / 120
+#: Trajectory columns.
+COLUMNS = ("t", "x", "y", "theta", "v", "omega")
+
+
+@dataclass(frozen=True)
+class Run:
+    """What a simulated run did: trajectory rows (t, x, y, θ, v, ω), nodes reached, and metrics."""
+
+    trajectory: np.ndarray
+    planned: tuple[str, ...]
+    reached: tuple[str, ...]
+    skipped: tuple[str, ...]
+    collisions: int
+    distance: float
+    duration: float
+    monitor: Verdict
+    finished: bool = field(default=True)
+
+
+class Simulation:
+    """A plan being driven; call :meth:`step` until :attr:`done`, then :meth:`result`.
+
+    ``occupancy_map`` gives the walls (none if absent); ``seed`` the wheel slip; a node repeated
+    in the run is a wait of ``wait`` seconds.
+    """
+
+    def __init__(
+        self,
+        roadmap: Roadmap,
+        plan: Plan,
+        *,
+        occupancy_map: Occupancy | None = None,
+        loops: int = 1,
+        seed: int = 0,
+        robot: TurtleBot = TurtleBot(),
+        wait: float = 1.0,
+        give_up: float = 6.0,
+        segments: list[tuple[float, float, float, float]] | None = None,
+    ) -> None:
+        self.stops: list[Stop] = stops(roadmap, plan, loops, wait)
+        self.word = [roadmap.node(s.node).props for s in self.stops]
+        self.labels = {node.id: node.props for node in roadmap.nodes}
+        self.params = Pursuit(max_speed=robot.max_speed, max_turn_rate=robot.max_turn_rate,
+                              braking=robot.max_accel / 2)
+        self.give_up = give_up
+        self.space = pymunk.Space()
+        if segments is None and occupancy_map is not None:
+            segments = map_segments(occupancy_map)
+        if segments:
+            add_walls(self.space, segments)
+        begin = roadmap.node(plan.start)
+        first = next((s for s in self.stops if (s.x, s.y) != (begin.x, begin.y)), None)
+        heading = math.atan2(first.y - begin.y, first.x - begin.x) if first else 0.0
+        self.robot = Robot(self.space, robot, (begin.x, begin.y, heading), np.random.default_rng(seed))
+        self._touching: set[pymunk.Shape] = set()
+        self.collisions = 0
+        self.space.on_collision(ROBOT, WALL, begin=self._begin, separate=self._separate)
+        self.time = 0.0
+        self.index = 0
+        self.reached: list[str] = []
+        self.skipped: list[str] = []
+        self._leg_start = (begin.x, begin.y)
+        self._best = math.inf
+        self._best_time = 0.0
+        self._waited = 0.0
+        self._rows = [self._row()]
+
+    def _begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
+        if not self._touching:
+            self.collisions += 1
+        self._touching.add(arbiter.shapes[1])
+
+    def _separate(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
+        self._touching.discard(arbiter.shapes[1])
+
+    def _row(self) -> tuple[float, ...]:
+        return (self.time, *self.robot.pose, *self.robot.velocity)
+
+    @property
+    def pose(self) -> tuple[float, float, float]:
+        """The robot's (x, y, θ) now."""
+        return self.robot.pose
+
+    @property
+    def finished(self) -> bool:
+        """Every stop has been reached or skipped."""
+        return self.index >= len(self.stops)
+
+    @property
+    def done(self) -> bool:
+        """Every stop is dealt with and the robot has come to rest."""
+        v, w = self.robot.velocity
+        return self.finished and abs(v) < 1e-3 and abs(w) < 1e-3
+
+    @property
+    def progress(self) -> float:
+        """How much of the run is done, 0..1 (stops dealt with, plus the part of the current leg)."""
+        if self.finished:
+            return 1.0
+        target = self.stops[self.index]
+        x, y, _ = self.pose
+        leg = math.dist(self._leg_start, (target.x, target.y))
+        part = 1 - math.dist((x, y), (target.x, target.y)) / leg if leg > 0 else 0.0
+        return (self.index + min(1.0, max(0.0, part))) / len(self.stops)
+
+    @property
+    def trajectory(self) -> np.ndarray:
+        """Rows (t, x, y, θ, v, ω), one per step, starting at t = 0."""
+        return np.array(self._rows, dtype=float)
+
+    @property
+    def monitor(self) -> Verdict:
+        """The labels of the nodes reached, checked against the plan's word."""
+        return check_word(self.word, [self.labels[n] for n in self.reached], finished=self.finished)
+
+    def _advance(self, dt: float) -> None:
+        """Move on to the next stop when the current one is reached (or hopeless)."""
+        while not self.finished:
+            target = self.stops[self.index]
+            x, y, _ = self.pose
+            distance = math.dist((x, y), (target.x, target.y))
+            if distance <= self.params.tolerance:
+                if self._waited < target.wait:
+                    self._waited += dt
+                    return
+                self.reached.append(target.node)
+            elif distance < self._best - 0.02:
+                self._best, self._best_time = distance, self.time
+                return
+            elif self.time - self._best_time < self.give_up:
+                return
+            else:
+                self.skipped.append(target.node)
+            self._leg_start = (target.x, target.y)
+            self.index += 1
+            self._best, self._best_time, self._waited = math.inf, self.time, 0.0
+            dt = 0.0
+
+    def step(self, dt: float = 1 / 60) -> None:
+        """Advance the simulation by ``dt`` seconds of robot time."""
+        if self.finished:
+            v, w = 0.0, 0.0
+        else:
+            target = self.stops[self.index]
+            if target.wait > 0 and self._waited > 0:
+                v, w = 0.0, 0.0
+            else:
+                v, w = pursuit(self.pose, self._leg_start, (target.x, target.y),
+                               turn_at(self.stops, self.index), self.params)
+        self.robot.command(v, w, dt)
+        substeps = max(1, math.ceil(dt / MAX_SUBSTEP - 1e-9))
+        for _ in range(substeps):
+            self.robot.drive()
+            self.space.step(dt / substeps)
+        self.time += dt
+        self._rows.append(self._row())
+        self._advance(dt)
+
+    def result(self) -> Run:
+        """The run so far as a :class:`Run`."""
+        trajectory = self.trajectory
+        steps = np.diff(trajectory[:, 1:3], axis=0)
+        return Run(
+            trajectory=trajectory,
+            planned=tuple(s.node for s in self.stops),
+            reached=tuple(self.reached),
+            skipped=tuple(self.skipped),
+            collisions=self.collisions,
+            distance=float(np.hypot(steps[:, 0], steps[:, 1]).sum()),
+            duration=self.time,
+            monitor=self.monitor,
+            finished=self.finished,
+        )
+
+
+def simulate(
+    roadmap: Roadmap,
+    plan: Plan,
+    *,
+    occupancy_map: Occupancy | None = None,
+    loops: int = 1,
+    seed: int = 0,
+    dt: float = 1 / 60,
+) -> Run:
+    """Drive ``plan`` (prefix, then the suffix ``loops`` times) on the map and return the run."""
+    sim = Simulation(roadmap, plan, occupancy_map=occupancy_map, loops=loops, seed=seed)
+    while not sim.done:
+        sim.step(dt)
+    return sim.result()
