@@ -1,10 +1,11 @@
-"""``eltlvis spec GRAPH.json``: LTLvis specification graph → LTL formula."""
+"""``eltlvis spec GRAPH.json``: LTLvis specification graph → LTL formula (ltlvis-language.md)."""
 
 from __future__ import annotations
 
 import argparse
 
-from eltlvis_web.commands import not_built
+from eltlvis_web.commands import emit
+from planner.ltlvis import SpecGraph, to_formula
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -12,4 +13,5 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    return not_built("spec", 6)
+    emit({"formula": to_formula(SpecGraph.load(args.graph))})
+    return 0
