@@ -24,7 +24,7 @@ from __future__ import annotations
 import itertools
 from typing import ClassVar, Literal, Mapping, Sequence
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
 
 from planner.errors import FormulaSyntaxError, SpecError
 from planner.fileformat import FileModel, LocatedError
@@ -76,21 +76,36 @@ def _name(value: str | None) -> str:
     return "ε" if value is None else value
 
 
+def operator_problem(slot: str, value: object) -> str:
+    """Why ``value`` is not in the operator set of ``slot``; ``""`` if it is.
+
+    >>> operator_problem("bo2", "XOR")
+    "bo2 must be AND, OR, IMPLIES or null (ε), got 'XOR'"
+    """
+    if value in DOMAINS[slot]:
+        return ""
+    names = [v for v in DOMAINS[slot] if v is not None]
+    choices = ", ".join(names[:-1]) + " or " + names[-1] if None not in DOMAINS[slot] else (
+        ", ".join(names) + " or null (ε)"
+    )
+    got = "null" if value is None else repr(value)
+    rule = "rule 1: " if slot == "bo1" else ""
+    return f"{rule}{slot} must be {choices}, got {got}"
+
+
 def rule_broken(label: Sequence[str | None]) -> str:
     """Why ``label`` is not an allowed edge label, naming the flowchart rule; ``""`` if allowed.
 
     >>> rule_broken(("AND", "AND", "FUTURE", None))
     ''
-    >>> rule_broken(("AND", None, "FUTURE", None))
-    'rule 2: bo2 is ε exactly when to2 is UNTIL (UNTIL is binary and takes the Boolean's place); got bo2=ε with to2=FUTURE'
+    >>> print(rule_broken(("AND", "AND", "UNTIL", None)))
+    rule 2: bo2 is ε exactly when to2 is UNTIL (UNTIL is binary and takes the Boolean's place); got bo2=AND with to2=UNTIL
     """
     if len(label) != 4:
         return f"an edge label has four operators (bo1, bo2, to2, to1), got {len(label)}"
     for slot, value in zip(SLOTS, label):
         if value not in DOMAINS[slot]:
-            names = ", ".join(_name(v) for v in DOMAINS[slot])
-            rule = "rule 1: " if slot == "bo1" else ""
-            return f"{rule}{slot} must be one of {names} (ε is null), got {value!r}"
+            return operator_problem(slot, value)
     _, bo2, to2, to1 = label
     if (bo2 is None) != (to2 == "UNTIL"):
         return (
@@ -147,8 +162,7 @@ def next_choices(partial: Mapping[str, str | None] | Sequence[str | None]) -> di
         if slot not in DOMAINS:
             raise SpecError("edge label", repr(slot), "unknown slot: the slots are bo1, bo2, to2, to1")
         if value not in DOMAINS[slot]:
-            names = ", ".join(_name(v) for v in DOMAINS[slot])
-            raise SpecError("edge label", slot, f"must be one of {names} (ε is None), got {value!r}")
+            raise SpecError("edge label", slot, operator_problem(slot, value))
     matching = [
         label for label in allowed_labels()
         if all(label[SLOTS.index(slot)] == value for slot, value in fixed.items())
@@ -238,6 +252,14 @@ class SpecEdge(_Part):
     bo2: Literal["AND", "OR", "IMPLIES"] | None = None
     to2: Literal["FUTURE", "ALWAYS", "NEXT", "UNTIL"] | None = None
     to1: Literal["FUTURE", "ALWAYS"] | None = None
+
+    @field_validator(*SLOTS, mode="before")
+    @classmethod
+    def _operator(cls, value: object, info: ValidationInfo) -> object:
+        why = operator_problem(str(info.field_name), value)
+        if why:
+            raise ValueError(why)
+        return value
 
     @property
     def label(self) -> Label:
