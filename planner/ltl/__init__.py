@@ -20,9 +20,10 @@ from planner.ltl.formula import (
 )
 from planner.ltl.parser import parse
 from planner.ltl.printer import to_spin, to_string
+from planner.ltl.semantics import holds
 
 __all__ = [
     "FALSE", "TRUE", "And", "Equiv", "Finally", "Formula", "Globally", "Implies", "Next", "Not",
-    "Or", "Prop", "Release", "StrongRelease", "Until", "WeakUntil", "parse", "to_spin",
-    "to_string",
+    "Or", "Prop", "Release", "StrongRelease", "Until", "WeakUntil", "holds", "parse",
+    "to_spin", "to_string",
 ]
