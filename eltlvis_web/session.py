@@ -41,12 +41,15 @@ from typing import Any, Callable, ClassVar, Iterator, Literal
 
 from pydantic import Field
 
+from planner import ltlvis
 from planner.atomic import write_bytes_atomic
 from planner.errors import NoPlanError, PlannerError, RoadmapError, SketchError, SpecError
-from planner.maps import OccupancyMap, load_map, load_map_bytes, open_roadmap, save_roadmap
 from planner.fileformat import FileModel
+from planner.ltl import parse
+from planner.maps import OccupancyMap, load_map, load_map_bytes, open_roadmap, save_roadmap
 from planner.plan import Plan
 from planner.roadmap import Edge, Node, Roadmap, check_identifier
+from robot_sim import simulate as simulate_run
 
 MODES = ("roadmap", "sketch", "ltl")
 UNDO_LIMIT = 100
@@ -584,10 +587,10 @@ class Session:
     @action
     def auto_roadmap(self, spacing: float | None = None, clearance: float | None = None) -> None:
         """Replace the roadmap by one built from the map's free space (a grid of ``spacing`` m)."""
-        from planner.maps import auto_roadmap
-
         if self.map is None:
             raise SessionError("auto roadmap", "", "open a map first: the roadmap is built from its free space")
+        from planner.maps import auto_roadmap
+
         options = {k: v for k, v in (("spacing", spacing), ("clearance", clearance)) if v is not None}
         roadmap = auto_roadmap(self.map, **options)
         self._set(roadmap=roadmap, selected=None)
@@ -740,6 +743,125 @@ class Session:
             raise SketchError("θ_m", repr(angle_deg), "the angle must be between 0 and 180 degrees")
         self._set(distance=new_distance, angle_deg=new_angle)
 
+    # ------------------------------------------------------------------ LTLvis graph and formula
+
+    def _spec(self) -> Any:
+        return self._state.spec if self._state.spec is not None else ltlvis.SpecGraph()
+
+    def _edit_spec(self, graph: Any, **changes: Any) -> None:
+        self._set(spec=graph, spec_auto=False, **changes)
+
+    @action
+    def add_spec_node(self, x: float, y: float, label: str | None = None, color: str = "green") -> str:
+        """Add a green or red graph node at (x, y); its label defaults to the propositions of the
+        nearest roadmap node (``true`` on an empty roadmap). The first node is the start v0."""
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise SpecError("graph node", f"({x}, {y})", "coordinates must be finite numbers")
+        if label is None:
+            near = self.nearest_node(x, y)
+            label = " & ".join(self._state.roadmap.node(near).props) if near is not None else "true"
+        graph = ltlvis.add_node(self._spec(), label, float(x), float(y), color)  # type: ignore[arg-type]
+        new_id = graph.nodes[-1].id
+        self._edit_spec(graph, spec_selected=("node", new_id))
+        return new_id
+
+    @action
+    def move_spec_node(self, id: str, x: float, y: float) -> None:
+        """Move a graph node (its position does not change the formula)."""
+        self._edit_spec(ltlvis.move_node(self._spec(), id, float(x), float(y)))
+
+    @action
+    def set_spec_node(self, id: str, label: str | None = None, color: str | None = None, start: bool = False) -> None:
+        """Change a graph node's label (a formula, usually one proposition), colour or make it v0."""
+        graph = self._spec()
+        graph.node(id)
+        if label is not None:
+            graph = ltlvis.set_node_label(graph, id, label)
+        if color is not None:
+            if color not in ("green", "red"):
+                raise SpecError("colour", repr(color), "a graph node is green (visit) or red (avoid)")
+            graph = ltlvis.set_node_color(graph, id, color)  # type: ignore[arg-type]
+        if start:
+            graph = ltlvis.set_start(graph, id)
+        self._edit_spec(graph)
+
+    @action
+    def remove_spec_node(self, id: str) -> None:
+        """Delete a graph node and its edges."""
+        self._edit_spec(ltlvis.remove_node(self._spec(), id), spec_selected=None)
+
+    @action
+    def add_spec_edge(self, u: str, v: str) -> None:
+        """Add the edge u→v with the default label (into green "then, later", into red "and never")."""
+        self._edit_spec(ltlvis.add_edge(self._spec(), u, v), spec_selected=("edge", (u, v)))
+
+    @action
+    def remove_spec_edge(self, u: str, v: str) -> None:
+        """Delete the edge u→v."""
+        self._edit_spec(ltlvis.remove_edge(self._spec(), u, v), spec_selected=None)
+
+    @action
+    def set_edge_ops(self, u: str, v: str, bo1: str, bo2: str | None, to2: str | None, to1: str | None) -> None:
+        """Set the four operators Λ(u→v) = (BO1, BO2, TO2, TO1); ``None`` is ε. A label the
+        flowchart forbids raises ``SpecError`` naming the rule."""
+        self._edit_spec(ltlvis.set_edge_ops(self._spec(), u, v, (bo1, bo2, to2, to1)))
+
+    @action
+    def select_spec_node(self, id: str | None) -> None:
+        """Select a graph node for editing (``None`` clears the selection)."""
+        if id is not None:
+            self._spec().node(id)
+        self._set(spec_selected=("node", id) if id is not None else None)
+
+    @action
+    def select_spec_edge(self, u: str, v: str) -> None:
+        """Select the edge u→v for editing its operators."""
+        self._spec().edge(u, v)
+        self._set(spec_selected=("edge", (u, v)))
+
+    @action
+    def default_spec(self) -> None:
+        """Go back to the default specification built from the sketches (the report's Fig. 6)."""
+        self._set(spec_auto=True, spec_selected=None, spec=_default_spec(self._state))
+
+    @action
+    def set_formula(self, text: str) -> None:
+        """Use a typed LTL formula instead of the graph's (``""`` goes back to the graph).
+
+        A formula that does not parse raises ``FormulaSyntaxError`` with the column; the graph
+        and the previous formula stay."""
+        text = text.strip()
+        if text:
+            parse(text)
+        self._set(formula_text=text)
+
+    # ------------------------------------------------------------------ plan and robot
+
+    @action
+    def plan(self) -> Plan:
+        """Compute the cheapest run that satisfies the specification, following the sketches."""
+        formula = self.formula
+        if not formula:
+            raise SpecError(
+                "specification", "", self.formula_error or "there is none yet: sketch a path, build a graph in LTL mode or type a formula"
+            )
+        from planner.plan import optimal_plan
+
+        made = optimal_plan(self._state.roadmap, formula)
+        self._set(plan=made, run=None)
+        return made
+
+    @action
+    def simulate(self, loops: int = 1, seed: int = 0) -> Any:
+        """Drive the plan with the simulated TurtleBot (prefix, then the suffix ``loops`` times)."""
+        if self._state.plan is None:
+            raise SessionError("run robot", "", "there is no plan yet: press Plan first")
+        if not (isinstance(loops, int) and 1 <= loops <= 100):
+            raise SessionError("run robot", f"loops={loops!r}", "the suffix is driven 1 to 100 times")
+        run = simulate_run(self._state.roadmap, self._state.plan, occupancy_map=self.map, loops=loops, seed=seed)
+        self._set(run=run)
+        return run
+
     # ------------------------------------------------------------------ undo / redo
 
     @action
@@ -802,10 +924,8 @@ def _spec_formula(st: State) -> tuple[str, str]:
         return st.formula_text, ""
     if st.spec is None or not st.spec.nodes:
         return "", ""
-    from planner.ltlvis import to_formula
-
     try:
-        return str(to_formula(st.spec)), ""
+        return ltlvis.to_formula(st.spec), ""
     except SpecError as exc:
         return "", str(exc)
 
@@ -843,15 +963,13 @@ def _rematch(sketch: Sketch, st: State) -> Sketch:
 
 
 def _default_spec(st: State) -> Any:
-    from planner.ltlvis import default_spec
-
     paths = [list(s.match.nodes) for s in st.sketches if s.match is not None]
     if not paths:
         return None
-    return default_spec(paths, st.roadmap)
+    return ltlvis.default_spec(paths, st.roadmap)
 
 
 def _run_summary(run: Any) -> Any:
     if run is None:
         return None
-    return {"reached": list(getattr(run, "reached", []))}
+    return {"reached": list(run.reached), "collisions": run.collisions, "finished": run.finished}
