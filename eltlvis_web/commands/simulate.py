@@ -1,10 +1,28 @@
-"""``eltlvis simulate ROADMAP PLAN [--map MAP] [--loops K] [--trajectory OUT.csv]``."""
+"""``eltlvis simulate ROADMAP PLAN [--map MAP] [--loops K] [--trajectory OUT.csv]``.
+
+Drives the plan with the simulated TurtleBot (:func:`robot_sim.simulate`) and prints the run's
+metrics as JSON. The walls come from ``--map`` (a map_server YAML or an image), else from the
+image the roadmap's ``map.image`` names (relative to the roadmap file's folder; its map_server
+YAML ``<stem>.yaml`` beside it if there is one, else the roadmap's resolution and origin), else
+there are none. ``--trajectory`` writes the rows t, x, y, θ, v, ω as CSV, atomically.
+"""
 
 from __future__ import annotations
 
 import argparse
+import io
+import time
+from pathlib import Path
 
-from eltlvis_web.commands import not_built
+import numpy as np
+
+from eltlvis_web.commands import emit
+from planner.atomic import write_text_atomic
+from planner.errors import PlannerError
+from planner.maps import OccupancyMap, load_map, load_map_bytes
+from planner.plan import Plan
+from planner.roadmap import Roadmap
+from robot_sim.run import COLUMNS, simulate
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -15,5 +33,49 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--trajectory", help="write the trajectory as CSV here")
 
 
+def roadmap_map(roadmap: Roadmap, roadmap_file: Path) -> OccupancyMap | None:
+    """The map the roadmap was drawn on, found beside the roadmap file; None for a bare graph."""
+    if roadmap.map is None:
+        return None
+    image = roadmap_file.parent / roadmap.map.image
+    yaml_file = image.with_suffix(".yaml")
+    if yaml_file.is_file():
+        return load_map(yaml_file)
+    if not image.is_file():
+        raise PlannerError(f"roadmap {roadmap_file}", "map.image", f"no map image {image} (give --map)")
+    return load_map_bytes(image.read_bytes(), name=image.name, resolution=roadmap.map.resolution,
+                          origin=roadmap.map.origin)
+
+
+def trajectory_csv(trajectory: np.ndarray) -> str:
+    """The trajectory as CSV text with a header row ``t,x,y,theta,v,omega``."""
+    out = io.StringIO()
+    np.savetxt(out, trajectory, delimiter=",", fmt="%.6f", header=",".join(COLUMNS), comments="")
+    return out.getvalue()
+
+
 def run(args: argparse.Namespace) -> int:
-    return not_built("simulate", 9)
+    roadmap_file = Path(args.roadmap)
+    roadmap = Roadmap.load(roadmap_file)
+    plan = Plan.load(args.plan)
+    occupancy = load_map(args.map) if args.map else roadmap_map(roadmap, roadmap_file)
+    began = time.perf_counter()
+    result = simulate(roadmap, plan, occupancy_map=occupancy, loops=args.loops)
+    wall = time.perf_counter() - began
+    if args.trajectory:
+        write_text_atomic(args.trajectory, trajectory_csv(result.trajectory))
+    emit({
+        "planned": list(result.planned),
+        "reached": list(result.reached),
+        "skipped": list(result.skipped),
+        "collisions": result.collisions,
+        "distance": round(result.distance, 4),
+        "duration": round(result.duration, 4),
+        "monitor": {"satisfied": result.monitor.satisfied, "step": result.monitor.step,
+                    "verdict": str(result.monitor)},
+        "wall_time": round(wall, 4),
+        "realtime_factor": round(result.duration / wall, 1) if wall > 0 else None,
+        "map": str(occupancy.source) if occupancy is not None and occupancy.source else None,
+        "loops": args.loops,
+    })
+    return 0

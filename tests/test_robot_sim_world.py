@@ -1,0 +1,119 @@
+"""Walls from occupancy: where the map says, closed at the border, conservative when pooled."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pymunk
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from planner.maps import map_from_array
+from robot_sim.world import WALL, WALL_RADIUS, add_walls, map_segments, pool_factor, pooled, wall_segments
+
+RES = 0.1
+bitmaps = arrays(bool, st.tuples(st.integers(2, 12), st.integers(2, 12)), elements=st.booleans())
+
+
+def boundary_edges(blocked: np.ndarray) -> list[tuple[float, float, float, float]]:
+    """The oracle: every pixel edge between a blocked and a free pixel (outside counts as blocked)."""
+    h, w = blocked.shape
+    framed = np.ones((h + 2, w + 2), dtype=bool)
+    framed[1:-1, 1:-1] = blocked
+    top = h * RES
+    edges = []
+    for r in range(h + 2):
+        for c in range(w + 2):
+            x, y = (c - 1) * RES, top - (r - 1) * RES
+            if c + 1 < w + 2 and framed[r, c] != framed[r, c + 1]:
+                edges.append((x + RES, y, x + RES, y - RES))
+            if r + 1 < h + 2 and framed[r, c] != framed[r + 1, c]:
+                edges.append((x, y - RES, x + RES, y - RES))
+    return edges
+
+
+def point_segment_distance(p: np.ndarray, segs: np.ndarray) -> np.ndarray:
+    """Distance from each point in p (N, 2) to the nearest of segs (M, 4)."""
+    a, b = segs[:, :2], segs[:, 2:]
+    ab = b - a
+    t = np.clip(np.einsum("nmk,mk->nm", p[:, None, :] - a[None], ab) / np.maximum((ab**2).sum(1), 1e-12), 0, 1)
+    nearest = a[None] + t[..., None] * ab[None]
+    return np.linalg.norm(p[:, None, :] - nearest, axis=2).min(axis=1)
+
+
+def along(segs: np.ndarray, n: int = 5) -> np.ndarray:
+    t = np.linspace(0, 1, n)[None, :, None]
+    return (segs[:, None, :2] * (1 - t) + segs[:, None, 2:] * t).reshape(-1, 2)
+
+
+@settings(max_examples=60, deadline=None)
+@given(bitmaps)
+def test_walls_lie_on_the_map_boundary_and_cover_it(blocked: np.ndarray) -> None:
+    segs = np.array(wall_segments(blocked, RES, (0.0, 0.0))).reshape(-1, 4)
+    oracle = np.array(boundary_edges(blocked)).reshape(-1, 4)
+    if len(oracle) == 0:  # all wall: nothing to trace
+        assert len(segs) == 0
+        return
+    # Douglas–Peucker with a tolerance of half a cell: both ways within half a cell
+    assert point_segment_distance(along(segs), oracle).max() <= 0.5 * RES + 1e-9
+    assert point_segment_distance(along(oracle), segs).max() <= 0.5 * RES + 1e-9
+
+
+def test_an_empty_map_is_walled_by_its_border() -> None:
+    segs = wall_segments(np.zeros((30, 50), dtype=bool), 0.02, (-1.0, 2.0))
+    points = {(round(x, 9), round(y, 9)) for s in segs for x, y in (s[:2], s[2:])}
+    assert points == {(-1.0, 2.0), (0.0, 2.0), (0.0, 2.6), (-1.0, 2.6)}
+    assert len(segs) == 4
+
+
+def test_unknown_counts_as_wall() -> None:
+    pixels = np.full((20, 20), 254, dtype=np.uint8)
+    pixels[5:15, 5:15] = 205  # unknown square in the middle
+    segs = np.array(map_segments(map_from_array(pixels, resolution=0.1)))
+    inner = point_segment_distance(np.array([[0.5, 1.0], [1.5, 1.0], [1.0, 0.5], [1.0, 1.5]]), segs)
+    assert np.allclose(inner, 0)
+
+
+@settings(max_examples=40, deadline=None)
+@given(bitmaps, st.integers(1, 5))
+def test_pooling_blocks_a_cell_when_any_of_its_pixels_is_blocked(blocked: np.ndarray, k: int) -> None:
+    cells = pooled(blocked, k)
+    h, w = blocked.shape
+    assert cells.shape == (math.ceil(h / k), math.ceil(w / k))
+    for r in range(cells.shape[0]):
+        for c in range(cells.shape[1]):
+            block = blocked[r * k:(r + 1) * k, c * k:(c + 1) * k]
+            ragged = block.shape != (k, k)
+            assert cells[r, c] == (block.any() or ragged)
+
+
+def test_pool_factor_keeps_the_cell_budget() -> None:
+    for h, w, budget in [(1674, 1006, 500_000), (100, 100, 10_000), (100, 100, 9_999), (7, 3000, 50)]:
+        k = pool_factor(h, w, budget)
+        assert math.ceil(h / k) * math.ceil(w / k) <= budget
+        assert k == 1 or math.ceil(h / (k - 1)) * math.ceil(w / (k - 1)) > budget
+
+
+def test_pooled_walls_keep_every_blocked_pixel_walled() -> None:
+    rng = np.random.default_rng(3)
+    blocked = rng.random((60, 80)) < 0.1
+    segs = np.array(wall_segments(blocked, RES, (0.0, 0.0), max_cells=600))  # forces 3×3 cells
+    cell = 3 * RES
+    x0, y0, x1, y1 = segs.T
+    for r, c in zip(*np.nonzero(blocked)):
+        x, y = (c + 0.5) * RES, (60 - r - 0.5) * RES + 1e-4
+        # inside the walls: a ray to the right crosses the contours an even number of times (the
+        # border contour around the free space counts once), or within half a cell of a wall
+        straddle = (y0 > y) != (y1 > y)
+        cross = x0 + (y - y0) * (x1 - x0) / np.where(y1 == y0, 1, y1 - y0)
+        near = point_segment_distance(np.array([[x, y]]), segs)[0] <= 0.5 * cell + 1e-9
+        assert near or np.count_nonzero(straddle & (cross > x)) % 2 == 0
+
+
+def test_walls_are_static_segments_of_the_wall_type() -> None:
+    space = pymunk.Space()
+    shapes = add_walls(space, [(0.0, 0.0, 1.0, 0.0)])
+    assert [s.collision_type for s in shapes] == [WALL]
+    assert shapes[0].body is space.static_body and shapes[0].radius == WALL_RADIUS
