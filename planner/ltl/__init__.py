@@ -18,12 +18,14 @@ from planner.ltl.formula import (
     Until,
     WeakUntil,
 )
+from planner.ltl.nnf import to_nnf
 from planner.ltl.parser import parse
 from planner.ltl.printer import to_spin, to_string
 from planner.ltl.semantics import holds
+from planner.ltl.simplify import simplify
 
 __all__ = [
     "FALSE", "TRUE", "And", "Equiv", "Finally", "Formula", "Globally", "Implies", "Next", "Not",
     "Or", "Prop", "Release", "StrongRelease", "Until", "WeakUntil", "holds", "parse",
-    "to_spin", "to_string",
+    "simplify", "to_nnf", "to_spin", "to_string",
 ]

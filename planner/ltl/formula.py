@@ -82,6 +82,31 @@ class Formula:
             yield from arg.subformulas()
         yield self
 
+    def unique_subformulas(self) -> list["Formula"]:
+        """Each distinct sub-formula once, children before parents, without recursion.
+
+        The order for bottom-up algorithms (printing, evaluation, rewriting) on any depth.
+
+        >>> [str(g) for g in And(Prop("a"), Next(Prop("a"))).unique_subformulas()]
+        ['a', 'X a', 'a & X a']
+        """
+        done: set[Formula] = set()
+        order: list[Formula] = []
+        stack = [self]
+        while stack:
+            node = stack[-1]
+            if node in done:
+                stack.pop()
+                continue
+            pending = [arg for arg in reversed(node.args) if arg not in done]
+            if pending:
+                stack.extend(pending)
+                continue
+            stack.pop()
+            done.add(node)
+            order.append(node)
+        return order
+
     def props(self) -> frozenset[str]:
         """The names of the atomic propositions that occur in the formula."""
         return frozenset(f.name for f in self.subformulas() if f.op == "ap")

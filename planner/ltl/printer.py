@@ -38,17 +38,7 @@ def _level(f: Formula) -> int:
 def _bottom_up(f: Formula, show: Callable[[Formula, list[str]], str]) -> str:
     """``show(node, texts of its children)`` for every node, children first, each node once."""
     done: dict[Formula, str] = {}
-    stack = [f]
-    while stack:
-        node = stack[-1]
-        if node in done:
-            stack.pop()
-            continue
-        pending = [arg for arg in node.args if arg not in done]
-        if pending:
-            stack.extend(pending)
-            continue
-        stack.pop()
+    for node in f.unique_subformulas():
         done[node] = show(node, [done[arg] for arg in node.args])
     return done[f]
 

@@ -65,17 +65,7 @@ def evaluate(formula: Formula, prefix: Word, loop: Word) -> dict[Formula, list[b
     letters = _check_word(prefix, loop)
     n, start = len(letters), len(prefix)
     values: dict[Formula, list[bool]] = {}
-    stack = [formula]
-    while stack:
-        f = stack[-1]
-        if f in values:
-            stack.pop()
-            continue
-        pending = [arg for arg in f.args if arg not in values]
-        if pending:
-            stack.extend(pending)
-            continue
-        stack.pop()
+    for f in formula.unique_subformulas():
         values[f] = _node(f, [values[arg] for arg in f.args], letters, n, start)
     return values
 
