@@ -1,7 +1,9 @@
-"""A plan: the robot's run as a lasso, prefix then suffix forever (contracts.md ``plan``).
+"""A plan: the robot's run as a lasso, prefix then suffix forever (contracts.md ``plan``), and the
+search for the cheapest one (report §"LTL Path Planning", algorithms.md §3).
 
-The data types live here; the search that finds the cheapest plan is added by the planning
-issue (``optimal_plan``).
+:func:`optimal_plan` translates the formula, builds the product (:mod:`planner.product`) and
+runs :func:`cheapest_lasso` on it, a function of a plain weighted graph; :func:`plan_from_lasso`
+turns the lasso back into roadmap nodes. When no run exists, :func:`explain_no_plan` says why.
 
 >>> p = Plan(formula="q0 & F q1", start="q0", prefix=["q0"], suffix=["q1"],
 ...          cost=Cost(prefix=1.0, suffix=0.0, suffix_weight=1.0, total=1.0))
@@ -11,12 +13,26 @@ issue (``optimal_plan``).
 
 from __future__ import annotations
 
+import math
+import time
+from dataclasses import dataclass
 from typing import ClassVar, Literal
 
+import networkx as nx
+import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import connected_components, dijkstra
 
-from planner.errors import PlannerError
+from planner.buchi import translate
+from planner.errors import NoPlanError, PlannerError
 from planner.fileformat import FileModel
+from planner.ltl.formula import And, Formula
+from planner.ltl.parser import parse
+from planner.ltl.semantics import holds
+from planner.product import Product, build_product
+from planner.roadmap import Roadmap
+from planner.ts import TransitionSystem
 
 
 class _Part(BaseModel):
@@ -72,3 +88,444 @@ class Plan(FileModel):
     def run(self, loops: int = 1) -> list[str]:
         """The run's first nodes: the prefix, then the suffix ``loops`` times."""
         return list(self.prefix) + list(self.suffix) * loops
+
+
+@dataclass(frozen=True)
+class Lasso:
+    """A cheapest lasso of a product graph: ``path`` from an initial state to the knot (both
+    included), then ``loop`` from the knot round the cycle (the closing edge returns to
+    ``loop[0]``, which is ``path[-1]``); ``cost`` = cost(path) + λ·cost(loop)."""
+
+    path: tuple[int, ...]
+    loop: tuple[int, ...]
+    cost: float
+
+
+def _csr(n: int, src: np.ndarray, dst: np.ndarray, w: np.ndarray) -> csr_matrix:
+    """An n×n CSR matrix of the edges, sorted by (src, dst); zero costs stay explicit edges."""
+    order = np.lexsort((dst, src))
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(src, minlength=n), out=indptr[1:])
+    return csr_matrix((w[order], dst[order], indptr), shape=(n, n))
+
+
+def _walk_back(pred: np.ndarray, end: int) -> list[int]:
+    """The shortest-path tree's path to ``end``, read backwards through ``pred`` (scipy: -9999 = none)."""
+    path = [end]
+    while pred[path[-1]] >= 0:
+        path.append(int(pred[path[-1]]))
+    return path[::-1]
+
+
+def cheapest_lasso(
+    graph: csr_matrix,
+    init: np.ndarray,
+    accepting: np.ndarray,
+    *,
+    suffix_weight: float = 1.0,
+    objective: Literal["run", "classic"] = "run",
+) -> Lasso | None:
+    """The cheapest accepting lasso of a weighted graph, or ``None`` when there is none (algorithms.md §3).
+
+    ``graph`` is an N×N sparse matrix of non-negative edge costs (explicit zeros are edges),
+    ``init`` the initial states, ``accepting`` an (N,) bool array. ``objective="run"``: the
+    minimum over states x on a cycle through an accepting state of
+    dist(init, x) + λ·(cheapest cycle through x and an accepting state). ``"classic"`` (Smith et
+    al.): the knot must be the accepting state itself.
+
+    One multi-source Dijkstra from ``init``; then, for each accepting state f in a strongly
+    connected component with a cycle, in increasing order of a lower bound on the best lasso
+    through f, one forward (and for "run" one backward) Dijkstra inside f's component, cut off
+    at the best cost found so far; the loop stops when the next lower bound reaches that cost.
+    The bound uses d⁺(f), the cheapest non-empty path from f to any accepting state (one more
+    backward Dijkstra from all of them): every cycle through f costs at least d⁺(f).
+
+    >>> g = _csr(3, np.array([0, 1, 2, 2]), np.array([1, 2, 1, 2]), np.array([5.0, 1.0, 1.0, 4.0]))
+    >>> cheapest_lasso(g, np.array([0]), np.array([False, True, False]))
+    Lasso(path=(0, 1), loop=(1, 2), cost=7.0)
+    >>> cheapest_lasso(g, np.array([0]), np.array([False, False, True]), objective="classic").cost
+    8.0
+    """
+    lam = float(suffix_weight)
+    n = graph.shape[0]
+    if n == 0 or len(init) == 0:
+        return None
+    src = np.repeat(np.arange(n), np.diff(graph.indptr))
+    dst = graph.indices.astype(np.int64)
+    w = graph.data.astype(float)
+    d0, pred0, _ = dijkstra(graph, indices=np.asarray(init), min_only=True, return_predecessors=True)
+    num_comp, comp = connected_components(graph, directed=True, connection="strong")
+    cyclic = np.bincount(comp, minlength=num_comp) > 1
+    cyclic[comp[src[src == dst]]] = True
+    cand = np.flatnonzero(np.asarray(accepting) & np.isfinite(d0) & cyclic[comp])
+    if not len(cand):
+        return None
+    reverse = _csr(n, dst, src, w)
+    to_accepting = dijkstra(reverse, indices=cand, min_only=True)
+    plus = np.full(n, np.inf)
+    np.minimum.at(plus, src, w + to_accepting[dst])
+    plus = plus[cand]
+    if objective == "classic":
+        bound = d0[cand] + lam * plus
+    elif lam >= 1.0:
+        bound = np.maximum(d0[cand] + (lam - 1.0) * plus, lam * plus)
+    else:
+        bound = lam * np.maximum(d0[cand], plus)
+    by_comp = np.argsort(comp, kind="stable")
+    node_ptr = np.searchsorted(comp[by_comp], np.arange(num_comp + 1))
+    inside = np.flatnonzero(comp[src] == comp[dst])
+    inside = inside[np.argsort(comp[src[inside]], kind="stable")]
+    edge_ptr = np.searchsorted(comp[src[inside]], np.arange(num_comp + 1))
+    best, found = np.inf, None
+    parts: dict[int, tuple[np.ndarray, csr_matrix, csr_matrix]] = {}
+    for k in np.lexsort((cand, bound)):
+        if bound[k] >= best:
+            break
+        f = int(cand[k])
+        c = int(comp[f])
+        if c not in parts:
+            members = by_comp[node_ptr[c] : node_ptr[c + 1]]
+            edges = inside[edge_ptr[c] : edge_ptr[c + 1]]
+            a, b = np.searchsorted(members, src[edges]), np.searchsorted(members, dst[edges])
+            m = len(members)
+            parts[c] = (members, _csr(m, a, b, w[edges]), _csr(m, b, a, w[edges]))
+        members, sub, sub_reverse = parts[c]
+        local = int(np.searchsorted(members, f))
+        floor = d0[f] if objective == "classic" else d0[members].min()
+        limit = (best - floor) / lam if np.isfinite(best) else np.inf
+        fwd, pred_fwd = dijkstra(sub, indices=local, limit=limit, return_predecessors=True)
+        ins = sub_reverse.indices[sub_reverse.indptr[local] : sub_reverse.indptr[local + 1]]
+        around = fwd[ins] + sub_reverse.data[sub_reverse.indptr[local] : sub_reverse.indptr[local + 1]]
+        closing = int(ins[np.argmin(around)])
+        cycle = float(around.min())
+        if objective == "classic":
+            knot, value, pred_bwd = local, d0[f] + lam * cycle, None
+        else:
+            bwd, pred_bwd = dijkstra(sub_reverse, indices=local, limit=limit, return_predecessors=True)
+            values = d0[members] + lam * (fwd + bwd)
+            values[local] = d0[f] + lam * cycle
+            knot = int(np.argmin(values))
+            value = float(values[knot])
+        if value < best:
+            best, found = value, (members, local, knot, closing, pred_fwd, pred_bwd)
+    if found is None:
+        return None
+    members, local, knot, closing, pred_fwd, pred_bwd = found
+    if knot == local:
+        loop = _walk_back(pred_fwd, closing)
+    else:
+        to_f = _walk_back(pred_bwd, knot)[::-1]
+        loop = to_f + _walk_back(pred_fwd, knot)[1:-1]
+    loop_states = tuple(int(members[i]) for i in loop)
+    path = tuple(_walk_back(pred0, loop_states[0]))
+    return Lasso(path=path, loop=loop_states, cost=float(best))
+
+
+def _canonical(prefix: list[str], suffix: list[str]) -> tuple[list[str], list[str]]:
+    """The shortest lasso of the same run: the loop's smallest period, the prefix's tail folded in.
+
+    >>> _canonical(["a", "b", "c"], ["d", "c", "d", "c"])
+    (['a', 'b'], ['c', 'd'])
+    """
+    n = len(suffix)
+    period = next(p for p in range(1, n + 1) if n % p == 0 and suffix == suffix[:p] * (n // p))
+    prefix, suffix = list(prefix), suffix[:period]
+    while prefix and prefix[-1] == suffix[-1]:
+        suffix = [prefix.pop()] + suffix[:-1]
+    return prefix, suffix
+
+
+def _without_waits(prefix: list[str], suffix: list[str]) -> tuple[list[str], list[str]]:
+    """The lasso with every wait (a node repeated at the next step) left out.
+
+    >>> _without_waits(["a", "a", "b"], ["c", "c", "b", "b"])
+    (['a'], ['b', 'c'])
+    """
+    prefix, suffix = _canonical(prefix, suffix)
+    loop = [q for j, q in enumerate(suffix) if j == 0 or q != suffix[j - 1]]
+    if len(loop) > 1 and loop[-1] == loop[0]:
+        loop.pop()
+    path = [q for i, q in enumerate(prefix) if i == 0 or q != prefix[i - 1]]
+    if path and path[-1] == loop[0]:
+        path.pop()
+    return _canonical(path, loop)
+
+
+def plan_from_lasso(
+    product: Product,
+    lasso: Lasso,
+    *,
+    formula: Formula,
+    suffix_weight: float = 1.0,
+    objective: Literal["run", "classic"] = "run",
+    timing_ms: dict[str, float] | None = None,
+) -> Plan:
+    """The :class:`Plan` of a product lasso: node ids, with extra edges expanded, and its cost.
+
+    The cost is recomputed on the roadmap walk (algorithms.md §3), so an extra edge is charged
+    what its nodes cost. For ``objective="run"`` the lasso is reduced to the shortest one of the
+    same run (:func:`_canonical`), and its waits are left out when the run without them still
+    satisfies ``formula`` (waits cost nothing, so the search has no reason to avoid them);
+    ``"classic"`` keeps Smith et al.'s shape.
+    """
+    ts = product.ts
+    path_nodes = product.walk(lasso.path)
+    loop_nodes = product.walk(list(lasso.loop) + [lasso.loop[0]])[:-1]
+    prefix = [ts.ids[q] for q in path_nodes[:-1]]
+    suffix = [ts.ids[q] for q in loop_nodes]
+    if objective == "run":
+        prefix, suffix = _canonical(prefix, suffix)
+        path, loop = _without_waits(prefix, suffix)
+        if (path, loop) != (prefix, suffix) and holds(
+            formula, [ts.labels[ts.index[q]] for q in path], [ts.labels[ts.index[q]] for q in loop]
+        ):
+            prefix, suffix = path, loop
+    cost_prefix = ts.walk_cost(prefix + suffix[:1])
+    cost_suffix = ts.walk_cost(suffix + suffix[:1])
+    return Plan(
+        formula=str(formula),
+        start=ts.ids[ts.init],
+        prefix=prefix,
+        suffix=suffix,
+        cost=Cost(
+            prefix=cost_prefix,
+            suffix=cost_suffix,
+            suffix_weight=suffix_weight,
+            total=cost_prefix + suffix_weight * cost_suffix,
+        ),
+        automaton=Size(states=product.ba.num_states, edges=product.ba.num_edges),
+        product=Size(states=product.num_states, edges=product.num_edges),
+        timing_ms=dict(timing_ms or {}),
+    )
+
+
+def _check_options(suffix_weight: float, objective: str) -> None:
+    if not (isinstance(suffix_weight, (int, float)) and math.isfinite(suffix_weight) and suffix_weight > 0):
+        raise PlannerError("suffix weight", repr(suffix_weight), "must be a positive number")
+    if objective not in ("run", "classic"):
+        raise PlannerError("objective", repr(objective), "must be 'run' or 'classic'")
+
+
+def optimal_plan(
+    roadmap: Roadmap,
+    formula: str | Formula,
+    *,
+    start: str | None = None,
+    suffix_weight: float = 1.0,
+    objective: Literal["run", "classic"] = "run",
+) -> Plan:
+    """The cheapest run of ``roadmap`` from ``start`` that satisfies ``formula`` (algorithms.md §3).
+
+    Raises :class:`~planner.errors.NoPlanError` with the reason when no run satisfies it, and
+    the package's other errors on bad input (a formula that does not parse, an unknown start).
+
+    >>> rm = Roadmap.model_validate({"nodes": [{"id": f"q{i}", "x": i, "y": 0} for i in range(3)],
+    ...     "edges": [{"u": "q0", "v": "q1"}, {"u": "q1", "v": "q2"}]})
+    >>> p = optimal_plan(rm, "q0 & G F q2 & G F q0")
+    >>> p.prefix, p.suffix, p.cost.total
+    ([], ['q0', 'q1', 'q2', 'q1'], 4.0)
+    """
+    _check_options(suffix_weight, objective)
+    tree = parse(formula) if isinstance(formula, str) else formula
+    ts = TransitionSystem.from_roadmap(roadmap, start)
+    clock = time.perf_counter()
+    ba = translate(tree)
+    translated = time.perf_counter()
+    product = build_product(ts, ba)
+    built = time.perf_counter()
+    lasso = cheapest_lasso(
+        product.graph(), product.init, product.accepting, suffix_weight=suffix_weight, objective=objective
+    )
+    if lasso is None:
+        raise NoPlanError(explain_no_plan(ts, tree))
+    searched = time.perf_counter()
+    timing = {
+        "translate": (translated - clock) * 1e3,
+        "product": (built - translated) * 1e3,
+        "search": (searched - built) * 1e3,
+    }
+    return plan_from_lasso(
+        product, lasso, formula=tree, suffix_weight=suffix_weight, objective=objective, timing_ms=timing
+    )
+
+
+# --- Why there is no plan -------------------------------------------------------------------
+
+MAX_PAIRS_CONJUNCTS = 10
+"""Above this many top-level conjuncts, pairs are not tried one by one."""
+
+
+def _has_run(ts: TransitionSystem, formula: Formula) -> bool:
+    """Whether some run of ``ts`` from its start satisfies ``formula`` (no costs needed)."""
+    product = build_product(ts, translate(formula))
+    if not product.num_states:
+        return False
+    graph = product.graph()
+    num_comp, comp = connected_components(graph, directed=True, connection="strong")
+    cyclic = np.bincount(comp, minlength=num_comp) > 1
+    loops = product.src == product.dst
+    cyclic[comp[product.src[loops]]] = True
+    return bool(np.any(product.accepting & cyclic[comp]))
+
+
+def _language_empty(formula: Formula) -> bool:
+    """Whether no word at all satisfies ``formula``: no accepting cycle in its automaton."""
+    ba = translate(formula)
+    g = nx.DiGraph()
+    g.add_nodes_from(range(ba.num_states))
+    g.add_edges_from((s, t) for s, guard, t in ba.edges if any(pos & neg == 0 for pos, neg in guard))
+    live = set().union(*(nx.descendants(g, s) | {s} for s in ba.initial)) if ba.initial else set()
+    for part in nx.strongly_connected_components(g.subgraph(live)):
+        if part & ba.accepting and (len(part) > 1 or any(g.has_edge(s, s) for s in part)):
+            return False
+    return True
+
+
+def _conjuncts(formula: Formula) -> list[Formula]:
+    """The top-level conjuncts of ``formula``, left to right."""
+    out, todo = [], [formula]
+    while todo:
+        f = todo.pop()
+        if f.op == "&":
+            todo.extend(reversed(f.args))
+        else:
+            out.append(f)
+    return out
+
+
+def _positive_props(formula: Formula) -> set[str]:
+    """Propositions that occur under an even number of negations (ones the run may need to meet)."""
+    out: set[str] = set()
+    todo = [(formula, True)]
+    while todo:
+        f, positive = todo.pop()
+        if f.op == "ap":
+            if positive:
+                out.add(f.name)
+        elif f.op == "!":
+            todo.append((f.args[0], not positive))
+        elif f.op == "->":
+            todo += [(f.args[0], not positive), (f.args[1], positive)]
+        elif f.op == "<->":
+            todo += [(a, p) for a in f.args for p in (True, False)]
+        else:
+            todo += [(a, positive) for a in f.args]
+    return out
+
+
+def _next_goals(formula: Formula) -> list[tuple[Formula, int, str]]:
+    """``X…X p`` parts of the formula reached through ``&``, ``|`` and ``->`` only: (part, steps, p)."""
+    out, todo = [], [formula]
+    while todo:
+        f = todo.pop()
+        if f.op in ("&", "|"):
+            todo.extend(f.args)
+        elif f.op == "->":
+            todo.append(f.args[1])
+        elif f.op == "X":
+            steps, inner = 0, f
+            while inner.op == "X":
+                steps, inner = steps + 1, inner.args[0]
+            if inner.op == "ap":
+                out.append((f, steps, inner.name))
+    return out
+
+
+def _within(ts: TransitionSystem, steps: int) -> set[int]:
+    """TS nodes the robot can be at after exactly ``steps`` steps (waiting allowed): a breadth-first search."""
+    seen, frontier = {ts.init}, [ts.init]
+    for _ in range(steps):
+        fresh = [int(j) for i in frontier for j in ts.neighbors(i) if int(j) not in seen]
+        frontier = list(dict.fromkeys(fresh))
+        seen.update(frontier)
+        if not frontier:
+            break
+    return seen
+
+
+GERUNDS = {"visit": "visiting", "reach": "reaching", "stay": "staying", "avoid": "avoiding",
+           "be": "being", "start": "starting", "satisfy": "satisfying"}
+
+
+def _while(f: Formula) -> str:
+    """:func:`_describe` after "while": its first verb as a gerund ("always avoiding q2")."""
+    words = _describe(f).split(" ")
+    k = next(i for i, word in enumerate(words) if word in GERUNDS)
+    words[k] = GERUNDS[words[k]]
+    return " ".join(words)
+
+
+def _describe(f: Formula) -> str:
+    """A short English phrase for a common formula shape ("visit q1 infinitely often")."""
+
+    def name(g: Formula) -> str:
+        return g.name if g.op == "ap" else f"`{g}`"
+
+    a = f.args[0] if f.args else None
+    if f.op == "ap":
+        return f"start in {f.name}"
+    if f.op == "!" and a.op == "ap":
+        return f"start outside {a.name}"
+    if f.op == "G" and a.op == "F":
+        return f"visit {name(a.args[0])} infinitely often"
+    if f.op == "F" and a.op == "G":
+        return f"stay in {name(a.args[0])} forever from some time on"
+    if f.op == "G" and a.op == "!":
+        return f"always avoid {name(a.args[0])}"
+    if f.op == "G":
+        return f"always stay in {name(a)}"
+    if f.op == "F":
+        return f"reach {name(a)}"
+    if f.op == "X":
+        return f"be in {name(a)} after one step"
+    if f.op == "U" and a.op == "!":
+        return f"avoid {name(a.args[0])} until reaching {name(f.args[1])}"
+    if f.op == "U":
+        return f"stay in {name(a)} until reaching {name(f.args[1])}"
+    return f"satisfy `{f}`"
+
+
+def _explain_part(ts: TransitionSystem, part: Formula) -> str:
+    """Why one conjunct alone has no run from the start."""
+    start = ts.ids[ts.init]
+    if _language_empty(part):
+        return f"`{part}` is unsatisfiable: no run of any robot satisfies it"
+    reachable = set(ts.ids[i] for i in _within(ts, ts.num_states))
+    for p in sorted(_positive_props(part)):
+        holders = [ts.ids[i] for i, label in enumerate(ts.labels) if p in label]
+        if not holders:
+            return f"{p} is not on the roadmap (no node has the proposition {p})"
+        if not reachable.intersection(holders):
+            return f"{p} is not reachable from {start}"
+    for sub, steps, p in _next_goals(part):
+        near = _within(ts, steps)
+        if not any(p in ts.labels[i] for i in near):
+            where = "next to" if steps == 1 else f"within {steps} steps of"
+            return f"`{sub}`: {p} is not {where} {start}"
+    if part.op == "ap":
+        return f"the run starts at {start}, where {part.name} does not hold"
+    return f"no run from {start} can {_describe(part)}"
+
+
+def explain_no_plan(ts: TransitionSystem, formula: Formula) -> str:
+    """Why no run of ``ts`` from its start satisfies ``formula``, in words a user understands.
+
+    Tried in order: the formula is unsatisfiable; one top-level conjunct alone has no run (a
+    proposition nowhere or out of reach, ``X p`` with p too far, the start's label); two
+    conjuncts conflict ("no run can visit q1 infinitely often while always avoiding q2");
+    otherwise all of them together.
+    """
+    if _language_empty(formula):
+        return "the formula is unsatisfiable: no run of any robot satisfies it"
+    parts = list(dict.fromkeys(_conjuncts(formula)))
+    for part in parts:
+        if not _has_run(ts, part):
+            return _explain_part(ts, part)
+    start = ts.ids[ts.init]
+    if len(parts) <= MAX_PAIRS_CONJUNCTS:
+        for i, a in enumerate(parts):
+            for b in parts[i + 1 :]:
+                if not _has_run(ts, And(a, b)):
+                    return f"no run from {start} can {_describe(a)} while {_while(b)}"
+    phrases = [_describe(p) for p in parts]
+    return f"no run from {start} can {', '.join(phrases[:-1])} and {phrases[-1]} at once"

@@ -1,10 +1,18 @@
-"""``eltlvis plan ROADMAP (--formula F | --graph G) [--sketch S]… [--start N] [--suffix-weight L]``."""
+"""``eltlvis plan ROADMAP (--formula F | --graph G) [--sketch S]… [--start N] [--suffix-weight L]``.
+
+Prints the optimal plan as the contracts.md ``plan`` JSON. No plan: exit 3 with
+``{"plan": null, "reason": …}`` (done by :func:`eltlvis_web.cli.main`).
+"""
 
 from __future__ import annotations
 
 import argparse
 
-from eltlvis_web.commands import not_built
+from eltlvis_web.commands import emit
+from planner.errors import SketchError
+from planner.ltlvis import SpecGraph, to_formula
+from planner.plan import optimal_plan
+from planner.roadmap import Roadmap
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -19,4 +27,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    return not_built("plan", 4)
+    if args.sketch:
+        raise SketchError(
+            "plan", "--sketch", "planning with sketches is not built yet (issue 7); plan without --sketch"
+        )
+    roadmap = Roadmap.load(args.roadmap)
+    formula = args.formula if args.formula is not None else to_formula(SpecGraph.load(args.graph))
+    plan = optimal_plan(roadmap, formula, start=args.start, suffix_weight=args.suffix_weight)
+    emit(plan.model_dump(mode="json"))
+    return 0
