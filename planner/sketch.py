@@ -1,0 +1,678 @@
+"""Sketch matching: resampling, CWPD and the Best Matching Path (report §"Sketch Path").
+
+A user drags a stroke ``p^u`` over the map. It is resampled (algorithms.md §4), framed by the
+positions of the roadmap nodes nearest to its ends (``q_start``, ``q_end``) into ``p^0``, and
+matched to the walk of the same length that follows it best (the BMP, algorithms.md §5):
+
+- ``cwpd(ts, samples, walk)``: the Component-Wise Path Distance of a given walk (Eq. 1).
+- ``best_matching_path(ts, samples, start, end)``: the walk of minimal CWPD. The default,
+  ``method="exact"``, is a dynamic program over the states (current node, last node left),
+  i.e. one state per directed edge plus one resting state per node; ``method="paper"`` keeps
+  one walk per node as the report's Alg. 1–2 do (not exact; kept to show the difference).
+- ``match_sketch(ts, points)``: nearest end nodes, resampling and matching in one call.
+- ``SketchMatcher``: the same, one raw point at a time, for live feedback while drawing.
+
+>>> from planner.roadmap import Roadmap
+>>> rm = Roadmap.model_validate({"nodes": [{"id": "a", "x": 0, "y": 0}, {"id": "b", "x": 1, "y": 0},
+...     {"id": "c", "x": 1, "y": 1}], "edges": [{"u": "a", "v": "b"}, {"u": "b", "v": "c"}]})
+>>> m = match_sketch(rm, [(0, 0.1), (0.5, 0.1), (0.9, 0.1), (0.9, 0.5), (1.0, 0.9)], distance=0.3)
+>>> m.nodes, round(m.cwpd, 3)
+(('a', 'b', 'c'), 0.4)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import ClassVar, Iterator, Literal, Sequence
+
+import numpy as np
+from pydantic import FiniteFloat
+
+from planner.errors import SketchError
+from planner.fileformat import FileModel
+from planner.roadmap import Roadmap
+from planner.ts import TransitionSystem
+
+DEFAULT_ANGLE_DEG = 30.0
+SMALL_STATES = 48
+"""Graphs with at most this many DP states run the dynamic program in plain Python: at the
+report's size (6 nodes) numpy's per-call overhead costs more than the arithmetic."""
+CHUNK_CELLS = 1 << 19
+"""Segment distances are computed for this many (sample, segment) pairs at a time."""
+
+
+class Sketch(FileModel):
+    """A sketch file: the raw stroke in map metres (contracts.md, "Sketch").
+
+    >>> Sketch.model_validate({"format": "eltlvis-sketch", "version": 1, "points": [[0, 0], [1, 2]]}).points
+    ((0.0, 0.0), (1.0, 2.0))
+    """
+
+    FORMAT: ClassVar[str] = "eltlvis-sketch"
+    ERROR: ClassVar[type[SketchError]] = SketchError
+    WHAT: ClassVar[str] = "sketch"
+
+    format: Literal["eltlvis-sketch"] = "eltlvis-sketch"
+    version: int = 1
+    points: tuple[tuple[FiniteFloat, FiniteFloat], ...]
+
+
+@dataclass(frozen=True)
+class Match:
+    """A Best Matching Path: ``path[i]`` is the node matched to sample ``samples[i]`` (``p^0``)."""
+
+    path: tuple[str, ...]
+    nodes: tuple[str, ...]
+    """``path`` with consecutive repeats collapsed: the places the robot passes."""
+    cwpd: float
+    samples: tuple[tuple[float, float], ...]
+    start: str
+    end: str
+    method: str
+
+    def to_json(self) -> dict[str, object]:
+        """The contracts.md ``match`` output (without ``time_ms``, which the caller measures)."""
+        return {
+            "start": self.start,
+            "end": self.end,
+            "samples": [list(p) for p in self.samples],
+            "path": list(self.path),
+            "nodes": list(self.nodes),
+            "cwpd": self.cwpd,
+            "method": self.method,
+        }
+
+
+# ---------------------------------------------------------------------------------------------
+# Input checks
+
+
+def _as_ts(roadmap: Roadmap | TransitionSystem) -> TransitionSystem:
+    if isinstance(roadmap, TransitionSystem):
+        return roadmap
+    if not roadmap.nodes:
+        raise SketchError("roadmap", "nodes", "the roadmap has no nodes; add nodes in Roadmap mode before sketching")
+    return TransitionSystem.from_roadmap(roadmap)
+
+
+def _as_points(points: object, what: str) -> np.ndarray:
+    try:
+        array = np.asarray(points, dtype=float)
+    except (TypeError, ValueError):
+        raise SketchError("sketch", what, "expected a list of [x, y] points") from None
+    if array.ndim != 2 or array.shape[1] != 2:
+        if array.size == 0:
+            array = array.reshape(0, 2)
+        else:
+            raise SketchError("sketch", what, f"expected a list of [x, y] points, got shape {array.shape}")
+    if len(array) < 2:
+        raise SketchError(
+            "sketch", what, f"a sketch needs at least 2 points, got {len(array)}: drag from one node to another"
+        )
+    bad = np.flatnonzero(~np.isfinite(array).all(axis=1))
+    if len(bad):
+        raise SketchError("sketch", f"{what}[{bad[0]}]", f"not a finite number: {array[bad[0]].tolist()}")
+    return array
+
+
+def _check_settings(distance: float, angle_deg: float) -> None:
+    if not (isinstance(distance, (int, float)) and math.isfinite(distance) and distance > 0):
+        raise SketchError("sketch", "distance", f"the sample spacing must be a positive number of metres, got {distance!r}")
+    if not (isinstance(angle_deg, (int, float)) and 0 <= angle_deg <= 180):
+        raise SketchError("sketch", "angle", f"the heading change must be between 0 and 180 degrees, got {angle_deg!r}")
+
+
+def _node_index(ts: TransitionSystem, node: str, what: str) -> int:
+    if node not in ts.index:
+        raise SketchError("sketch", what, f"no such node {node!r} in the roadmap")
+    return ts.index[node]
+
+
+# ---------------------------------------------------------------------------------------------
+# Resampling (algorithms.md §4)
+
+
+def default_distance(roadmap: Roadmap | TransitionSystem) -> float:
+    """d_m's default: half the median length of the roadmap's edges (algorithms.md §4).
+
+    >>> from planner.roadmap import Roadmap
+    >>> default_distance(Roadmap.model_validate({"nodes": [{"id": "a", "x": 0, "y": 0},
+    ...     {"id": "b", "x": 3, "y": 4}], "edges": [{"u": "a", "v": "b"}]}))
+    2.5
+    """
+    ts = _as_ts(roadmap)
+    if len(ts.edge_u) == 0:
+        raise SketchError("roadmap", "edges", "the roadmap has no edges for a sketch to follow; add edges in Roadmap mode")
+    lengths = np.hypot(*(ts.pos[ts.edge_u] - ts.pos[ts.edge_v]).T)
+    return float(np.median(lengths)) / 2
+
+
+class _Resampler:
+    """The keep-or-drop rule of algorithms.md §4 for one point at a time (first point kept)."""
+
+    def __init__(self, first: np.ndarray, distance: float, angle_deg: float) -> None:
+        self.kept: list[tuple[float, float]] = [(float(first[0]), float(first[1]))]
+        self.distance = distance
+        self.angle = math.radians(angle_deg)
+        self.heading: tuple[float, float] | None = None
+
+    def offer(self, point: np.ndarray) -> bool:
+        """Keep ``point`` as an inner sample if the rule says so; return whether it was kept."""
+        lx, ly = self.kept[-1]
+        dx, dy = float(point[0]) - lx, float(point[1]) - ly
+        step = math.hypot(dx, dy)
+        keep = step >= self.distance
+        if not keep and self.heading is not None and step >= self.distance / 4:
+            hx, hy = self.heading
+            keep = math.atan2(abs(hx * dy - hy * dx), hx * dx + hy * dy) >= self.angle
+        if keep:
+            self.heading = (dx, dy)
+            self.kept.append((lx + dx, ly + dy))
+        return keep
+
+
+def resample(points: Sequence[Sequence[float]] | np.ndarray, distance: float,
+             angle_deg: float = DEFAULT_ANGLE_DEG) -> np.ndarray:
+    """The kept points of a raw stroke, in order (algorithms.md §4; the report's d_m and θ_m).
+
+    The first and last points are always kept. A later point is kept when it is at least
+    ``distance`` from the last kept point, or when the heading turns by at least ``angle_deg``
+    since the last kept segment and the point is at least ``distance / 4`` away (so jitter of
+    the finger never passes).
+
+    >>> resample([(0, 0), (0.4, 0), (1, 0), (1.2, 0), (1.2, 0.3), (1.2, 0.35)], 1.0).tolist()
+    [[0.0, 0.0], [1.0, 0.0], [1.2, 0.3], [1.2, 0.35]]
+    """
+    array = _as_points(points, "points")
+    _check_settings(distance, angle_deg)
+    rule = _Resampler(array[0], float(distance), float(angle_deg))
+    for point in array[1:-1]:
+        rule.offer(point)
+    return np.array(rule.kept + [tuple(array[-1])], dtype=float)
+
+
+def nearest_node(ts: TransitionSystem, point: Sequence[float] | np.ndarray) -> int:
+    """The index of the node nearest to ``point`` (the first such node on ties)."""
+    return int(np.argmin(np.hypot(ts.pos[:, 0] - point[0], ts.pos[:, 1] - point[1])))
+
+
+# ---------------------------------------------------------------------------------------------
+# CWPD of a given walk (Eq. 1, with algorithms.md §5's errata)
+
+
+def _segment_distance(p: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    rx, ry = p[0] - a[0], p[1] - a[1]
+    length2 = dx * dx + dy * dy
+    t = 0.0 if length2 == 0 else min(1.0, max(0.0, (rx * dx + ry * dy) / length2))
+    return math.hypot(rx - t * dx, ry - t * dy)
+
+
+def cwpd(roadmap: Roadmap | TransitionSystem, samples: Sequence[Sequence[float]] | np.ndarray,
+         walk: Sequence[str]) -> float:
+    """Σ_i dist(p^0_i, segment(u_i, w_i)) where u_i is the last node the walk left (Eq. 1).
+
+    Sample 0 costs 0 (it is ``q_start`` itself); while the walk has not moved the segment is
+    the point ``w_i``. ``walk`` must have one node per sample, each step a wait or an edge.
+
+    >>> from planner.roadmap import Roadmap
+    >>> rm = Roadmap.model_validate({"nodes": [{"id": "a", "x": 0, "y": 0}, {"id": "b", "x": 2, "y": 0}],
+    ...                              "edges": [{"u": "a", "v": "b"}]})
+    >>> cwpd(rm, [(0, 0), (1, 1), (2, 1), (2, 0)], ["a", "b", "b", "b"])
+    2.0
+    """
+    ts = _as_ts(roadmap)
+    array = _as_points(samples, "samples")
+    if len(walk) != len(array):
+        raise SketchError("walk", "", f"has {len(walk)} nodes but there are {len(array)} samples; give one node per sample")
+    idx = [_node_index(ts, node, f"walk[{i}]") for i, node in enumerate(walk)]
+    pos = [tuple(p) for p in ts.pos.tolist()]
+    pts = [tuple(p) for p in array.tolist()]
+    left = idx[0]
+    total = 0.0
+    for i in range(1, len(idx)):
+        if idx[i] != idx[i - 1]:
+            if idx[i] not in ts.neighbors(idx[i - 1]):
+                raise SketchError("walk", f"step {i}", f"{walk[i - 1]} and {walk[i]} are not joined by an edge")
+            left = idx[i - 1]
+        total += _segment_distance(pts[i], pos[left], pos[idx[i]])
+    return total
+
+
+# ---------------------------------------------------------------------------------------------
+# The dynamic program's graph: states and segments as arrays
+
+
+class _Graph:
+    """The DP states of a TS as arrays. State e (0 ≤ e < E) is "at edge_v[e], came from
+    edge_u[e]", state E+e the reverse, state 2E+v "resting at v" (the walk has not moved yet).
+    Segment columns: the E edges, then the M nodes as points."""
+
+    def __init__(self, ts: TransitionSystem) -> None:
+        m, e = ts.num_states, len(ts.edge_u)
+        self.ts, self.m, self.e, self.d, self.s = ts, m, e, 2 * e, 2 * e + m
+        eu, ev = ts.edge_u.astype(np.int64), ts.edge_v.astype(np.int64)
+        nodes = np.arange(m)
+        self.node = np.concatenate([ev, eu, nodes])
+        """The current node of each state."""
+        self.left = np.concatenate([eu, ev, nodes])
+        """The node each state's walk left last (itself for a resting state)."""
+        self.column = np.concatenate([np.arange(e), np.arange(e), e + nodes])
+        a = np.concatenate([ts.pos[eu], ts.pos])
+        delta = np.concatenate([ts.pos[ev] - ts.pos[eu], np.zeros((m, 2))])
+        length2 = (delta**2).sum(axis=1)
+        self.ax, self.ay = a[:, 0].copy(), a[:, 1].copy()
+        self.dx, self.dy = delta[:, 0].copy(), delta[:, 1].copy()
+        self.inv = np.divide(1.0, length2, out=np.zeros_like(length2), where=length2 > 0)
+        self.at_ptr = np.concatenate([[0], np.cumsum(np.bincount(self.node, minlength=m))])
+        self.at_flat = np.argsort(self.node, kind="stable")
+        self.dir_node = self.node[: self.d]
+        self.dir_left = self.left[: self.d]
+        self.rest = np.arange(self.d, self.s)
+        self.state_dtype = np.uint16 if self.s < 2**16 else np.uint32
+        self.small = self.s <= SMALL_STATES
+        if self.small:
+            self.at_lists = [self.at(v) for v in range(m)]
+            self.dir_left_column = list(zip(self.dir_left.tolist(), self.column[: self.d].tolist()))
+            self.out_lists = [
+                sorted((int(self.node[st]), int(st)) for st in np.flatnonzero(self.dir_left == j)) for j in range(m)
+            ]
+
+    def at(self, v: int) -> list[int]:
+        """The states at node ``v``, in increasing order."""
+        return self.at_flat[self.at_ptr[v] : self.at_ptr[v + 1]].tolist()
+
+    def costs(self, samples: np.ndarray) -> np.ndarray:
+        """dist(p, segment) for every sample (rows) and segment column (edges, then nodes)."""
+        rx = samples[:, 0:1] - self.ax
+        ry = samples[:, 1:2] - self.ay
+        t = (rx * self.dx + ry * self.dy) * self.inv
+        np.clip(t, 0.0, 1.0, out=t)
+        rx -= t * self.dx
+        ry -= t * self.dy
+        rx *= rx
+        ry *= ry
+        rx += ry
+        return np.sqrt(rx, out=rx)
+
+    def cost_rows(self, samples: np.ndarray) -> Iterator[np.ndarray]:
+        """``costs`` row by row, computed in blocks so that memory stays bounded."""
+        rows = max(1, CHUNK_CELLS // (self.e + self.m))
+        for first in range(0, len(samples), rows):
+            yield from self.costs(samples[first : first + rows])
+
+
+# ---------------------------------------------------------------------------------------------
+# The exact dynamic program over (node, last node left), algorithms.md §5
+
+
+Row = tuple[Sequence[bool], Sequence[int]]
+"""The back-pointers of one sample: ``waited`` per directed state, ``best`` state per node."""
+
+
+def _start_values(graph: _Graph, start: int) -> np.ndarray | list[float]:
+    """Before any move only the resting state at ``start`` is reached, at cost 0 (sample 0)."""
+    values = np.full(graph.s, np.inf)
+    values[graph.d + start] = 0.0
+    return values.tolist() if graph.small else values
+
+
+def _exact_step(graph: _Graph, values: np.ndarray, cost: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One sample: the new values and the back-pointers (``waited``, ``best``).
+
+    ``best[u]`` is the state at node u of least value (ties: the lowest state); every move out
+    of u extends it. A directed state (u→v) waits (keeps its value) or is entered from
+    ``best[u]``, waiting on ties; a resting state can only wait. Then each state pays the
+    distance from the sample to its segment."""
+    d, e = graph.d, graph.e
+    dir_values = values[:d]
+    mins = values[d:].copy()
+    np.minimum.at(mins, graph.dir_node, dir_values)
+    best = np.where(values[d:] == mins, graph.rest, graph.s)
+    ties = np.flatnonzero(dir_values == mins[graph.dir_node])
+    np.minimum.at(best, graph.dir_node[ties], ties)
+    moves = mins[graph.dir_left]
+    waited = dir_values <= moves
+    new = np.empty(graph.s)
+    np.minimum(dir_values, moves, out=new[:d])
+    new[:e] += cost[:e]
+    new[e:d] += cost[:e]
+    np.add(values[d:], cost[e:], out=new[d:])
+    return new, waited, best.astype(graph.state_dtype)
+
+
+def _exact_step_small(graph: _Graph, values: list[float], cost: list[float]) -> tuple[list[float], list[bool], list[int]]:
+    """``_exact_step`` on plain lists: the same arithmetic and the same ties."""
+    d, e = graph.d, graph.e
+    mins, best = [], []
+    for states in graph.at_lists:
+        low, arg = math.inf, states[0]
+        for st in states:
+            if values[st] < low:
+                low, arg = values[st], st
+        mins.append(low)
+        best.append(arg)
+    new = [0.0] * graph.s
+    waited = [False] * d
+    for st, (left, col) in enumerate(graph.dir_left_column):
+        move = mins[left]
+        if values[st] <= move:
+            new[st] = values[st] + cost[col]
+            waited[st] = True
+        else:
+            new[st] = move + cost[col]
+    for v in range(graph.m):
+        new[d + v] = values[d + v] + cost[e + v]
+    return new, waited, best
+
+
+def _steps(graph: _Graph, values: np.ndarray | list[float],
+           samples: np.ndarray) -> Iterator[tuple[np.ndarray | list[float], Row]]:
+    """The exact DP over ``samples``: yield (values, back-pointers) after each sample."""
+    if graph.small:
+        for cost in graph.costs(samples).tolist():
+            values, waited, best = _exact_step_small(graph, values, cost)
+            yield values, (waited, best)
+    else:
+        for cost in graph.cost_rows(samples):
+            values, waited, best = _exact_step(graph, values, cost)
+            yield values, (waited, best)
+
+
+def _finish(graph: _Graph, values: np.ndarray | list[float], end: int, sample: np.ndarray) -> tuple[float, int, int]:
+    """The last sample, for the states at ``end`` only: (value, final state, its predecessor).
+
+    Same rules and ties as ``_exact_step``; ties between final states go to the lowest."""
+    cost = graph.costs(sample.reshape(1, 2))[0].tolist()
+    result = (math.inf, graph.s, graph.s)
+    for st in graph.at(end):
+        previous, value = st, float(values[st])
+        if st < graph.d:
+            for before in graph.at(int(graph.dir_left[st])):
+                if float(values[before]) < value:
+                    previous, value = before, float(values[before])
+        value += cost[int(graph.column[st])]
+        if value < result[0]:
+            result = (value, st, previous)
+    return result
+
+
+def _walk_back(graph: _Graph, final: int, previous: int, rows: Sequence[Row]) -> list[int]:
+    """The node indices of the walk that ends in state ``final`` after state ``previous``;
+    ``rows`` are the back-pointers of the samples in between, oldest first."""
+    states = [final, previous]
+    state = previous
+    dir_left = graph.dir_left
+    for waited, best in reversed(rows):
+        if state < graph.d and not waited[state]:
+            state = int(best[dir_left[state]])
+        states.append(state)
+    node = graph.node
+    return [int(node[st]) for st in reversed(states)]
+
+
+def _exact(graph: _Graph, samples: np.ndarray, start: int, end: int) -> tuple[float, list[int]]:
+    """The BMP by the exact DP: (its CWPD, its node indices), or (inf, []) if there is none."""
+    values = _start_values(graph, start)
+    rows = []
+    for values, row in _steps(graph, values, samples[1:-1]):
+        rows.append(row)
+    value, final, previous = _finish(graph, values, end, samples[-1])
+    if not math.isfinite(value):
+        return value, []
+    return value, _walk_back(graph, final, previous, rows)
+
+
+# ---------------------------------------------------------------------------------------------
+# The report's table (Alg. 1–2): one walk per node
+
+
+def _paper_small(graph: _Graph, samples: np.ndarray, start: int) -> tuple[list[float], list[list[int]]]:
+    """Alg. 1–2 as printed, on lists: per node j one walk (its value, its state)."""
+    values = [math.inf] * graph.m
+    values[start] = 0.0
+    state = list(range(graph.d, graph.s))
+    column = graph.column.tolist()
+    rows = []
+    for cost in graph.costs(samples).tolist():
+        new = [math.inf] * graph.m
+        new_state = list(state)
+        source = list(range(graph.m))
+        for j in range(graph.m):
+            if values[j] == math.inf:
+                continue
+            candidate = values[j] + cost[column[state[j]]]
+            if candidate < new[j]:
+                new[j], new_state[j], source[j] = candidate, state[j], j
+            for k, st in graph.out_lists[j]:
+                candidate = values[j] + cost[column[st]]
+                if candidate < new[k]:
+                    new[k], new_state[k], source[k] = candidate, st, j
+        values, state = new, new_state
+        rows.append(source)
+    return values, rows
+
+
+def _paper_numpy(graph: _Graph, samples: np.ndarray, start: int) -> tuple[np.ndarray, list[np.ndarray]]:
+    """``_paper_small`` vectorized over directed edges, with the same ties."""
+    m, d, s = graph.m, graph.d, graph.s
+    values = np.full(m, np.inf)
+    values[start] = 0.0
+    state = graph.rest.copy()
+    own = np.arange(m) * s
+    dir_left, dir_node, dir_column = graph.dir_left, graph.dir_node, graph.column[:d]
+    rows = []
+    for cost in graph.cost_rows(samples):
+        wait = values + cost[graph.column[state]]
+        move = values[dir_left] + cost[dir_column]
+        best = wait.copy()
+        np.minimum.at(best, dir_node, move)
+        key = np.where(wait == best, own + state, np.iinfo(np.int64).max)
+        ties = np.flatnonzero(move == best[dir_node])
+        np.minimum.at(key, dir_node[ties], dir_left[ties] * s + ties)
+        source, state = np.divmod(key, s)
+        values = best
+        rows.append(source.astype(graph.state_dtype))
+    return values, rows
+
+
+def _paper(graph: _Graph, samples: np.ndarray, start: int, end: int) -> tuple[float, list[int]]:
+    """The report's table method, with erratum 1 fixed (a move from q_j to q_k extends the walk
+    that ends at q_j) and U-turns allowed (algorithms.md §5). Candidates for a node are
+    compared in the order of Alg. 2's loop over j with a strict ``<``: ties go to the lowest j.
+    Not exact: walks that reach a node through different edges are merged."""
+    values, rows = (_paper_small if graph.small else _paper_numpy)(graph, samples[1:], start)
+    if not math.isfinite(values[end]):
+        return math.inf, []
+    walk = [end]
+    for source in reversed(rows):
+        walk.append(int(source[walk[-1]]))
+    return float(values[end]), walk[::-1]
+
+
+# ---------------------------------------------------------------------------------------------
+# Public matching
+
+
+METHODS = {"exact": _exact, "paper": _paper}
+
+
+def _hops(ts: TransitionSystem, start: int, end: int) -> int | None:
+    """The fewest edges from ``start`` to ``end``, or None if ``end`` cannot be reached."""
+    seen = {start: 0}
+    frontier = [start]
+    while frontier and end not in seen:
+        nxt = []
+        for u in frontier:
+            for v in ts.neighbors(u).tolist():
+                if v not in seen:
+                    seen[v] = seen[u] + 1
+                    nxt.append(v)
+        frontier = nxt
+    return seen.get(end)
+
+
+def _no_walk(ts: TransitionSystem, start: int, end: int, n: int) -> SketchError:
+    a, b = ts.ids[start], ts.ids[end]
+    hops = _hops(ts, start, end)
+    if hops is None:
+        return SketchError(
+            "sketch", f"end node {b}",
+            f"no roadmap path joins {a} to {b}: end the stroke near a node connected to {a}, or add edges in Roadmap mode",
+        )
+    return SketchError(
+        "sketch", f"{n} samples",
+        f"the stroke is too short: going from {a} to {b} takes {hops} moves on the roadmap but {n} samples "
+        f"allow only {n - 1}; draw a longer stroke, or lower the sample spacing",
+    )
+
+
+def _match(graph: _Graph, samples: np.ndarray, start: int, end: int, method: str) -> Match:
+    if method not in METHODS:
+        raise SketchError("sketch", "method", f"unknown method {method!r}: use 'exact' or 'paper'")
+    value, walk = METHODS[method](graph, samples, start, end)
+    if not walk:
+        raise _no_walk(graph.ts, start, end, len(samples))
+    ids = graph.ts.ids
+    path = tuple(ids[i] for i in walk)
+    nodes = tuple(q for i, q in enumerate(path) if i == 0 or q != path[i - 1])
+    return Match(path, nodes, value, tuple(map(tuple, samples.tolist())), ids[start], ids[end], method)
+
+
+def best_matching_path(roadmap: Roadmap | TransitionSystem, samples: Sequence[Sequence[float]] | np.ndarray,
+                       start: str, end: str, method: str = "exact") -> Match:
+    """The walk from ``start`` to ``end`` with one node per sample of least CWPD (the BMP).
+
+    ``samples`` is p^0 (its first and last points are normally the positions of ``start`` and
+    ``end``). ``method="exact"``: the dynamic program over (node, last node left), O(N·E) time
+    and O(N·M) back-pointers (algorithms.md §5). ``method="paper"``: the report's Alg. 1–2.
+    ``SketchError`` if no walk of that length joins the two nodes.
+
+    >>> from planner.roadmap import Roadmap
+    >>> rm = Roadmap.model_validate({"nodes": [{"id": "a", "x": 0, "y": 0}, {"id": "b", "x": 2, "y": 0}],
+    ...                              "edges": [{"u": "a", "v": "b"}]})
+    >>> best_matching_path(rm, [(0, 0), (0.2, 0.1), (1.9, 0.1), (2, 0)], "a", "b").path
+    ('a', 'b', 'b', 'b')
+    """
+    ts = _as_ts(roadmap)
+    array = _as_points(samples, "samples")
+    return _match(_Graph(ts), array, _node_index(ts, start, "start"), _node_index(ts, end, "end"), method)
+
+
+def match_sketch(roadmap: Roadmap | TransitionSystem, points: Sequence[Sequence[float]] | np.ndarray, *,
+                 distance: float | None = None, angle_deg: float = DEFAULT_ANGLE_DEG,
+                 method: str = "exact") -> Match:
+    """Match a raw stroke: q_start / q_end are the nodes nearest its first / last point, p^0 is
+    (q_start, resampled stroke…, q_end) and the result its BMP (report §"Sketch Path").
+
+    ``distance`` (d_m) defaults to half the median edge length, ``angle_deg`` (θ_m) to 30°."""
+    ts = _as_ts(roadmap)
+    raw = _as_points(points, "points")
+    kept = resample(raw, default_distance(ts) if distance is None else distance, angle_deg)
+    start, end = nearest_node(ts, raw[0]), nearest_node(ts, raw[-1])
+    samples = np.vstack([ts.pos[start], kept, ts.pos[end]])
+    return _match(_Graph(ts), samples, start, end, method)
+
+
+class SketchMatcher:
+    """``match_sketch`` one raw point at a time, for live feedback while the user draws.
+
+    ``extend(point)`` adds the next raw point of the stroke and advances the exact DP by one
+    sample, O(E). The *current* match is what ``match_sketch`` (exact) returns for the points so
+    far: the best walk from q_start (the node nearest the first point) to the node nearest the
+    latest point, over the samples kept so far plus the latest point. ``best()`` gives it (it
+    raises ``SketchError`` while no walk fits, e.g. before the second point); ``current`` gives
+    it or ``None``.
+
+    >>> from planner.roadmap import Roadmap
+    >>> rm = Roadmap.model_validate({"nodes": [{"id": "a", "x": 0, "y": 0}, {"id": "b", "x": 2, "y": 0}],
+    ...                              "edges": [{"u": "a", "v": "b"}]})
+    >>> matcher = SketchMatcher(rm, distance=0.5)
+    >>> for x in (0.0, 0.6, 1.2, 1.8):
+    ...     matcher.extend((x, 0.1))
+    >>> matcher.best().nodes
+    ('a', 'b')
+    """
+
+    def __init__(self, roadmap: Roadmap | TransitionSystem, *, distance: float | None = None,
+                 angle_deg: float = DEFAULT_ANGLE_DEG) -> None:
+        self.ts = _as_ts(roadmap)
+        self.distance = default_distance(self.ts) if distance is None else distance
+        self.angle_deg = angle_deg
+        _check_settings(self.distance, angle_deg)
+        self._graph = _Graph(self.ts)
+        self._rule: _Resampler | None = None
+        self._start = 0
+        self._values: np.ndarray | list[float] = []
+        self._rows: list[Row] = []
+        self._latest: np.ndarray | None = None
+        self._pending: tuple[np.ndarray | list[float], Row] | None = None
+        self._count = 0
+        self._cached: Match | SketchError | None = None
+
+    @property
+    def count(self) -> int:
+        """How many raw points the stroke has so far."""
+        return self._count
+
+    def extend(self, point: Sequence[float] | np.ndarray) -> None:
+        """Add the stroke's next raw point (map metres)."""
+        p = np.asarray(point, dtype=float).reshape(-1)
+        if p.shape != (2,) or not np.isfinite(p).all():
+            raise SketchError("sketch", f"points[{self._count}]", f"expected a finite [x, y] point, got {point!r}")
+        if self._rule is None:
+            self._rule = _Resampler(p, float(self.distance), float(self.angle_deg))
+            self._start = nearest_node(self.ts, p)
+            self._values = _start_values(self._graph, self._start)
+            kept = True
+        else:
+            kept = self._rule.offer(p)
+        step = next(_steps(self._graph, self._values, p.reshape(1, 2)))
+        if kept:
+            self._values, row = step
+            self._rows.append(row)
+            self._pending = None
+        else:
+            self._pending = step
+        self._latest = p
+        self._count += 1
+        self._cached = None
+
+    def best(self) -> Match:
+        """The current match (see the class); ``SketchError`` if there is none yet."""
+        if self._cached is None:
+            self._cached = self._compute()
+        if isinstance(self._cached, SketchError):
+            raise self._cached
+        return self._cached
+
+    @property
+    def current(self) -> Match | None:
+        """The current match, or ``None`` while no walk fits the stroke."""
+        try:
+            return self.best()
+        except SketchError:
+            return None
+
+    def _compute(self) -> Match | SketchError:
+        if self._count < 2 or self._rule is None or self._latest is None:
+            return SketchError(
+                "sketch", "points", f"a sketch needs at least 2 points, got {self._count}: drag from one node to another"
+            )
+        graph, ts = self._graph, self.ts
+        end = nearest_node(ts, self._latest)
+        values, rows, inner = self._values, self._rows, list(self._rule.kept)
+        if self._pending is not None:
+            values, row = self._pending
+            rows = rows + [row]
+            inner.append(tuple(self._latest.tolist()))
+        samples = np.vstack([ts.pos[self._start], np.array(inner), ts.pos[end]])
+        value, final, previous = _finish(graph, values, end, ts.pos[end])
+        if not math.isfinite(value):
+            return _no_walk(ts, self._start, end, len(samples))
+        walk = _walk_back(graph, final, previous, rows)
+        ids = ts.ids
+        path = tuple(ids[i] for i in walk)
+        nodes = tuple(q for i, q in enumerate(path) if i == 0 or q != path[i - 1])
+        return Match(path, nodes, value, tuple(map(tuple, samples.tolist())), ids[self._start], ids[end], "exact")
