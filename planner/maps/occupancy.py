@@ -139,6 +139,30 @@ class OccupancyMap:
         out[inside] = self.distance_to_obstacle[v[inside], u[inside]]
         return _plain(out)
 
+    def segment_clearance(self, a: Any, b: Any) -> Any:
+        """Least ``clearance`` along each straight segment a→b, sampled every half pixel.
+
+        ``a`` and ``b`` are (x, y) points or (K, 2) arrays of them; the answer is a number or a
+        (K,) array. With sample step h = res/2, every point of the segment is within
+        ``res/√2 + h/2 < res`` of the centre of a sampled pixel, so a segment whose answer is at
+        least ``c + res`` keeps ``c`` from every not-free pixel centre everywhere.
+
+        >>> m = map_from_array(np.full((5, 9), 254, np.uint8), resolution=0.1)
+        >>> round(m.segment_clearance((0.15, 0.25), (0.75, 0.25)), 3)
+        0.2
+        """
+        a2 = np.asarray(a, dtype=float).reshape(-1, 2)
+        b2 = np.asarray(b, dtype=float).reshape(-1, 2)
+        step = self.resolution / 2
+        counts = np.ceil(np.hypot(*(b2 - a2).T) / step).astype(np.int64) + 1
+        owner = np.repeat(np.arange(len(a2)), counts)
+        starts = np.cumsum(counts) - counts
+        t = (np.arange(counts.sum()) - starts[owner]) / np.maximum(counts[owner] - 1, 1)
+        points = a2[owner] + (b2 - a2)[owner] * t[:, None]
+        values = np.asarray(self.clearance(points[:, 0], points[:, 1]), dtype=float).reshape(-1)
+        least = np.minimum.reduceat(values, starts) if len(a2) else np.zeros(0)
+        return float(least[0]) if np.ndim(a) == 1 else least
+
     def is_free(self, x: Any, y: Any) -> Any:
         """Whether each world point lies on a free pixel (outside the image: not free)."""
         return _plain(np.asarray(self.clearance(x, y)) > 0)
