@@ -85,9 +85,10 @@ def operator_problem(slot: str, value: object) -> str:
     if value in DOMAINS[slot]:
         return ""
     names = [v for v in DOMAINS[slot] if v is not None]
-    choices = ", ".join(names[:-1]) + " or " + names[-1] if None not in DOMAINS[slot] else (
-        ", ".join(names) + " or null (ε)"
-    )
+    if None in DOMAINS[slot]:
+        choices = ", ".join(names) + " or null (ε)"
+    else:
+        choices = ", ".join(names[:-1]) + " or " + names[-1]
     got = "null" if value is None else repr(value)
     rule = "rule 1: " if slot == "bo1" else ""
     return f"{rule}{slot} must be {choices}, got {got}"
@@ -155,9 +156,9 @@ def next_choices(partial: Mapping[str, str | None] | Sequence[str | None]) -> di
     >>> next_choices({"to2": "NEXT"})["to1"]
     (None, 'FUTURE', 'ALWAYS')
     """
-    fixed = dict(partial) if isinstance(partial, Mapping) else dict(zip(SLOTS, partial))
     if not isinstance(partial, Mapping) and len(partial) > len(SLOTS):
         raise SpecError("edge label", "choice", f"at most four operators, got {len(partial)}")
+    fixed = dict(partial) if isinstance(partial, Mapping) else dict(zip(SLOTS, partial))
     for slot, value in fixed.items():
         if slot not in DOMAINS:
             raise SpecError("edge label", repr(slot), "unknown slot: the slots are bo1, bo2, to2, to1")
@@ -448,7 +449,8 @@ def to_formula(graph: SpecGraph) -> str:
 
     T(v0) is followed by `` & F lit(v)`` (green) or `` & G lit(v)`` (red) for every node not
     reachable from v0, in creation order. The output never relies on operator precedence
-    between binary operators (only on prefix operators binding tightest).
+    between binary operators (only on prefix operators binding tightest), and it always parses:
+    a graph whose formula would nest deeper than the parser reads is refused.
 
     >>> g = add_node(add_node(SpecGraph(), "q0", 0, 0), "obs", 1, 1, "red")
     >>> to_formula(g), to_formula(add_edge(g, "n0", "n1"))
@@ -468,6 +470,12 @@ def to_formula(graph: SpecGraph) -> str:
         text = f"({text})"
     for node in rest:
         text += f" & {'G' if node.color == 'red' else 'F'} {lits[node.id]}"
+    try:
+        parse(text)
+    except FormulaSyntaxError as exc:
+        raise SpecError(
+            "specification", "graph", f"the formula cannot be planned ({exc.why}); shorten the longest chain of edges"
+        ) from None
     return text
 
 

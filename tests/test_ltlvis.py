@@ -396,6 +396,14 @@ def test_a_graph_with_too_many_paths_is_refused() -> None:
         to_formula(dense)
 
 
+def test_a_chain_too_long_to_parse_is_refused() -> None:
+    ids = [f"q{i}" for i in range(120)]
+    chain = spec(green(*ids), list(zip(ids, ids[1:], [D] * 119)))
+    with pytest.raises(SpecError, match=r"the formula cannot be planned \(formula nested more than"):
+        to_formula(chain)
+    assert parse(to_formula(spec(green(*ids[:90]), list(zip(ids, ids[1:90], [D] * 89)))))
+
+
 # ---- editing helpers -----------------------------------------------------------------------
 
 
