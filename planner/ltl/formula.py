@@ -109,7 +109,7 @@ class Formula:
 
     def props(self) -> frozenset[str]:
         """The names of the atomic propositions that occur in the formula."""
-        return frozenset(f.name for f in self.subformulas() if f.op == "ap")
+        return frozenset(f.name for f in self.unique_subformulas() if f.op == "ap")
 
 
 TRUE = Formula("true")
