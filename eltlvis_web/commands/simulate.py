@@ -18,7 +18,7 @@ import numpy as np
 
 from eltlvis_web.commands import emit
 from planner.atomic import write_text_atomic
-from planner.errors import PlannerError
+from planner.errors import MapError
 from planner.maps import OccupancyMap, load_map, load_map_bytes
 from planner.plan import Plan
 from planner.roadmap import Roadmap
@@ -42,7 +42,7 @@ def roadmap_map(roadmap: Roadmap, roadmap_file: Path) -> OccupancyMap | None:
     if yaml_file.is_file():
         return load_map(yaml_file)
     if not image.is_file():
-        raise PlannerError(f"roadmap {roadmap_file}", "map.image", f"no map image {image} (give --map)")
+        raise MapError(f"roadmap {roadmap_file}", "map.image", f"no map image {image} (give --map)")
     return load_map_bytes(image.read_bytes(), name=image.name, resolution=roadmap.map.resolution,
                           origin=roadmap.map.origin)
 

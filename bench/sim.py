@@ -1,0 +1,86 @@
+"""Benchmark of the simulated TurtleBot (issue 9): wall tracing per map, and runs vs real time.
+
+Run: ``.venv/bin/python bench/sim.py``. Prints two tables (markdown); ``docs/sim.md`` keeps them.
+The report gives no simulator figures (its robot was real); the targets are issue 9's: at
+least 50× faster than real time headless, the 1006×1674 px warehouse map traced in about a second.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+
+from planner.maps import load_map
+from planner.plan import Cost, Plan
+from planner.roadmap import Roadmap
+from robot_sim import Simulation
+from robot_sim.world import MAX_CELLS, map_segments, pool_factor, wall_segments
+
+ROOT = Path(__file__).resolve().parent.parent
+LAB = ROOT / "maps" / "lab"
+REAL = ROOT.parent / "shared" / "real-maps"
+
+
+def best_of(repeats: int, work) -> float:
+    times = []
+    for _ in range(repeats):
+        began = time.perf_counter()
+        work()
+        times.append(time.perf_counter() - began)
+    return min(times)
+
+
+def walls_table() -> None:
+    maps = [("lab", LAB / "lab.yaml")] + [(n, REAL / f"{n}.yaml") for n in ("turtlebot3_world", "depot", "warehouse")]
+    print("| map | pixels | cell (px) | segments | trace (ms) | trace at full resolution (ms) |")
+    print("|---|---|---|---|---|---|")
+    for name, path in maps:
+        if not path.is_file():
+            print(f"| {name} | absent ({path}) | | | | |")
+            continue
+        occupancy = load_map(path)
+        k = pool_factor(occupancy.height, occupancy.width)
+        segments = map_segments(occupancy)
+        seconds = best_of(3, lambda: map_segments(occupancy))
+        full = best_of(1, lambda: wall_segments(~occupancy.free, occupancy.resolution, occupancy.origin,
+                                                max_cells=occupancy.height * occupancy.width))
+        print(f"| {name} | {occupancy.width}×{occupancy.height} | {k} | {len(segments)} | "
+              f"{seconds * 1e3:.0f} | {full * 1e3:.0f} |")
+    print(f"\ncells traced at most: {MAX_CELLS:,}; target: warehouse in about 1 s\n")
+
+
+def run_table() -> None:
+    occupancy = load_map(LAB / "lab.yaml")
+    roadmap = Roadmap.load(LAB / "lab.roadmap.json")
+    plan = Plan(formula="q0 && G F (q1 && F q2)", start="q0", prefix=["q0", "q1", "q3"],
+                suffix=["q2", "q3", "q1", "q3"], cost=Cost(prefix=0, suffix=0, total=0))
+    segments = map_segments(occupancy)
+    print("| run | dt (s) | loops | simulated (s) | wall (s) | × real time | steps | µs/step | distance (m) | collisions |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for dt, loops in [(1 / 60, 2), (1 / 30, 2), (1 / 60, 10)]:
+        walls, factors, last = [], [], None
+        for seed in range(3):
+            began = time.perf_counter()
+            sim = Simulation(roadmap, plan, occupancy_map=occupancy, loops=loops, seed=seed, segments=segments)
+            while not sim.done:
+                sim.step(dt)
+            last = sim.result()
+            wall = time.perf_counter() - began
+            walls.append(wall)
+            factors.append(last.duration / wall)
+        steps = len(last.trajectory) - 1
+        wall = statistics.median(walls)
+        print(f"| lab, experiment 2 | {dt:.4f} | {loops} | {last.duration:.1f} | {wall:.3f} | "
+              f"{statistics.median(factors):.0f} | {steps} | {wall / steps * 1e6:.0f} | "
+              f"{last.distance:.2f} | {last.collisions} |")
+    print("\nwall time excludes tracing the walls (done once per map); median of seeds 0–2; "
+          "target: ≥ 50× real time\n")
+
+
+if __name__ == "__main__":
+    np.set_printoptions(precision=3)
+    walls_table()
+    run_table()
