@@ -17,7 +17,10 @@ Acceptance is state-based: a run is accepting when it visits ``accepting`` infin
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Iterable
+from typing import Iterable, Sequence
+
+from planner.buchi.scc import strongly_connected_components
+from planner.errors import PlannerError
 
 Cube = tuple[int, int]
 Guard = tuple[Cube, ...]
@@ -70,3 +73,46 @@ class BuchiAutomaton:
             hit = tuple(sorted({dst for guard, dst in self.out_edges(state) if guard_holds(guard, letter)}))
             self._succ[key] = hit
         return hit
+
+    def accepts(self, prefix: Sequence[Iterable[str]], loop: Sequence[Iterable[str]]) -> bool:
+        """Whether the automaton accepts the lasso word ``prefix · loop^ω`` (sets of true props).
+
+        The product of the automaton with the word's positions is searched for a reachable cycle
+        through an accepting state; letters are read one per position, the first by the
+        initial state.
+
+        >>> ba = BuchiAutomaton(aps=("a",), num_states=1, initial=(0,), accepting=frozenset({0}),
+        ...                     edges=((0, ((1, 0),), 0),))
+        >>> ba.accepts([], [{"a"}]), ba.accepts([{"a"}], [set()])
+        (True, False)
+        """
+        if not loop:
+            raise PlannerError("word", "loop", "the loop of a lasso word must not be empty")
+        letters = [self.letter(props) for props in [*prefix, *loop]]
+        size, back = len(letters), len(prefix)
+        ids: dict[tuple[int, int], int] = {}
+        succ: list[list[int]] = []
+        nodes: list[tuple[int, int]] = []
+        todo = []
+        for s in self.initial:
+            if (s, 0) not in ids:
+                ids[(s, 0)] = len(nodes)
+                nodes.append((s, 0))
+                succ.append([])
+                todo.append((s, 0))
+        while todo:
+            s, i = todo.pop()
+            here = ids[(s, i)]
+            j = i + 1 if i + 1 < size else back
+            for t in self.successors(s, letters[i]):
+                node = (t, j)
+                k = ids.get(node)
+                if k is None:
+                    k = ids[node] = len(nodes)
+                    nodes.append(node)
+                    succ.append([])
+                    todo.append(node)
+                succ[here].append(k)
+        comp = strongly_connected_components(succ)
+        cyclic = {comp[u] for u, targets in enumerate(succ) for v in targets if comp[v] == comp[u]}
+        return any(nodes[u][0] in self.accepting and comp[u] in cyclic for u in range(len(nodes)))

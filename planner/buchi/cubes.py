@@ -1,0 +1,85 @@
+"""Boolean guards as sets of cubes over proposition indices (the labels of every automaton here).
+
+A cube ``(pos, neg)`` is a conjunction of literals: bit ``i`` of ``pos`` means proposition ``i``
+is true, bit ``i`` of ``neg`` that it is false. A guard is a tuple of cubes read as their
+disjunction. Guards are never expanded into letters, so ten propositions cost what two do.
+
+>>> a, b = (0b01, 0), (0b10, 0)
+>>> cube_and(a, (0, 0b01)) is None
+True
+>>> simplify_guard(((0b11, 0), (0b01, 0b10)))
+((1, 0),)
+>>> guard_covers(((0b01, 0), (0, 0b01)), (0, 0))
+True
+"""
+
+from __future__ import annotations
+
+from typing import Iterable
+
+from planner.buchi.automaton import Cube, Guard
+
+
+def cube_and(a: Cube, b: Cube) -> Cube | None:
+    """The conjunction of two cubes, or ``None`` when it is unsatisfiable."""
+    pos, neg = a[0] | b[0], a[1] | b[1]
+    return None if pos & neg else (pos, neg)
+
+
+def cube_implies(a: Cube, b: Cube) -> bool:
+    """Whether every letter of cube ``a`` satisfies cube ``b`` (``b``'s literals are ``a``'s)."""
+    return a[0] & b[0] == b[0] and a[1] & b[1] == b[1]
+
+
+def simplify_guard(cubes: Iterable[Cube]) -> Guard:
+    """A small equivalent guard: subsumed cubes removed, cubes that differ in one literal merged.
+
+    The result is sorted, so equal inputs give equal guards.
+    """
+    work = set(cubes)
+    changed = True
+    while changed:
+        changed = False
+        merged = set()
+        for pos, neg in work:
+            for bit in _bits(pos):
+                if (pos & ~bit, neg | bit) in work:
+                    merged.add((pos & ~bit, neg))
+            for bit in _bits(neg):
+                if (pos | bit, neg & ~bit) in work:
+                    merged.add((pos, neg & ~bit))
+        if merged - work:
+            work |= merged
+            changed = True
+        kept = {c for c in work if not any(d != c and cube_implies(c, d) for d in work)}
+        if kept != work:
+            work = kept
+            changed = True
+    return tuple(sorted(work))
+
+
+def guard_covers(guard: Guard, cube: Cube) -> bool:
+    """Whether every letter of ``cube`` satisfies ``guard`` (Shannon expansion, no letter lists)."""
+    relevant = [c for c in guard if not (c[0] & cube[1] or c[1] & cube[0])]
+    if not relevant:
+        return False
+    if any(cube_implies(cube, c) for c in relevant):
+        return True
+    fixed = cube[0] | cube[1]
+    free = (relevant[0][0] | relevant[0][1]) & ~fixed
+    bit = free & -free
+    return guard_covers(relevant, (cube[0] | bit, cube[1])) and guard_covers(
+        relevant, (cube[0], cube[1] | bit)
+    )
+
+
+def guard_implies(a: Guard, b: Guard) -> bool:
+    """Whether every letter that satisfies guard ``a`` satisfies guard ``b``."""
+    return all(guard_covers(b, cube) for cube in a)
+
+
+def _bits(mask: int) -> Iterable[int]:
+    while mask:
+        bit = mask & -mask
+        yield bit
+        mask ^= bit

@@ -1,0 +1,108 @@
+"""TGBA → state-based Büchi automaton: SCC pruning, then degeneralization by levels.
+
+First the TGBA's strongly connected components are classified (Somenzi & Bloem 2000 §4; Spot's
+``scc_filter``): a component is *accepting* when a cycle inside it can visit every acceptance
+set, i.e. no eventuality is put off by all of its edges. States that cannot reach an accepting
+component are removed; acceptance sets that an accepting component satisfies on every edge are
+ignored there, and edges between components carry no acceptance at all.
+
+Then each state ``q`` of an accepting component with ``k`` relevant sets becomes copies
+``(q, level)``, ``0 <= level <= k``: an edge advances the level past every set it belongs to,
+in order, and the copies at level ``k`` are the accepting states (a copy at level ``k`` moves on
+as if at level 0). A component with ``k = 0`` is accepting everywhere; states of the other
+components get one non-accepting copy. Entering a component reuses a copy that exists already
+(Spot's "level cache"), since any entry level is correct there.
+
+>>> from planner.buchi.tgba import build_tgba
+>>> from planner.ltl.formula import Finally, Globally, Prop
+>>> ba = degeneralize(build_tgba(Globally(Finally(Prop("a"))), ("a",)))
+>>> ba.num_states, sorted(ba.accepting)
+(2, [1])
+"""
+
+from __future__ import annotations
+
+from planner.buchi.automaton import BuchiAutomaton, Cube
+from planner.buchi.cubes import simplify_guard
+from planner.buchi.scc import strongly_connected_components
+from planner.buchi.tgba import Tgba
+
+
+def degeneralize(tgba: Tgba, formula: str = "") -> BuchiAutomaton:
+    """The state-based Büchi automaton with the language of ``tgba``."""
+    n = len(tgba.states)
+    succ: list[list[int]] = [[] for _ in range(n)]
+    for src, _, dst, _ in tgba.edges:
+        succ[src].append(dst)
+    comp = strongly_connected_components(succ)
+    num_comp = max(comp) + 1
+    internal = [False] * num_comp
+    all_prom = [-1] * num_comp
+    any_prom = [0] * num_comp
+    for src, _, dst, prom in tgba.edges:
+        c = comp[src]
+        if comp[dst] == c:
+            internal[c] = True
+            all_prom[c] &= prom
+            any_prom[c] |= prom
+    accepting_comp = [internal[c] and all_prom[c] == 0 for c in range(num_comp)]
+    useful = _can_reach(n, tgba.edges, [q for q in range(n) if accepting_comp[comp[q]]])
+    if not useful[0]:
+        return BuchiAutomaton(tgba.aps, 1, (0,), frozenset(), (), formula)
+    sets = [
+        [1 << e for e in range(tgba.num_sets) if any_prom[c] >> e & 1] if accepting_comp[c] else []
+        for c in range(num_comp)
+    ]
+    out: list[list[tuple[Cube, int, int]]] = [[] for _ in range(n)]
+    for src, guard, dst, prom in tgba.edges:
+        if useful[src] and useful[dst]:
+            out[src].extend((cube, dst, prom) for cube in guard)
+
+    ids: dict[tuple[int, int], int] = {(0, 0): 0}
+    first_copy = {0: 0}
+    todo = [(0, 0)]
+    edges: dict[tuple[int, int], list[Cube]] = {}
+    while todo:
+        q, level = todo.pop()
+        src = ids[(q, level)]
+        c = comp[q]
+        relevant = sets[c]
+        start = 0 if level == len(relevant) else level
+        for cube, dst, prom in out[q]:
+            if comp[dst] == c:
+                j = start
+                while j < len(relevant) and not prom & relevant[j]:
+                    j += 1
+                target = (dst, j)
+            else:
+                target = (dst, first_copy.get(dst, 0))
+            tid = ids.get(target)
+            if tid is None:
+                tid = ids[target] = len(ids)
+                first_copy.setdefault(target[0], target[1])
+                todo.append(target)
+            edges.setdefault((src, tid), []).append(cube)
+    accepting = frozenset(
+        i for (q, level), i in ids.items() if accepting_comp[comp[q]] and level == len(sets[comp[q]])
+    )
+    ba_edges = tuple(
+        (src, simplify_guard(cubes), dst) for (src, dst), cubes in sorted(edges.items())
+    )
+    return BuchiAutomaton(tgba.aps, len(ids), (0,), accepting, ba_edges, formula)
+
+
+def _can_reach(n: int, edges: tuple, targets: list[int]) -> list[bool]:
+    """Which states can reach one of ``targets`` (backward search)."""
+    pred: list[list[int]] = [[] for _ in range(n)]
+    for src, _, dst, _ in edges:
+        pred[dst].append(src)
+    seen = [False] * n
+    for t in targets:
+        seen[t] = True
+    stack = list(targets)
+    while stack:
+        for p in pred[stack.pop()]:
+            if not seen[p]:
+                seen[p] = True
+                stack.append(p)
+    return seen

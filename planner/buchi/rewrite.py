@@ -1,0 +1,227 @@
+"""Negation normal form with the translator's rewriting (LTL2BA §2; Somenzi & Bloem 2000 §3).
+
+:func:`nnf` pushes negations down to the propositions (``!`` only in front of an ``ap``), removes
+``->`` and ``<->``, and simplifies bottom-up with equivalences that make automata smaller:
+constants, idempotence, ``F F a = F a``, ``G a & G b = G (a & b)``, ``F a | F b = F (a | b)``,
+``X a & X b = X (a & b)``, ``a U e = e`` for a purely eventual ``e``, ``a R u = u`` for a purely
+universal ``u``, ``G u = u``, ``F e = e``. Operators kept: ``! & | X F G U R W M``.
+
+*Purely eventual* formulas hold now as soon as they hold at some later position (``F a``),
+*purely universal* ones keep holding once they hold (``G a``); Etessami & Holzmann 2000.
+``F`` and ``G`` are not distributed over ``|`` and ``&``: the opposite direction (merging) is
+what keeps the number of obligations, hence of automaton states, small.
+
+>>> from planner.ltl.formula import Finally, Globally, Implies, Not, Prop
+>>> print(nnf(Not(Implies(Prop("a"), Finally(Finally(Prop("b")))))))
+a & G !b
+>>> print(nnf(Finally(Globally(Finally(Prop("a"))))))
+G F a
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+from planner.ltl.formula import FALSE, TRUE, Formula
+
+
+def nnf(f: Formula) -> Formula:
+    """The simplified negation normal form of ``f`` (same models)."""
+    return _nnf(f, False)
+
+
+@lru_cache(maxsize=65536)
+def _nnf(f: Formula, negate: bool) -> Formula:
+    op = f.op
+    if op == "ap":
+        return Formula("!", (f,)) if negate else f
+    if op == "true":
+        return FALSE if negate else TRUE
+    if op == "false":
+        return TRUE if negate else FALSE
+    if op == "!":
+        return _nnf(f.args[0], not negate)
+    if op == "X":
+        return mk_next(_nnf(f.args[0], negate))
+    if op == "F":
+        inner = _nnf(f.args[0], negate)
+        return mk_globally(inner) if negate else mk_finally(inner)
+    if op == "G":
+        inner = _nnf(f.args[0], negate)
+        return mk_finally(inner) if negate else mk_globally(inner)
+    a, b = f.args
+    if op == "->":
+        return mk_and(_nnf(a, False), _nnf(b, True)) if negate else mk_or(_nnf(a, True), _nnf(b, False))
+    if op == "<->":
+        pa, na, pb, nb = _nnf(a, False), _nnf(a, True), _nnf(b, False), _nnf(b, True)
+        if negate:
+            return mk_or(mk_and(pa, nb), mk_and(na, pb))
+        return mk_or(mk_and(pa, pb), mk_and(na, nb))
+    x, y = _nnf(a, negate), _nnf(b, negate)
+    dual = {"&": "|", "|": "&", "U": "R", "R": "U", "W": "M", "M": "W"}
+    return BUILD[dual[op] if negate else op](x, y)
+
+
+@lru_cache(maxsize=65536)
+def is_eventual(f: Formula) -> bool:
+    """Purely eventual: ``F a``, ``a U e``, ``a M e`` and ``G``/``X``/``&``/``|`` of such."""
+    op = f.op
+    if op == "F" or op == "true" or op == "false":
+        return True
+    if op == "U":
+        return f.args[0] == TRUE or is_eventual(f.args[1])
+    if op == "M":
+        return f.args[1] == TRUE or is_eventual(f.args[0]) and is_eventual(f.args[1])
+    if op in ("G", "X"):
+        return is_eventual(f.args[0])
+    if op in ("&", "|"):
+        return is_eventual(f.args[0]) and is_eventual(f.args[1])
+    return False
+
+
+@lru_cache(maxsize=65536)
+def is_universal(f: Formula) -> bool:
+    """Purely universal: ``G a``, ``a R u``, ``a W u`` and ``F``/``X``/``&``/``|`` of such."""
+    op = f.op
+    if op == "G" or op == "true" or op == "false":
+        return True
+    if op == "R":
+        return f.args[0] == FALSE or is_universal(f.args[1])
+    if op == "W":
+        return f.args[1] == FALSE or is_universal(f.args[0]) and is_universal(f.args[1])
+    if op in ("F", "X"):
+        return is_universal(f.args[0])
+    if op in ("&", "|"):
+        return is_universal(f.args[0]) and is_universal(f.args[1])
+    return False
+
+
+def _negation(f: Formula) -> Formula | None:
+    """The complement of a literal, else ``None``."""
+    if f.op == "ap":
+        return Formula("!", (f,))
+    if f.op == "!":
+        return f.args[0]
+    return None
+
+
+def mk_and(a: Formula, b: Formula) -> Formula:
+    if a == FALSE or b == FALSE:
+        return FALSE
+    if a == TRUE:
+        return b
+    if b == TRUE or a == b:
+        return a
+    if _negation(a) == b:
+        return FALSE
+    if a.op == b.op == "G":
+        return mk_globally(mk_and(a.args[0], b.args[0]))
+    if a.op == b.op == "X":
+        return mk_next(mk_and(a.args[0], b.args[0]))
+    if a.op == b.op == "U" and a.args[1] == b.args[1]:
+        return mk_until(mk_and(a.args[0], b.args[0]), a.args[1])
+    if a.op == b.op == "R" and a.args[0] == b.args[0]:
+        return mk_release(a.args[0], mk_and(a.args[1], b.args[1]))
+    if b.op == "&" and a in b.args or a.op == "&" and b in a.args:
+        return b if a in b.args else a
+    return Formula("&", (a, b))
+
+
+def mk_or(a: Formula, b: Formula) -> Formula:
+    if a == TRUE or b == TRUE:
+        return TRUE
+    if a == FALSE:
+        return b
+    if b == FALSE or a == b:
+        return a
+    if _negation(a) == b:
+        return TRUE
+    if a.op == b.op == "F":
+        return mk_finally(mk_or(a.args[0], b.args[0]))
+    if a.op == b.op == "X":
+        return mk_next(mk_or(a.args[0], b.args[0]))
+    if a.op == b.op == "U" and a.args[0] == b.args[0]:
+        return mk_until(a.args[0], mk_or(a.args[1], b.args[1]))
+    if a.op == b.op == "R" and a.args[1] == b.args[1]:
+        return mk_release(mk_or(a.args[0], b.args[0]), a.args[1])
+    if b.op == "|" and a in b.args or a.op == "|" and b in a.args:
+        return b if a in b.args else a
+    return Formula("|", (a, b))
+
+
+def mk_next(a: Formula) -> Formula:
+    if a.op in ("true", "false"):
+        return a
+    return Formula("X", (a,))
+
+
+def mk_finally(a: Formula) -> Formula:
+    if is_eventual(a):
+        return a
+    if a.op == "X":
+        return mk_next(mk_finally(a.args[0]))
+    if a.op in ("U", "M"):
+        return mk_finally(a.args[1]) if a.op == "U" else mk_finally(mk_and(a.args[0], a.args[1]))
+    return Formula("F", (a,))
+
+
+def mk_globally(a: Formula) -> Formula:
+    if is_universal(a):
+        return a
+    if a.op == "X":
+        return mk_next(mk_globally(a.args[0]))
+    if a.op in ("R", "W"):
+        return mk_globally(a.args[1]) if a.op == "R" else mk_globally(mk_or(a.args[0], a.args[1]))
+    return Formula("G", (a,))
+
+
+def mk_until(a: Formula, b: Formula) -> Formula:
+    if b.op in ("true", "false") or a == FALSE or a == b or is_eventual(b):
+        return b
+    if a == TRUE:
+        return mk_finally(b)
+    if a.op == b.op == "X":
+        return mk_next(mk_until(a.args[0], b.args[0]))
+    return Formula("U", (a, b))
+
+
+def mk_release(a: Formula, b: Formula) -> Formula:
+    if b.op in ("true", "false") or a == TRUE or a == b or is_universal(b):
+        return b
+    if a == FALSE:
+        return mk_globally(b)
+    if a.op == b.op == "X":
+        return mk_next(mk_release(a.args[0], b.args[0]))
+    return Formula("R", (a, b))
+
+
+def mk_weak_until(a: Formula, b: Formula) -> Formula:
+    if a == TRUE or b == TRUE:
+        return TRUE
+    if b == FALSE:
+        return mk_globally(a)
+    if a == FALSE or a == b:
+        return b
+    return Formula("W", (a, b))
+
+
+def mk_strong_release(a: Formula, b: Formula) -> Formula:
+    if a == FALSE or b == FALSE:
+        return FALSE
+    if a == TRUE:
+        return b
+    if b == TRUE:
+        return mk_finally(a)
+    if a == b:
+        return a
+    return Formula("M", (a, b))
+
+
+BUILD = {
+    "&": mk_and,
+    "|": mk_or,
+    "U": mk_until,
+    "R": mk_release,
+    "W": mk_weak_until,
+    "M": mk_strong_release,
+}

@@ -1,0 +1,57 @@
+"""Strongly connected components of a graph on ``0..n-1`` (Tarjan's algorithm, iterative).
+
+>>> strongly_connected_components([[1], [0, 2], []])
+[1, 1, 0]
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+
+def strongly_connected_components(succ: Sequence[Sequence[int]]) -> list[int]:
+    """The component number of every node; components are numbered in reverse topological
+    order of discovery from node 0 upwards (a component's successors have smaller numbers)."""
+    n = len(succ)
+    index = [-1] * n
+    low = [0] * n
+    comp = [-1] * n
+    on_stack = [False] * n
+    stack: list[int] = []
+    counter = 0
+    count = 0
+    for root in range(n):
+        if index[root] != -1:
+            continue
+        work = [(root, 0)]
+        index[root] = low[root] = counter
+        counter += 1
+        stack.append(root)
+        on_stack[root] = True
+        while work:
+            node, i = work[-1]
+            if i < len(succ[node]):
+                work[-1] = (node, i + 1)
+                nxt = succ[node][i]
+                if index[nxt] == -1:
+                    index[nxt] = low[nxt] = counter
+                    counter += 1
+                    stack.append(nxt)
+                    on_stack[nxt] = True
+                    work.append((nxt, 0))
+                elif on_stack[nxt]:
+                    low[node] = min(low[node], index[nxt])
+                continue
+            work.pop()
+            if work:
+                parent = work[-1][0]
+                low[parent] = min(low[parent], low[node])
+            if low[node] == index[node]:
+                while True:
+                    member = stack.pop()
+                    on_stack[member] = False
+                    comp[member] = count
+                    if member == node:
+                        break
+                count += 1
+    return comp

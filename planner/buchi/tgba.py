@@ -1,0 +1,237 @@
+"""LTL (NNF) → transition-based generalized Büchi automaton (TGBA), by symbolic expansion.
+
+The construction is LTL2BA's (Gastin & Oddoux 2001): each state is a set of NNF obligations read
+as their conjunction (the very weak alternating automaton's states, taken together, give the
+generalized automaton's states directly). ``δ(ψ)`` expands one formula into *terms*
+``(cube, next obligations, promises)``: what must hold now, what must hold from the next
+position, and which eventualities (``U``, ``F``, ``M``) the term puts off. Acceptance set ``e``
+holds the transitions that do not put ``e`` off (Couvreur 1999), so a run is accepting when no
+eventuality is put off forever.
+
+On-the-fly simplifications (LTL2BA §4, "transition implication" and "state merging"):
+obligations made redundant by another obligation of the same state are dropped (see
+:func:`_absorbs` for when that is safe), and a term is dropped when another term of the same
+state reads a weaker cube, goes to fewer obligations and puts off fewer eventualities.
+
+>>> from planner.ltl.formula import Finally, Prop
+>>> t = build_tgba(Finally(Prop("a")), ("a",))
+>>> len(t.states), t.num_sets, sorted((s, g, d, p) for s, g, d, p in t.edges)
+(2, 1, [(0, ((0, 0),), 0, 1), (0, ((1, 0),), 1, 0), (1, ((0, 0),), 1, 0)])
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+from planner.buchi.automaton import Guard
+from planner.buchi.cubes import simplify_guard
+from planner.buchi.implication import implies
+from planner.ltl.formula import FALSE, TRUE, Formula
+
+State = frozenset[Formula]
+Term = tuple[int, int, State, int]
+"""``(pos, neg, next obligations, promises)``; ``promises`` is a bit mask over eventualities."""
+
+
+@dataclass(frozen=True)
+class Tgba:
+    """States ``0..len(states)-1`` (state 0 initial); edges ``(src, guard, dst, promises)``.
+
+    An edge belongs to acceptance set ``e`` (``0 <= e < num_sets``) when bit ``e`` of its
+    ``promises`` is clear; a run is accepting when it uses every set infinitely often.
+    """
+
+    aps: tuple[str, ...]
+    states: tuple[State, ...]
+    edges: tuple[tuple[int, Guard, int, int], ...]
+    num_sets: int
+
+
+def build_tgba(formula: Formula, aps: tuple[str, ...]) -> Tgba:
+    """The TGBA of an NNF ``formula`` over the propositions ``aps``."""
+    return _Builder(aps).run(formula)
+
+
+def key(f: Formula) -> str:
+    """A deterministic sort key for formulas (hash order changes between processes)."""
+    return str(f)
+
+
+class _Builder:
+    def __init__(self, aps: tuple[str, ...]) -> None:
+        self.index = {ap: i for i, ap in enumerate(aps)}
+        self.aps = aps
+        self.eventualities: dict[Formula, int] = {}
+        self.delta_memo: dict[Formula, tuple[Term, ...]] = {}
+        self.state_memo: dict[frozenset[Formula], State | None] = {}
+
+    def run(self, formula: Formula) -> Tgba:
+        first = self.normalize(frozenset({formula}))
+        if first is None:
+            return Tgba(self.aps, (frozenset({FALSE}),), (), 0)
+        ids = {first: 0}
+        states = [first]
+        edges = []
+        todo = [first]
+        while todo:
+            state = todo.pop()
+            src = ids[state]
+            for guard, dst_state, promises in self.expand(state):
+                dst = ids.get(dst_state)
+                if dst is None:
+                    dst = ids[dst_state] = len(states)
+                    states.append(dst_state)
+                    todo.append(dst_state)
+                edges.append((src, guard, dst, promises))
+        return Tgba(self.aps, tuple(states), tuple(edges), len(self.eventualities))
+
+    def expand(self, state: State) -> list[tuple[Guard, State, int]]:
+        """The outgoing transitions of a state: non-dominated terms, cubes merged per target."""
+        terms: tuple[Term, ...] = ((0, 0, frozenset(), 0),)
+        for f in sorted(state, key=key):
+            terms = self.product(terms, self.delta(f))
+        normalized = []
+        for pos, neg, nxt, prom in terms:
+            target = self.normalize(nxt)
+            if target is not None:
+                normalized.append((pos, neg, target, prom))
+        kept = _undominated(normalized)
+        grouped: dict[tuple[State, int], list[tuple[int, int]]] = {}
+        for pos, neg, target, prom in kept:
+            grouped.setdefault((target, prom), []).append((pos, neg))
+        out = [(simplify_guard(cubes), target, prom) for (target, prom), cubes in grouped.items()]
+        out.sort(key=lambda e: (e[0], sorted(map(key, e[1])), e[2]))
+        return out
+
+    def normalize(self, obligations: frozenset[Formula]) -> State | None:
+        """Flatten conjunctions, drop ``true`` and entailed obligations; ``None`` if false."""
+        hit = self.state_memo.get(obligations, obligations)
+        if hit is not obligations:
+            return hit
+        flat: set[Formula] = set()
+        todo = list(obligations)
+        while todo:
+            f = todo.pop()
+            if f.op == "&":
+                todo.extend(f.args)
+            elif f != TRUE:
+                flat.add(f)
+        result: State | None
+        if FALSE in flat or any(f.op == "!" and f.args[0] in flat for f in flat):
+            result = None
+        else:
+            kept = set(flat)
+            for f in sorted(flat, key=key):
+                if any(g != f and _absorbs(g, f) for g in kept):
+                    kept.discard(f)
+            result = frozenset(kept)
+        self.state_memo[obligations] = result
+        return result
+
+    def eventuality(self, f: Formula) -> int:
+        bit = self.eventualities.get(f)
+        if bit is None:
+            bit = self.eventualities[f] = 1 << len(self.eventualities)
+        return bit
+
+    def delta(self, f: Formula) -> tuple[Term, ...]:
+        """``δ(f)``: the terms of one obligation (LTL2BA's alternating automaton, Def. 2)."""
+        hit = self.delta_memo.get(f)
+        if hit is not None:
+            return hit
+        op = f.op
+        if op == "true":
+            terms: tuple[Term, ...] = ((0, 0, frozenset(), 0),)
+        elif op == "false":
+            terms = ()
+        elif op == "ap":
+            terms = ((1 << self.index[f.name], 0, frozenset(), 0),)
+        elif op == "!":
+            terms = ((0, 1 << self.index[f.args[0].name], frozenset(), 0),)
+        elif op == "&":
+            terms = self.product(self.delta(f.args[0]), self.delta(f.args[1]))
+        elif op == "|":
+            terms = self.delta(f.args[0]) + self.delta(f.args[1])
+        elif op == "X":
+            terms = ((0, 0, frozenset({f.args[0]}), 0),)
+        elif op == "F":
+            terms = self.delta(f.args[0]) + ((0, 0, frozenset({f}), self.eventuality(f)),)
+        elif op == "G":
+            terms = self.product(self.delta(f.args[0]), ((0, 0, frozenset({f}), 0),))
+        else:
+            a, b = self.delta(f.args[0]), self.delta(f.args[1])
+            if op == "U":
+                terms = b + self.product(a, ((0, 0, frozenset({f}), self.eventuality(f)),))
+            elif op == "W":
+                terms = b + self.product(a, ((0, 0, frozenset({f}), 0),))
+            elif op == "R":
+                terms = self.product(a, b) + self.product(b, ((0, 0, frozenset({f}), 0),))
+            else:
+                terms = self.product(a, b) + self.product(
+                    b, ((0, 0, frozenset({f}), self.eventuality(f)),)
+                )
+        terms = tuple(_undominated(list(terms)))
+        self.delta_memo[f] = terms
+        return terms
+
+    @staticmethod
+    def product(left: tuple[Term, ...], right: tuple[Term, ...]) -> tuple[Term, ...]:
+        """The conjunction of two term lists (unsatisfiable cubes dropped)."""
+        out = []
+        for p1, n1, x1, m1 in left:
+            for p2, n2, x2, m2 in right:
+                pos, neg = p1 | p2, n1 | n2
+                if not pos & neg:
+                    out.append((pos, neg, x1 | x2, m1 | m2))
+        return tuple(out)
+
+
+def _absorbs(g: Formula, f: Formula) -> bool:
+    """Whether obligation ``g`` makes ``f`` redundant in a state.
+
+    Two cases are safe for the acceptance condition. ``f`` is a part that every term of ``g``
+    expands too (``F a`` next to ``G F a``): ``g`` puts ``f`` off under ``f``'s own promise.
+    Or ``f`` has no eventuality and ``g`` entails it: nothing of ``f`` waits for acceptance.
+    An eventuality entailed some other way must stay: otherwise ``F c`` could hide in
+    ``F (F c | c)`` and back again, and a run would put ``c`` off forever unnoticed.
+    Obligations are dropped one at a time, each only for one still kept, and both relations
+    are transitive, so what is dropped stays covered.
+    """
+    if f in _parts(g):
+        return True
+    return _is_safety(f) and implies(g, f)
+
+
+@lru_cache(maxsize=65536)
+def _parts(g: Formula) -> frozenset[Formula]:
+    """Formulas ``f`` with ``δ(g) = δ(f) ⊗ …``: ``g`` itself, the body of ``G`` and the
+    right-hand side of ``R`` and ``M`` (and their parts), and conjuncts."""
+    if g.op in ("G",):
+        return frozenset({g}) | _parts(g.args[0])
+    if g.op in ("R", "M"):
+        return frozenset({g}) | _parts(g.args[1])
+    if g.op == "&":
+        return frozenset({g}) | _parts(g.args[0]) | _parts(g.args[1])
+    return frozenset({g})
+
+
+@lru_cache(maxsize=65536)
+def _is_safety(f: Formula) -> bool:
+    """No ``U``, ``F`` or ``M`` inside: nothing of ``f`` is ever put off."""
+    return f.op not in ("U", "F", "M") and all(_is_safety(a) for a in f.args)
+
+
+def _undominated(terms: list[Term]) -> list[Term]:
+    """Drop duplicates and terms that another term dominates (weaker cube, fewer obligations
+    and fewer promises): the dominated term's runs are runs of the dominating one."""
+    unique = list(dict.fromkeys(terms))
+    unique.sort(key=lambda t: (len(t[2]), bin(t[3]).count("1"), bin(t[0] | t[1]).count("1")))
+    kept: list[Term] = []
+    for t in unique:
+        pos, neg, nxt, prom = t
+        if not any(
+            p & pos == p and n & neg == n and m & prom == m and x <= nxt for p, n, x, m in kept
+        ):
+            kept.append(t)
+    return kept
