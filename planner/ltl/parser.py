@@ -34,6 +34,7 @@ planner.errors.FormulaSyntaxError: formula: column 3: expected a formula after '
 
 from __future__ import annotations
 
+import re
 from typing import NamedTuple
 
 from planner.errors import FormulaSyntaxError
@@ -76,8 +77,11 @@ class Token(NamedTuple):
     value: Formula | str | None  # the atom's formula, or the canonical operator name
 
 
-def _is_word_char(ch: str) -> bool:
-    return ch.isascii() and (ch.isalnum() or ch == "_")
+TOKEN = re.compile(
+    r"\s*(?:(?P<word>[A-Za-z0-9_]+)|(?P<symbol>"
+    + "|".join(re.escape(symbol) for symbol in SYMBOLS)
+    + r")|(?P<other>\S))",
+)
 
 
 def tokenize(text: str) -> list[Token]:
@@ -87,31 +91,22 @@ def tokenize(text: str) -> list[Token]:
     ['[]', '<>', 'a', '&&', '!', 'b', '']
     """
     tokens: list[Token] = []
-    i, n, end_column = 0, len(text), 1
-    while i < n:
-        ch = text[i]
-        if ch.isspace():
-            i += 1
-            continue
-        start = i
-        if _is_word_char(ch):
-            while i < n and _is_word_char(text[i]):
-                i += 1
-            word = text[start:i]
-            tokens.append(_word_token(word, start + 1))
+    end_column = 1
+    for match in TOKEN.finditer(text):
+        column = match.start(match.lastgroup) + 1
+        word, symbol, other = match.group("word", "symbol", "other")
+        if word is not None:
+            tokens.append(_word_token(word, column))
+        elif symbol is None:
+            hint = f" (did you mean '{HINTS[other]}'?)" if other in HINTS else ""
+            raise FormulaSyntaxError(column, f"unknown character {other!r}{hint}", text)
+        elif symbol in ("(", ")"):
+            tokens.append(Token(symbol, symbol, column, None))
+        elif symbol in UNARY_SPELLINGS:
+            tokens.append(Token("unary", symbol, column, UNARY_SPELLINGS[symbol]))
         else:
-            symbol = next((s for s in SYMBOLS if text.startswith(s, i)), None)
-            if symbol is None:
-                hint = f" (did you mean '{HINTS[ch]}'?)" if ch in HINTS else ""
-                raise FormulaSyntaxError(start + 1, f"unknown character {ch!r}{hint}", text)
-            i += len(symbol)
-            if symbol in ("(", ")"):
-                tokens.append(Token(symbol, symbol, start + 1, None))
-            elif symbol in UNARY_SPELLINGS:
-                tokens.append(Token("unary", symbol, start + 1, UNARY_SPELLINGS[symbol]))
-            else:
-                tokens.append(Token("binary", symbol, start + 1, BINARY_SPELLINGS[symbol]))
-        end_column = i + 1
+            tokens.append(Token("binary", symbol, column, BINARY_SPELLINGS[symbol]))
+        end_column = match.end() + 1
     tokens.append(Token("end", "", end_column, None))
     return tokens
 
