@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import networkx as nx
 import numpy as np
 import pytest
 
@@ -43,3 +44,22 @@ def test_experiment_2_on_the_lab_map() -> None:
     assert np.abs(traj[:, 5]).max() <= ROBOT.max_turn_rate + 1e-6
     clearance = np.asarray(occupancy.clearance(traj[:, 1], traj[:, 2]))
     assert clearance.min() >= ROBOT.radius - occupancy.resolution
+
+
+def test_a_far_node_on_the_real_turtlebot3_world_with_an_automatic_roadmap(real_maps: Path) -> None:
+    from planner.maps.autoroadmap import auto_roadmap
+
+    occupancy = load_map(real_maps / "turtlebot3_world.yaml")
+    roadmap = auto_roadmap(occupancy).roadmap
+    lengths, paths = nx.single_source_dijkstra(roadmap.graph(), roadmap.start)
+    far = max(lengths, key=lengths.get)
+    path = paths[far]
+    assert lengths[far] > 3.0 and len(path) >= 4  # across the arena, between the pillars
+    plan = Plan(formula=f"F {far}", start=roadmap.start, prefix=path, suffix=[far],
+                cost=Cost(prefix=lengths[far], suffix=0, total=lengths[far]))
+    run = simulate(roadmap, plan, occupancy_map=occupancy, seed=1)
+    assert run.reached == run.planned and run.collisions == 0 and run.monitor.satisfied
+    traj = run.trajectory
+    clearance = np.asarray(occupancy.clearance(traj[:, 1], traj[:, 2]))
+    assert clearance.min() >= ROBOT.radius - occupancy.resolution
+    assert np.abs(traj[:, 4]).max() <= ROBOT.max_speed + 1e-6
