@@ -109,8 +109,41 @@ def _csr(n: int, src: np.ndarray, dst: np.ndarray, w: np.ndarray) -> csr_matrix:
     return csr_matrix((w[order], dst[order], indptr), shape=(n, n))
 
 
+TIE = 1e-9
+"""Relative tolerance under which two costs count as equal (then the lower node order wins)."""
+
+
+def _tied(values: np.ndarray, best: float) -> np.ndarray:
+    return values <= best + TIE * max(1.0, abs(best))
+
+
+def _tree(n: int, src: np.ndarray, dst: np.ndarray, w: np.ndarray, dist: np.ndarray, sources) -> np.ndarray:
+    """Shortest-path predecessors with ties broken by node order (-1: none).
+
+    Among the edges u → v that are tight (``dist[u] + w = dist[v]``), keep those that also lie
+    on a fewest-steps path from ``sources`` in the tight subgraph, and give v the lowest such
+    u. So the path to any node is a cheapest one, then a shortest one in steps (no needless
+    zero-cost waits), then the one whose nodes come first, read backwards.
+
+    >>> src, dst, w = np.array([0, 0, 1, 2]), np.array([1, 2, 3, 3]), np.ones(4)
+    >>> _tree(4, src, dst, w, np.array([0.0, 1, 1, 2]), [0]).tolist()
+    [-1, 0, 0, 1]
+    """
+    reached = np.isfinite(dist[src]) & np.isfinite(dist[dst])
+    tight = reached & (dist[src] + w <= dist[dst] + TIE * np.maximum(1.0, np.abs(dist[dst])))
+    unit = _csr(n, src[tight], dst[tight], np.ones(int(tight.sum())))
+    hops = dijkstra(unit, indices=np.asarray(sources), min_only=True)
+    useful = tight.copy()
+    useful[tight] = hops[src[tight]] + 1 == hops[dst[tight]]
+    pred = np.full(n, n, dtype=np.int64)
+    np.minimum.at(pred, dst[useful], src[useful])
+    pred[pred == n] = -1
+    pred[np.asarray(sources)] = -1
+    return pred
+
+
 def _walk_back(pred: np.ndarray, end: int) -> list[int]:
-    """The shortest-path tree's path to ``end``, read backwards through ``pred`` (scipy: -9999 = none)."""
+    """The tree's path to ``end``, read backwards through ``pred`` (a negative entry: a root)."""
     path = [end]
     while pred[path[-1]] >= 0:
         path.append(int(pred[path[-1]]))
@@ -153,7 +186,7 @@ def cheapest_lasso(
     src = np.repeat(np.arange(n), np.diff(graph.indptr))
     dst = graph.indices.astype(np.int64)
     w = graph.data.astype(float)
-    d0, pred0, _ = dijkstra(graph, indices=np.asarray(init), min_only=True, return_predecessors=True)
+    d0 = dijkstra(graph, indices=np.asarray(init), min_only=True)
     num_comp, comp = connected_components(graph, directed=True, connection="strong")
     cyclic = np.bincount(comp, minlength=num_comp) > 1
     cyclic[comp[src[src == dst]]] = True
@@ -177,9 +210,9 @@ def cheapest_lasso(
     inside = inside[np.argsort(comp[src[inside]], kind="stable")]
     edge_ptr = np.searchsorted(comp[src[inside]], np.arange(num_comp + 1))
     best, found = np.inf, None
-    parts: dict[int, tuple[np.ndarray, csr_matrix, csr_matrix]] = {}
+    parts: dict[int, tuple] = {}
     for k in np.lexsort((cand, bound)):
-        if bound[k] >= best:
+        if np.isfinite(best) and bound[k] >= best - TIE * max(1.0, best):
             break
         f = int(cand[k])
         c = int(comp[f])
@@ -188,36 +221,40 @@ def cheapest_lasso(
             edges = inside[edge_ptr[c] : edge_ptr[c + 1]]
             a, b = np.searchsorted(members, src[edges]), np.searchsorted(members, dst[edges])
             m = len(members)
-            parts[c] = (members, _csr(m, a, b, w[edges]), _csr(m, b, a, w[edges]))
-        members, sub, sub_reverse = parts[c]
+            parts[c] = (members, a, b, w[edges], _csr(m, a, b, w[edges]), _csr(m, b, a, w[edges]))
+        members, a, b, wc, sub, sub_reverse = parts[c]
         local = int(np.searchsorted(members, f))
         floor = d0[f] if objective == "classic" else d0[members].min()
-        limit = (best - floor) / lam if np.isfinite(best) else np.inf
-        fwd, pred_fwd = dijkstra(sub, indices=local, limit=limit, return_predecessors=True)
-        ins = sub_reverse.indices[sub_reverse.indptr[local] : sub_reverse.indptr[local + 1]]
-        around = fwd[ins] + sub_reverse.data[sub_reverse.indptr[local] : sub_reverse.indptr[local + 1]]
-        closing = int(ins[np.argmin(around)])
-        cycle = float(around.min())
+        limit = (best - floor) / lam * (1 + TIE) + TIE if np.isfinite(best) else np.inf
+        fwd = dijkstra(sub, indices=local, limit=limit)
+        row = slice(sub_reverse.indptr[local], sub_reverse.indptr[local + 1])
+        cycle = float((fwd[sub_reverse.indices[row]] + sub_reverse.data[row]).min())
         if objective == "classic":
-            knot, value, pred_bwd = local, d0[f] + lam * cycle, None
+            knot, value, bwd = local, d0[f] + lam * cycle, None
         else:
-            bwd, pred_bwd = dijkstra(sub_reverse, indices=local, limit=limit, return_predecessors=True)
+            bwd = dijkstra(sub_reverse, indices=local, limit=limit)
             values = d0[members] + lam * (fwd + bwd)
             values[local] = d0[f] + lam * cycle
-            knot = int(np.argmin(values))
+            knot = int(np.flatnonzero(_tied(values, float(values.min())))[0])
             value = float(values[knot])
-        if value < best:
-            best, found = value, (members, local, knot, closing, pred_fwd, pred_bwd)
+        if value < best - TIE * max(1.0, abs(value)):
+            best, found = value, (c, local, knot, fwd, bwd)
     if found is None:
         return None
-    members, local, knot, closing, pred_fwd, pred_bwd = found
+    c, local, knot, fwd, bwd = found
+    members, a, b, wc, sub, sub_reverse = parts[c]
+    m = len(members)
+    ahead = _tree(m, a, b, wc, fwd, [local])
     if knot == local:
-        loop = _walk_back(pred_fwd, closing)
+        into = b == local
+        around = fwd[a[into]] + wc[into]
+        closing = int(a[into][_tied(around, float(around.min()))].min())
+        loop = _walk_back(ahead, closing)
     else:
-        to_f = _walk_back(pred_bwd, knot)[::-1]
-        loop = to_f + _walk_back(pred_fwd, knot)[1:-1]
+        back = _tree(m, b, a, wc, bwd, [local])
+        loop = _walk_back(back, knot)[::-1] + _walk_back(ahead, knot)[1:-1]
     loop_states = tuple(int(members[i]) for i in loop)
-    path = tuple(_walk_back(pred0, loop_states[0]))
+    path = tuple(_walk_back(_tree(n, src, dst, w, d0, init), loop_states[0]))
     return Lasso(path=path, loop=loop_states, cost=float(best))
 
 
