@@ -1,10 +1,11 @@
-"""``eltlvis translate FORMULA [--format hoa|dot|json]``: LTL → Büchi automaton."""
+"""``eltlvis translate FORMULA [--format hoa|dot|json]``: LTL → Büchi automaton (contracts.md)."""
 
 from __future__ import annotations
 
 import argparse
+import sys
 
-from eltlvis_web.commands import not_built
+from planner.buchi import translate
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -13,4 +14,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    return not_built("translate", 3)
+    ba = translate(args.formula)
+    text = {"hoa": ba.to_hoa, "dot": ba.to_dot, "json": ba.to_json}[args.format]()
+    sys.stdout.write(text + "\n")
+    return 0

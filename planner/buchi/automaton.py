@@ -116,3 +116,21 @@ class BuchiAutomaton:
         comp = strongly_connected_components(succ)
         cyclic = {comp[u] for u, targets in enumerate(succ) for v in targets if comp[v] == comp[u]}
         return any(nodes[u][0] in self.accepting and comp[u] in cyclic for u in range(len(nodes)))
+
+    def to_hoa(self) -> str:
+        """HOA v1 text, state-based Büchi (:func:`planner.buchi.output.to_hoa`)."""
+        from planner.buchi.output import to_hoa
+
+        return to_hoa(self)
+
+    def to_dot(self) -> str:
+        """Graphviz DOT text (:func:`planner.buchi.output.to_dot`)."""
+        from planner.buchi.output import to_dot
+
+        return to_dot(self)
+
+    def to_json(self) -> str:
+        """JSON text (:func:`planner.buchi.output.to_json`)."""
+        from planner.buchi.output import to_json
+
+        return to_json(self)
