@@ -11,12 +11,13 @@ import statistics
 import time
 from pathlib import Path
 
+import networkx as nx
 import numpy as np
 
 from planner.maps import load_map
 from planner.plan import Cost, Plan
 from planner.roadmap import Roadmap
-from robot_sim import Simulation
+from robot_sim import Simulation, simulate
 from robot_sim.world import MAX_CELLS, map_segments, pool_factor, wall_segments
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -80,7 +81,34 @@ def run_table() -> None:
           "target: ≥ 50× real time\n")
 
 
+def far_node_table() -> None:
+    from planner.maps.autoroadmap import auto_roadmap
+
+    print("| real map, automatic roadmap | nodes | path (nodes) | path (m) | simulated (s) | wall (s) | "
+          "× real time | collisions | min clearance (m) |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for name in ("turtlebot3_world", "depot", "warehouse"):
+        path = REAL / f"{name}.yaml"
+        if not path.is_file():
+            print(f"| {name} | absent ({path}) | | | | | | | |")
+            continue
+        occupancy = load_map(path)
+        roadmap = auto_roadmap(occupancy).roadmap
+        lengths, paths = nx.single_source_dijkstra(roadmap.graph(), roadmap.start)
+        far = max(lengths, key=lengths.get)
+        plan = Plan(formula=f"F {far}", start=roadmap.start, prefix=paths[far], suffix=[far],
+                    cost=Cost(prefix=lengths[far], suffix=0, total=lengths[far]))
+        began = time.perf_counter()
+        run = simulate(roadmap, plan, occupancy_map=occupancy, seed=1)
+        wall = time.perf_counter() - began
+        clearance = np.asarray(occupancy.clearance(run.trajectory[:, 1], run.trajectory[:, 2])).min()
+        print(f"| {name} | {len(roadmap.nodes)} | {len(paths[far])} | {lengths[far]:.1f} | {run.duration:.1f} | "
+              f"{wall:.2f} | {run.duration / wall:.0f} | {run.collisions} | {clearance:.2f} |")
+    print("\nfrom the roadmap's start to the node farthest along the roadmap; wall time includes tracing "
+          "the walls; clearance is the map's distance field at the robot's centre (radius 0.17 m)\n")
+
+
 if __name__ == "__main__":
-    np.set_printoptions(precision=3)
     walls_table()
     run_table()
+    far_node_table()
