@@ -7,8 +7,8 @@ faster than real time. Each step runs the follower once, then pymunk in substeps
 radius, so it cannot tunnel through a wall). A collision is a new contact with a wall: the robot
 goes from touching no wall to touching one.
 
-A target the robot cannot get closer to for :attr:`Simulation.give_up` seconds (say, behind a
-wall) is skipped; the monitor then reports the run as violated at that step.
+A target the robot cannot get closer to for :data:`GIVE_UP` seconds (say, behind a wall) is
+skipped; the monitor then reports the run as violated at that step.
 
 >>> from planner.plan import Cost
 >>> rm = Roadmap.model_validate({"format": "eltlvis-roadmap", "version": 1,
@@ -24,7 +24,7 @@ wall) is skipped; the monitor then reports the run as violated at that step.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import pymunk
@@ -38,6 +38,10 @@ from robot_sim.world import WALL, Occupancy, add_walls, map_segments
 
 #: The longest physics substep (s).
 MAX_SUBSTEP = 1 / 120
+#: How long the robot waits at a node the run repeats (s).
+WAIT = 1.0
+#: A target the robot has not come 2 cm closer to for this long (s) is skipped.
+GIVE_UP = 6.0
 #: Trajectory columns.
 COLUMNS = ("t", "x", "y", "theta", "v", "omega")
 
@@ -54,14 +58,15 @@ class Run:
     distance: float
     duration: float
     monitor: Verdict
-    finished: bool = field(default=True)
+    finished: bool
 
 
 class Simulation:
     """A plan being driven; call :meth:`step` until :attr:`done`, then :meth:`result`.
 
-    ``occupancy_map`` gives the walls (none if absent); ``seed`` the wheel slip; a node repeated
-    in the run is a wait of ``wait`` seconds.
+    ``occupancy_map`` gives the walls (none if absent), unless ``segments`` (from
+    :func:`robot_sim.world.map_segments`, to trace a map once for many runs) are given; ``seed``
+    drives the wheel slip.
     """
 
     def __init__(
@@ -72,17 +77,14 @@ class Simulation:
         occupancy_map: Occupancy | None = None,
         loops: int = 1,
         seed: int = 0,
-        robot: TurtleBot = TurtleBot(),
-        wait: float = 1.0,
-        give_up: float = 6.0,
         segments: list[tuple[float, float, float, float]] | None = None,
     ) -> None:
-        self.stops: list[Stop] = stops(roadmap, plan, loops, wait)
+        robot = TurtleBot()
+        self.stops: list[Stop] = stops(roadmap, plan, loops, WAIT)
         self.word = [roadmap.node(s.node).props for s in self.stops]
         self.labels = {node.id: node.props for node in roadmap.nodes}
         self.params = Pursuit(max_speed=robot.max_speed, max_turn_rate=robot.max_turn_rate,
                               braking=robot.max_accel / 2)
-        self.give_up = give_up
         self.space = pymunk.Space()
         if segments is None and occupancy_map is not None:
             segments = map_segments(occupancy_map)
@@ -167,7 +169,7 @@ class Simulation:
             elif distance < self._best - 0.02:
                 self._best, self._best_time = distance, self.time
                 return
-            elif self.time - self._best_time < self.give_up:
+            elif self.time - self._best_time < GIVE_UP:
                 return
             else:
                 self.skipped.append(target.node)

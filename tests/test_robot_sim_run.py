@@ -138,3 +138,12 @@ def test_a_run_stopped_midway_is_satisfied_so_far() -> None:
     run = sim.result()
     assert not run.finished and 0 < len(run.reached) < len(run.planned)
     assert str(run.monitor) == "satisfied so far"
+
+
+@pytest.mark.parametrize("suffix, approaches", [(["d"], 1), (["d", "a"], 2)])
+def test_a_collision_is_a_new_contact_not_every_step_of_pressing(suffix, approaches) -> None:
+    # a→d runs into the wall; with suffix [d] the robot then presses on (12 s of contact), with
+    # [d, a] it backs off to a and runs into the wall a second time
+    for seed in range(3):
+        run = simulate(ROADMAP, plan(["a"], suffix), occupancy_map=ROOM, seed=seed)
+        assert run.collisions == approaches
