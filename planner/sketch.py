@@ -159,8 +159,9 @@ class _Resampler:
 
     def offer(self, point: np.ndarray) -> bool:
         """Keep ``point`` as an inner sample if the rule says so; return whether it was kept."""
+        x, y = float(point[0]), float(point[1])
         lx, ly = self.kept[-1]
-        dx, dy = float(point[0]) - lx, float(point[1]) - ly
+        dx, dy = x - lx, y - ly
         step = math.hypot(dx, dy)
         keep = step >= self.distance
         if not keep and self.heading is not None and step >= self.distance / 4:
@@ -168,7 +169,7 @@ class _Resampler:
             keep = math.atan2(abs(hx * dy - hy * dx), hx * dx + hy * dy) >= self.angle
         if keep:
             self.heading = (dx, dy)
-            self.kept.append((lx + dx, ly + dy))
+            self.kept.append((x, y))
         return keep
 
 
