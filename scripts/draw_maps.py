@@ -242,11 +242,25 @@ def check_clearance(name: str, m, roadmap: Roadmap) -> None:
         raise SystemExit(f"{name}: " + "; ".join(problems))
 
 
-def write(name: str, plan: Plan, roadmap_data: dict, seed: int, band_m: float, rough_m: float) -> None:
+MAPS = {
+    # name: (floor plan, seed, wall band thickness m, roughness m)
+    "lab": (lab, 20161, 0.06, 0.012),
+    "office": (office, 20162, 0.15, 0.04),
+}
+
+
+def draw(name: str) -> tuple[Plan, np.ndarray, dict]:
+    """The plan, the scanned picture and the roadmap data of bundled map ``name``."""
+    make, seed, band_m, rough_m = MAPS[name]
+    plan, roadmap_data = make()
+    pixels = scan(plan.free, plan.resolution, np.random.default_rng(seed), band_m=band_m, rough_m=rough_m)
+    return plan, pixels, roadmap_data
+
+
+def write(name: str) -> None:
+    plan, pixels, roadmap_data = draw(name)
     folder = ROOT / "maps" / name
     folder.mkdir(parents=True, exist_ok=True)
-    rng = np.random.default_rng(seed)
-    pixels = scan(plan.free, plan.resolution, rng, band_m=band_m, rough_m=rough_m)
     write_bytes_atomic(folder / f"{name}.pgm", pgm(pixels))
     write_text_atomic(folder / f"{name}.yaml", map_yaml(f"{name}.pgm", plan.resolution, plan.origin))
     m = load_map(folder / f"{name}.yaml")
@@ -257,10 +271,8 @@ def write(name: str, plan: Plan, roadmap_data: dict, seed: int, band_m: float, r
 
 
 def main() -> None:
-    plan, roadmap = lab()
-    write("lab", plan, roadmap, seed=20161, band_m=0.06, rough_m=0.012)
-    plan, roadmap = office()
-    write("office", plan, roadmap, seed=20162, band_m=0.15, rough_m=0.04)
+    for name in MAPS:
+        write(name)
 
 
 if __name__ == "__main__":
