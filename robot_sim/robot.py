@@ -63,10 +63,11 @@ def wheel_speeds(v: float, w: float, separation: float) -> tuple[float, float]:
 def body_speeds(left: float, right: float, separation: float) -> tuple[float, float]:
     """The inverse of :func:`wheel_speeds`: ``(v, w)`` from the two wheel speeds.
 
-    >>> body_speeds(0.37, 0.63, 0.26)
+    >>> v, w = body_speeds(0.37, 0.63, 0.26)
+    >>> round(v, 9), round(w, 9)
     (0.5, 1.0)
     """
-    return round((left + right) / 2, 12), round((right - left) / separation, 12)
+    return (left + right) / 2, (right - left) / separation
 
 
 def _toward(current: float, target: float, step: float) -> float:

@@ -6,7 +6,6 @@ from pathlib import Path
 
 import networkx as nx
 import numpy as np
-import pytest
 
 from planner.maps import load_map
 from planner.plan import Cost, Plan
