@@ -6,6 +6,12 @@ constants, idempotence, ``F F a = F a``, ``G a & G b = G (a & b)``, ``F a | F b 
 ``X a & X b = X (a & b)``, ``a U e = e`` for a purely eventual ``e``, ``a R u = u`` for a purely
 universal ``u``, ``G u = u``, ``F e = e``. Operators kept: ``! & | X F G U R W M``.
 
+Under ``G F`` an eventual conjunct splits off: ``G F (a & e) = G F a & G e`` (``e`` holds
+infinitely often iff always), so the recurring sequence ``G F (p1 & F (p2 & F p3))`` becomes
+``G F p1 & G F p2 & G F p3``; dually ``F G (a | u) = F G a | F u``. A *suspendable* part ``s``
+(``G F b``, ``F G b``) leaves ``F``, ``G`` and ``X``: ``F (a & s) = F a & s``,
+``G (a | s) = G a | s``, ``X s = s``.
+
 *Purely eventual* formulas hold now as soon as they hold at some later position (``F a``),
 *purely universal* ones keep holding once they hold (``G a``); Etessami & Holzmann 2000.
 ``F`` and ``G`` are not distributed over ``|`` and ``&``: the opposite direction (merging) is
@@ -149,8 +155,29 @@ def mk_or(a: Formula, b: Formula) -> Formula:
     return Formula("|", (a, b))
 
 
+def is_suspendable(f: Formula) -> bool:
+    """Both purely eventual and purely universal (``G F a``, ``F G a``): true at one position iff
+    at all, so it can be checked at any time (Babiak et al. 2013, LTL3BA's "suspension")."""
+    return is_eventual(f) and is_universal(f)
+
+
+def _parts(f: Formula, op: str) -> list[Formula]:
+    """The operands of a nest of ``op`` (``&`` or ``|``)."""
+    if f.op != op:
+        return [f]
+    return _parts(f.args[0], op) + _parts(f.args[1], op)
+
+
+def _join(parts: list[Formula], op: str) -> Formula:
+    make = mk_and if op == "&" else mk_or
+    result = TRUE if op == "&" else FALSE
+    for part in parts:
+        result = make(result, part)
+    return result
+
+
 def mk_next(a: Formula) -> Formula:
-    if a.op in ("true", "false"):
+    if a.op in ("true", "false") or is_suspendable(a):
         return a
     return Formula("X", (a,))
 
@@ -158,6 +185,17 @@ def mk_next(a: Formula) -> Formula:
 def mk_finally(a: Formula) -> Formula:
     if is_eventual(a):
         return a
+    if a.op == "&":
+        parts = _parts(a, "&")
+        kept = [p for p in parts if not is_suspendable(p)]
+        if len(kept) < len(parts):
+            return mk_and(mk_finally(_join(kept, "&")), _join([p for p in parts if p not in kept], "&"))
+    if a.op == "G" and a.args[0].op == "|":
+        parts = _parts(a.args[0], "|")
+        universal = [p for p in parts if is_universal(p)]
+        if universal:
+            rest = _join([p for p in parts if p not in universal], "|")
+            return mk_or(mk_finally(mk_globally(rest)), mk_finally(_join(universal, "|")))
     if a.op == "X":
         return mk_next(mk_finally(a.args[0]))
     if a.op in ("U", "M"):
@@ -168,6 +206,17 @@ def mk_finally(a: Formula) -> Formula:
 def mk_globally(a: Formula) -> Formula:
     if is_universal(a):
         return a
+    if a.op == "|":
+        parts = _parts(a, "|")
+        kept = [p for p in parts if not is_suspendable(p)]
+        if len(kept) < len(parts):
+            return mk_or(mk_globally(_join(kept, "|")), _join([p for p in parts if p not in kept], "|"))
+    if a.op == "F" and a.args[0].op == "&":
+        parts = _parts(a.args[0], "&")
+        eventual = [p for p in parts if is_eventual(p)]
+        if eventual:
+            rest = _join([p for p in parts if p not in eventual], "&")
+            return mk_and(mk_globally(mk_finally(rest)), mk_globally(_join(eventual, "&")))
     if a.op == "X":
         return mk_next(mk_globally(a.args[0]))
     if a.op in ("R", "W"):

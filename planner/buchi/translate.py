@@ -3,7 +3,8 @@
 The pipeline: rewriting into negation normal form (:mod:`planner.buchi.rewrite`), expansion into
 a transition-based generalized Büchi automaton with LTL2BA's on-the-fly simplifications
 (:mod:`planner.buchi.tgba`), SCC pruning and degeneralization
-(:mod:`planner.buchi.degeneralize`). Results are cached per formula.
+(:mod:`planner.buchi.degeneralize`), simulation-based reduction (:mod:`planner.buchi.reduce`).
+Results are cached per formula.
 
 >>> ba = translate("(q0 -> X q1) && (q0 && <> q2)")
 >>> ba.num_states, ba.accepts([{"q0"}, {"q1"}], [{"q2"}]), ba.accepts([{"q0"}], [set()])
@@ -16,6 +17,7 @@ from functools import lru_cache
 
 from planner.buchi.automaton import BuchiAutomaton
 from planner.buchi.degeneralize import degeneralize
+from planner.buchi.reduce import reduce_automaton
 from planner.buchi.rewrite import nnf
 from planner.buchi.tgba import build_tgba
 from planner.ltl.formula import Formula
@@ -37,4 +39,4 @@ def translate(formula: str | Formula) -> BuchiAutomaton:
 @lru_cache(maxsize=512)
 def _translate(formula: Formula) -> BuchiAutomaton:
     aps = tuple(sorted(formula.props()))
-    return degeneralize(build_tgba(nnf(formula), aps), str(formula))
+    return reduce_automaton(degeneralize(build_tgba(nnf(formula), aps), str(formula)))

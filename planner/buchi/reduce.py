@@ -1,0 +1,136 @@
+"""Smaller Büchi automata with the same language: direct simulation, then pruning.
+
+*Direct simulation* (Dill, Hu & Wong 1991; Somenzi & Bloem 2000 §4): ``t`` simulates ``s`` when
+``s`` accepting implies ``t`` accepting and every edge ``s -α-> s'`` is matched, letter by letter,
+by edges ``t -β-> t'`` with ``t'`` simulating ``s'``. It is computed as a greatest fixpoint on
+guards (cube covering, never letters). Then:
+
+- states that simulate each other are merged (the quotient keeps the language);
+- an edge ``q -α-> s`` is dropped when ``q`` has an edge ``q -β-> t`` with ``α ⊆ β`` and ``t``
+  strictly simulating ``s`` ("little brothers"), and likewise for initial states;
+- states that are unreachable, or that reach no accepting cycle, are removed, and the states
+  are renumbered in breadth-first order from the initial states.
+
+Simulation needs about (number of edges)² guard checks, so it is skipped on automata with more
+than :data:`SIMULATION_LIMIT` states (such as ``F p1 & … & F p9``, whose 512 states are needed).
+
+>>> from planner.buchi.automaton import BuchiAutomaton
+>>> t = ((0, 0),)
+>>> ba = BuchiAutomaton(("a",), 3, (0,), frozenset({1, 2}), ((0, t, 1), (0, t, 2), (1, t, 1), (2, t, 2)))
+>>> reduce_automaton(ba).num_states
+2
+"""
+
+from __future__ import annotations
+
+from collections import deque
+
+from planner.buchi.automaton import BuchiAutomaton, Guard
+from planner.buchi.cubes import guard_implies, simplify_guard
+from planner.buchi.scc import strongly_connected_components
+
+SIMULATION_LIMIT = 128
+
+
+def reduce_automaton(ba: BuchiAutomaton) -> BuchiAutomaton:
+    """``ba`` with simulation-equivalent states merged, dominated edges and useless states gone."""
+    ba = prune(ba)
+    if 1 < ba.num_states <= SIMULATION_LIMIT:
+        ba = prune(_use_simulation(ba, direct_simulation(ba)))
+    return ba
+
+
+def direct_simulation(ba: BuchiAutomaton) -> list[set[int]]:
+    """``sim[s]``: the states that directly simulate ``s`` (``s`` itself included)."""
+    n = ba.num_states
+    out = [ba.out_edges(s) for s in range(n)]
+    sim = [{t for t in range(n) if s not in ba.accepting or t in ba.accepting} for s in range(n)]
+    changed = True
+    while changed:
+        changed = False
+        for s in range(n):
+            for t in sorted(sim[s]):
+                if t != s and not _matches(out[s], out[t], sim):
+                    sim[s].discard(t)
+                    changed = True
+    return sim
+
+
+def _matches(mine: tuple, theirs: tuple, sim: list[set[int]]) -> bool:
+    """Whether every edge in ``mine`` is covered by edges in ``theirs`` to simulating states."""
+    for guard, dst in mine:
+        cover = tuple(cube for g, t in theirs if t in sim[dst] for cube in g)
+        if not guard_implies(guard, cover):
+            return False
+    return True
+
+
+def _use_simulation(ba: BuchiAutomaton, sim: list[set[int]]) -> BuchiAutomaton:
+    n = ba.num_states
+    rep = [min(t for t in sim[s] if s in sim[t]) for s in range(n)]
+
+    def strictly_below(s: int, t: int) -> bool:
+        return rep[s] != rep[t] and t in sim[s]
+
+    edges: dict[tuple[int, int], list] = {}
+    for src in range(n):
+        if rep[src] != src:
+            continue
+        out = [(guard, rep[dst]) for guard, dst in ba.out_edges(src)]
+        for guard, dst in out:
+            if not any(strictly_below(dst, t) and guard_implies(guard, g) for g, t in out):
+                edges.setdefault((src, dst), []).extend(guard)
+    initial = sorted({rep[s] for s in ba.initial})
+    initial = [s for s in initial if not any(strictly_below(s, t) for t in initial)]
+    return BuchiAutomaton(
+        ba.aps,
+        n,
+        tuple(initial),
+        frozenset(rep[s] for s in ba.accepting),
+        tuple((s, simplify_guard(g), d) for (s, d), g in sorted(edges.items())),
+        ba.formula,
+    )
+
+
+def prune(ba: BuchiAutomaton) -> BuchiAutomaton:
+    """Keep the states reachable from an initial state that can reach an accepting cycle;
+    number them in breadth-first order. An empty language gives one rejecting state."""
+    n = ba.num_states
+    succ: list[list[int]] = [[] for _ in range(n)]
+    for src, _, dst in ba.edges:
+        succ[src].append(dst)
+    comp = strongly_connected_components(succ)
+    good = {comp[s] for s, _, d in ba.edges if comp[s] == comp[d] and s in ba.accepting}
+    alive = [comp[s] in good for s in range(n)]
+    pred: list[list[int]] = [[] for _ in range(n)]
+    for src, _, dst in ba.edges:
+        pred[dst].append(src)
+    stack = [s for s in range(n) if alive[s]]
+    while stack:
+        for p in pred[stack.pop()]:
+            if not alive[p]:
+                alive[p] = True
+                stack.append(p)
+    order: dict[int, int] = {}
+    queue = deque(s for s in ba.initial if alive[s])
+    for s in queue:
+        order.setdefault(s, len(order))
+    while queue:
+        s = queue.popleft()
+        for guard, dst in ba.out_edges(s):
+            if alive[dst] and dst not in order:
+                order[dst] = len(order)
+                queue.append(dst)
+    if not order:
+        return BuchiAutomaton(ba.aps, 1, (0,), frozenset(), (), ba.formula)
+    edges: list[tuple[int, Guard, int]] = sorted(
+        (order[s], g, order[d]) for s, g, d in ba.edges if s in order and d in order
+    )
+    return BuchiAutomaton(
+        ba.aps,
+        len(order),
+        tuple(sorted(order[s] for s in ba.initial if s in order)),
+        frozenset(order[s] for s in ba.accepting if s in order),
+        tuple(edges),
+        ba.formula,
+    )
