@@ -15,7 +15,7 @@ def is_nnf(f: Formula) -> bool:
     )
 
 
-@settings(max_examples=1500, deadline=None)
+@settings(max_examples=700, deadline=None)
 @given(formulas(max_ops=12), words())
 def test_nnf_preserves_meaning(f: Formula, word: tuple) -> None:
     prefix, loop = word

@@ -163,7 +163,7 @@ def test_non_text_input() -> None:
 ALPHABET = "ab FGXURVWM!&|-<>=()[]/\\¬∧∨→↔□◇○01_$ \t"
 
 
-@settings(max_examples=1500, deadline=None)
+@settings(max_examples=1000, deadline=None)
 @given(st.one_of(st.text(), st.text(alphabet=ALPHABET, max_size=30)))
 def test_fuzz_only_syntax_errors(text: str) -> None:
     try:

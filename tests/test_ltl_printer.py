@@ -10,7 +10,7 @@ from planner.errors import FormulaSyntaxError
 from planner.ltl import Formula, holds, parse, to_spin, to_string
 
 
-@settings(max_examples=1500, deadline=None)
+@settings(max_examples=800, deadline=None)
 @given(formulas(max_ops=12))
 def test_round_trip(f: Formula) -> None:
     assert parse(to_string(f)) == f

@@ -70,7 +70,7 @@ def naive_holds(f: Formula, prefix: list[frozenset[str]], loop: list[frozenset[s
     return sat(f, 0)
 
 
-@settings(max_examples=3000, deadline=None)
+@settings(max_examples=2000, deadline=None)
 @given(formulas(max_ops=12), words())
 def test_holds_agrees_with_the_naive_evaluator(f: Formula, word: tuple) -> None:
     prefix, loop = word

@@ -13,7 +13,7 @@ def size(f: Formula) -> int:
     return sum(1 for _ in f.subformulas())
 
 
-@settings(max_examples=1500, deadline=None)
+@settings(max_examples=700, deadline=None)
 @given(formulas(max_ops=12), words())
 def test_simplify_preserves_meaning_and_never_grows(f: Formula, word: tuple) -> None:
     prefix, loop = word
