@@ -47,8 +47,10 @@ from planner.errors import NoPlanError, PlannerError, RoadmapError, SketchError,
 from planner.fileformat import FileModel
 from planner.ltl import parse
 from planner.maps import OccupancyMap, load_map, load_map_bytes, open_roadmap, save_roadmap
+from planner.maps.autoroadmap import auto_roadmap
 from planner.plan import Plan
 from planner.roadmap import Edge, Node, Roadmap, check_identifier
+from planner.sketch import Match, SketchMatcher, match_sketch
 from robot_sim import simulate as simulate_run
 
 MODES = ("roadmap", "sketch", "ltl")
@@ -73,13 +75,13 @@ class SessionError(PlannerError):
 class Sketch:
     """One sketched stroke (raw points, map metres) and its match on the current roadmap.
 
-    ``match`` is a :class:`planner.sketch.Match` (samples p^0, path, BMP nodes, CWPD), or
+    ``match`` is the stroke's :class:`~planner.sketch.Match` (samples p^0, path, BMP nodes, CWPD), or
     ``None`` with ``error`` saying why when the stroke no longer matches the roadmap (e.g. after
     its nodes were deleted); such a sketch is kept but takes no part in planning.
     """
 
     points: tuple[Point, ...]
-    match: Any = None
+    match: Match | None = None
     error: str = ""
 
 
@@ -271,6 +273,16 @@ class Session:
         if spec is None:
             return None
         return _nearest([(n.id, n.x, n.y) for n in spec.nodes], x, y, 2.5 * self.node_radius)
+
+    def spec_edge_at(self, x: float, y: float) -> tuple[str, str] | None:
+        """The LTLvis edge whose operator label (see :func:`edge_anchor`) is under the point."""
+        spec = self._state.spec
+        if spec is None:
+            return None
+        r = self.node_radius
+        anchors = [(f"{e.u}\t{e.v}", *edge_anchor(spec, e.u, e.v, r)) for e in spec.edges]
+        hit = _nearest(anchors, x, y, 2.5 * r)
+        return tuple(hit.split("\t")) if hit is not None else None  # type: ignore[return-value]
 
     def nearest_node(self, x: float, y: float) -> str | None:
         """The roadmap node nearest to the point, at any distance (``None`` if there are none)."""
@@ -589,11 +601,10 @@ class Session:
         """Replace the roadmap by one built from the map's free space (a grid of ``spacing`` m)."""
         if self.map is None:
             raise SessionError("auto roadmap", "", "open a map first: the roadmap is built from its free space")
-        from planner.maps import auto_roadmap
-
-        options = {k: v for k, v in (("spacing", spacing), ("clearance", clearance)) if v is not None}
-        roadmap = auto_roadmap(self.map, **options)
-        self._set(roadmap=roadmap, selected=None)
+        built = auto_roadmap(self.map, spacing=spacing, clearance=clearance)
+        self._set(roadmap=built.roadmap, selected=None)
+        for warning in built.warnings:
+            self._notice(f"auto roadmap: {warning}")
 
     @action
     def select(self, id: str | None) -> None:
@@ -609,7 +620,8 @@ class Session:
         Roadmap mode (the report's Fig. 2): on empty map a new node; on a node, select it; on
         another node while one is selected, add or remove the edge between them; on the selected
         node, unselect it. Sketch mode: on empty map a new node. LTL mode: on empty map a new
-        graph node labelled from the nearest roadmap node; on a graph node, select it.
+        graph node labelled from the nearest roadmap node; on a graph node or an edge's operator
+        label, select it.
         """
         st = self._state
         if st.mode == "ltl":
@@ -661,17 +673,19 @@ class Session:
 
     # ------------------------------------------------------------------ sketches
 
-    def _match(self, points: tuple[Point, ...], st: State) -> Any:
-        from planner.sketch import match_sketch
-
+    def _match(self, points: tuple[Point, ...], st: State) -> Match:
         return match_sketch(st.roadmap, list(points), distance=st.distance, angle_deg=st.angle_deg)
 
     def begin_stroke(self, x: float, y: float) -> None:
         """Start drawing a stroke at (x, y): the live best matching path follows each point."""
         with self._lock:
+            st = self._state
             self.stroke = ((float(x), float(y)),)
             self.stroke_match = None
             self._matcher = None
+            if st.roadmap.nodes:
+                self._matcher = SketchMatcher(st.roadmap, distance=st.distance, angle_deg=st.angle_deg)
+                self._matcher.extend(self.stroke[0])
             self._touch("stroke")
 
     def extend_stroke(self, x: float, y: float) -> None:
@@ -681,10 +695,9 @@ class Session:
                 self.begin_stroke(x, y)
                 return
             self.stroke = self.stroke + ((float(x), float(y)),)
-            try:
-                self.stroke_match = self._match(self.stroke, self._state)
-            except PlannerError:
-                self.stroke_match = None
+            if self._matcher is not None:
+                self._matcher.extend(self.stroke[-1])
+                self.stroke_match = self._matcher.current
             self._touch("stroke")
 
     def end_stroke(self) -> Sketch | None:
@@ -918,6 +931,17 @@ class Session:
         return session
 
 
+def edge_anchor(spec: Any, u: str, v: str, radius: float) -> tuple[float, float]:
+    """Where the operator label of the LTLvis edge u→v sits (map metres): beside the middle of
+    the edge, on its left, so u→v and v→u do not overlap; above the node for a self-loop."""
+    a, b = spec.node(u), spec.node(v)
+    if u == v:
+        return (a.x, a.y + 4.5 * radius)
+    dx, dy = b.x - a.x, b.y - a.y
+    length = math.hypot(dx, dy) or 1.0
+    return ((a.x + b.x) / 2 - dy / length * 1.5 * radius, (a.y + b.y) / 2 + dx / length * 1.5 * radius)
+
+
 def _spec_formula(st: State) -> tuple[str, str]:
     """(formula text, why there is none) of the typed formula or else the LTLvis graph."""
     if st.formula_text:
@@ -953,8 +977,6 @@ def _pydantic_why(exc: Exception) -> str:
 
 
 def _rematch(sketch: Sketch, st: State) -> Sketch:
-    from planner.sketch import match_sketch
-
     try:
         match = match_sketch(st.roadmap, list(sketch.points), distance=st.distance, angle_deg=st.angle_deg)
     except PlannerError as exc:

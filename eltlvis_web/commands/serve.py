@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import argparse
 
-from eltlvis_web.commands import not_built
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("map", nargs="?", help="map YAML or image (default: the bundled lab map)")
@@ -15,4 +13,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    return not_built("serve", 10)
+    from eltlvis_web.app import serve
+
+    return serve(args.map, host=args.host, port=args.port, open_browser=args.open)

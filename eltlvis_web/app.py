@@ -1,0 +1,562 @@
+"""The viser binding: browser events become session intents, session events become drawing.
+
+No application logic lives here (architecture.md). A click is intersected with the ground
+plane and handed to :meth:`Session.click`; a drag on the map, a roadmap node or a graph node
+becomes a stroke, a move or an edge; every panel widget calls one intent. Errors become
+notifications that say what went wrong and leave the work on screen. When the session reports
+a change, only the parts that changed are redrawn, each as one batched update.
+
+>>> ground((0.0, 0.0, 2.0), (0.5, 0.25, -1.0))
+(1.0, 0.5)
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import sys
+import threading
+import time
+import webbrowser
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+import viser
+
+from eltlvis_web import scene as S
+from eltlvis_web.panel import MAX_UPLOAD_BYTES, Panel
+from eltlvis_web.scene import SceneView, plan_walks, polyline, segments
+from eltlvis_web.session import Session, edge_anchor
+from planner.errors import PlannerError
+from planner.maps import parse_map_yaml
+
+ROOT = Path(__file__).resolve().parent.parent
+BUNDLED_MAPS = ROOT / "maps"
+DEFAULT_MAP = BUNDLED_MAPS / "lab" / "lab.yaml"
+LABELS_UP_TO = 300
+"""Label every roadmap node up to this many; beyond, only the selected node and its neighbours."""
+FRAME = 1 / 30
+"""The robot animation's frame time (s)."""
+EVERYTHING = frozenset({"map", "roadmap", "mode", "selected", "sketches", "stroke", "spec", "spec_selected",
+                        "formula_text", "plan", "run", "distance", "angle_deg", "history", "notices"})
+
+
+def bundled_maps() -> dict[str, Path]:
+    """The maps shipped in ``maps/<name>/<name>.yaml``, by name."""
+    return {p.parent.name: p for p in sorted(BUNDLED_MAPS.glob("*/*.yaml"))}
+
+
+def ground(origin: Any, direction: Any) -> tuple[float, float] | None:
+    """Where the ray ``origin + t·direction`` (t ≥ 0) meets the map plane z = 0, if it does."""
+    o, d = np.asarray(origin, dtype=float), np.asarray(direction, dtype=float)
+    if abs(d[2]) < 1e-12:
+        return None
+    t = -o[2] / d[2]
+    if t < 0:
+        return None
+    return (float(o[0] + t * d[0]), float(o[1] + t * d[1]))
+
+
+def data_dir() -> Path:
+    """Where uploaded maps (and their roadmaps) are kept: ``$XDG_DATA_HOME/eltlvis``."""
+    base = os.environ.get("XDG_DATA_HOME") or str(Path.home() / ".local" / "share")
+    return Path(base) / "eltlvis"
+
+
+class Player:
+    """Plays the session's robot run in real time (times a speed factor) in a thread."""
+
+    def __init__(self, app: "App") -> None:
+        self.app = app
+        self.t = 0.0
+        self.speed = 1.0
+        self.playing = False
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+
+    def reset(self, play: bool) -> None:
+        self.t = 0.0
+        self.playing = play
+        self.draw()
+        if play and (self._thread is None or not self._thread.is_alive()):
+            self._thread = threading.Thread(target=self._loop, name="eltlvis-robot", daemon=True)
+            self._thread.start()
+
+    def close(self) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=2)
+
+    def _loop(self) -> None:
+        last = time.monotonic()
+        while not self._stop.wait(FRAME):
+            now = time.monotonic()
+            if self.playing:
+                run = self.app.session.state.run
+                if run is None:
+                    self.playing = False
+                    continue
+                self.t = min(self.t + (now - last) * self.speed, float(run.trajectory[-1, 0]))
+                self.draw()
+                if self.t >= run.trajectory[-1, 0]:
+                    self.playing = False
+            last = now
+
+    def draw(self) -> None:
+        run = self.app.session.state.run
+        view, r = self.app.view, self.app.robot_radius
+        if run is None:
+            view.robot(None, r)
+            view.clear("/robot/trail")
+            self.app.panel.progress.value = 0.0
+            return
+        traj = run.trajectory
+        k = int(np.searchsorted(traj[:, 0], self.t, side="right")) - 1
+        k = max(0, min(k, len(traj) - 1))
+        with self.app.server.atomic():
+            view.robot((float(traj[k, 1]), float(traj[k, 2]), float(traj[k, 3])), r)
+            step = max(1, k // 400)
+            trail = traj[: k + 1 : step, 1:3]
+            if len(trail) >= 2:
+                view.segments("/robot/trail", polyline(trail, S.LEVEL["robot"] - 0.005), S.TRAIL, r * 0.15)
+            else:
+                view.clear("/robot/trail")
+            total = float(traj[-1, 0]) or 1.0
+            self.app.panel.progress.value = round(100.0 * self.t / total, 1)
+
+
+class App:
+    """One session shown by one viser server (every connected browser sees the same session)."""
+
+    def __init__(self, session: Session, server: viser.ViserServer, maps: dict[str, Path] | None = None) -> None:
+        self.session = session
+        self.server = server
+        self._drags: dict[int, tuple[Any, ...]] = {}
+        self._fitted: dict[int, tuple[float, tuple[float, ...]]] = {}
+        self._pending_yaml: tuple[str, bytes] | None = None
+        self.view = SceneView(server, self._bind_mesh)
+        self.panel = Panel(server, session, self.act, maps if maps is not None else bundled_maps(), {
+            "plan": self._plan, "run": self._run, "pause": self._pause, "resume": self._resume,
+            "reset": self._reset, "speed": self._speed, "upload": self._upload,
+            "download_session": self._download_session, "download_roadmap": self._download_roadmap,
+        })
+        self.player = Player(self)
+        server.scene.on_click()(self._on_click)
+        server.scene.on_rect_select()(self._on_rect_select)
+        server.on_client_connect(self._on_connect)
+        self._unsubscribe = session.subscribe(self._on_change)
+        self._on_change(EVERYTHING)
+
+    def close(self) -> None:
+        """Stop the animation thread and stop listening to the session."""
+        self.player.close()
+        self._unsubscribe()
+
+    # ------------------------------------------------------------------ intents and errors
+
+    def act(self, client: Any, intent: Callable[..., Any], *args: Any) -> Any:
+        """Call a session intent; a ``PlannerError`` becomes a notification (returns ``False``)."""
+        try:
+            return intent(*args)
+        except PlannerError as exc:
+            self.notify(client, exc.what.capitalize() or "Error", ": ".join(p for p in (exc.where, exc.why) if p), error=True)
+            return False
+
+    def notify(self, client: Any, title: str, body: str, error: bool = False) -> None:
+        """Show a notification to ``client`` (or to every browser when ``None``)."""
+        clients = [client] if client is not None else list(self.server.get_clients().values())
+        for c in clients:
+            c.add_notification(title, body, color="red" if error else "blue", auto_close_seconds=10 if error else 5)
+
+    # ------------------------------------------------------------------ sizes
+
+    @property
+    def radius(self) -> float:
+        return self.session.node_radius
+
+    @property
+    def robot_radius(self) -> float:
+        return 0.17
+
+    # ------------------------------------------------------------------ session → screen
+
+    def _on_change(self, changed: frozenset[str]) -> None:
+        s = self.session
+        with self.server.atomic():
+            if "map" in changed:
+                if s.map is not None:
+                    self.view.draw_map(s.map.image, s.bounds)
+                self._set_initial_camera()
+                for client in self.server.get_clients().values():
+                    self.fit(client)
+            if changed & {"map", "roadmap", "selected", "mode"}:
+                self.draw_roadmap()
+            if changed & {"map", "roadmap", "sketches"}:
+                self.draw_sketches()
+            if changed & {"map", "stroke"}:
+                self.draw_stroke()
+            if changed & {"map", "spec", "spec_selected", "mode"}:
+                self.draw_spec()
+            if changed & {"map", "roadmap", "plan"}:
+                self.draw_plan()
+            self.panel.refresh(changed)
+        if "run" in changed:
+            self.player.reset(play=s.state.run is not None)
+        if "notices" in changed:
+            while s.notices:
+                self.notify(None, "Note", s.notices.popleft())
+
+    def draw_roadmap(self, moving: tuple[str, float, float] | None = None) -> None:
+        """Nodes (selected green, its neighbours red), edges and labels; ``moving`` previews a drag."""
+        st = self.session.state
+        rm, r = st.roadmap, self.radius
+        ids = rm.ids
+        index = {q: i for i, q in enumerate(ids)}
+        xy = np.array([(n.x, n.y) for n in rm.nodes], dtype=np.float32).reshape(-1, 2)
+        if moving is not None and moving[0] in index:
+            xy[index[moving[0]]] = moving[1:]
+        colors = np.tile(np.array(S.NODE, dtype=np.uint8), (len(ids), 1))
+        focus: set[str] = set()
+        if st.mode == "roadmap" and st.selected in index:
+            neighbours = {e.v if e.u == st.selected else e.u for e in rm.edges if st.selected in (e.u, e.v)}
+            for q in neighbours:
+                colors[index[q]] = S.NEIGHBOUR
+            colors[index[st.selected]] = S.SELECTED
+            focus = neighbours | {st.selected}
+        self.view.discs("/roadmap/nodes", xy, colors, r, S.LEVEL["nodes"])
+        pairs = [(index[e.u], index[e.v]) for e in rm.edges]
+        self.view.segments("/roadmap/edges", segments(xy, pairs, S.LEVEL["edges"]), S.EDGE, r * 0.3)
+        shown = ids if len(ids) <= LABELS_UP_TO else [q for q in ids if q in focus]
+        self.view.texts("nodes", {
+            q: (q + (" ▸" if q == rm.start else ""), (float(xy[index[q], 0] + 0.8 * r), float(xy[index[q], 1] + 0.8 * r)))
+            for q in shown
+        }, S.LEVEL["nodes"])
+
+    def _walk_points(self, path: Any) -> list[tuple[float, float]]:
+        rm = self.session.state.roadmap
+        where = {n.id: (n.x, n.y) for n in rm.nodes}
+        out: list[tuple[float, float]] = []
+        for q in path:
+            if q in where and (not out or out[-1] != where[q]):
+                out.append(where[q])
+        return out
+
+    def draw_sketches(self) -> None:
+        """Each stroke (green), its samples p^0 (blue dots) and its best matching path (thick orange)."""
+        r = self.radius
+        strokes, bmps, samples = [], [], []
+        for sk in self.session.state.sketches:
+            strokes.append(polyline(sk.points, S.LEVEL["stroke"]))
+            if sk.match is not None:
+                walk = self._walk_points(sk.match.nodes)
+                if len(walk) >= 2:
+                    bmps.append(polyline(walk, S.LEVEL["bmp"]))
+                samples.extend(sk.match.samples)
+        self.view.segments("/sketch/strokes", np.concatenate(strokes) if strokes else np.zeros((0, 2, 3)), S.STROKE, r * 0.25)
+        self.view.segments("/sketch/bmp", np.concatenate(bmps) if bmps else np.zeros((0, 2, 3)), S.BMP, r * 0.9)
+        self.view.dots("/sketch/samples", np.array(samples, dtype=np.float32).reshape(-1, 2), S.SAMPLE, r * 0.7, S.LEVEL["samples"])
+
+    def draw_stroke(self) -> None:
+        """The stroke being drawn and its live best matching path."""
+        s, r = self.session, self.radius
+        if len(s.stroke) >= 2:
+            self.view.segments("/sketch/live", polyline(s.stroke, S.LEVEL["stroke"] + 0.001), S.STROKE, r * 0.3)
+        else:
+            self.view.clear("/sketch/live")
+        walk = self._walk_points(s.stroke_match.nodes) if s.stroke_match is not None else []
+        if len(walk) >= 2:
+            self.view.segments("/sketch/live_bmp", polyline(walk, S.LEVEL["bmp"] + 0.001), S.LIVE, r * 0.9)
+        else:
+            self.view.clear("/sketch/live_bmp")
+
+    def draw_spec(self) -> None:
+        """The LTLvis graph: green/red discs (the selected one ringed), arrows and operator labels."""
+        st = self.session.state
+        spec, r = st.spec, self.radius
+        visible = spec is not None and st.mode == "ltl"
+        nodes = spec.nodes if visible else ()
+        xy = np.array([(n.x, n.y) for n in nodes], dtype=np.float32).reshape(-1, 2)
+        colors = np.array([S.GREEN if n.color == "green" else S.RED for n in nodes], dtype=np.uint8).reshape(-1, 3)
+        self.view.discs("/spec/nodes", xy, colors, 2 * r, S.LEVEL["spec"])
+        rings: list[tuple[tuple[float, float], tuple[int, int, int], float]] = []
+        if visible and spec.start is not None:
+            n = spec.node(spec.start)
+            rings.append(((n.x, n.y), S.START, 2.6 * r))
+        if visible and st.spec_selected is not None and st.spec_selected[0] == "node":
+            n = spec.node(st.spec_selected[1])
+            rings.append(((n.x, n.y), S.SELECTED, 3.2 * r))
+        self.view.discs("/spec/rings", np.array([p for p, _, _ in rings], dtype=np.float32).reshape(-1, 2),
+                        np.array([c for _, c, _ in rings], dtype=np.uint8).reshape(-1, 3),
+                        np.array([d for _, _, d in rings], dtype=np.float32), S.LEVEL["spec"] - 0.0005, shape="ring")
+        arrows, loops, labels = [], [], {}
+        for e in spec.edges if visible else ():
+            a, b = spec.node(e.u), spec.node(e.v)
+            if e.u == e.v:
+                angles = np.linspace(-0.3 * np.pi, 1.3 * np.pi, 13)
+                cx, cy = a.x, a.y + 2.6 * r
+                loop = np.stack([cx + 1.2 * r * np.cos(angles), cy + 1.2 * r * np.sin(angles)], axis=1)
+                loops.append(polyline(loop, S.LEVEL["spec_edges"]))
+            else:
+                d = np.array([b.x - a.x, b.y - a.y])
+                length = float(np.hypot(*d)) or 1.0
+                unit = d / length
+                normal = np.array([-unit[1], unit[0]]) * 0.5 * r
+                p0 = np.array([a.x, a.y]) + unit * 2 * r + normal
+                p1 = np.array([b.x, b.y]) - unit * 2.2 * r + normal
+                arrows.append([[*p0, S.LEVEL["spec_edges"]], [*p1, S.LEVEL["spec_edges"]]])
+            selected = st.spec_selected == ("edge", (e.u, e.v))
+            text = ("▶ " if selected else "") + S.ops_text(e.label, b.color)
+            labels[f"{e.u}-{e.v}"] = (text, edge_anchor(spec, e.u, e.v, r))
+        self.view.arrows("/spec/arrows", np.array(arrows, dtype=np.float32).reshape(-1, 2, 3), S.SPEC_EDGE, r * 0.5)
+        self.view.segments("/spec/loops", np.concatenate(loops) if loops else np.zeros((0, 2, 3)), S.SPEC_EDGE, r * 0.25)
+        self.view.texts("spec", {n.id: (n.label, (n.x, n.y)) for n in nodes}, S.LEVEL["spec"] + 0.001)
+        self.view.texts("ops", labels, S.LEVEL["spec_edges"] + 0.001)
+
+    def draw_plan(self) -> None:
+        """The plan: prefix (orange) then suffix loop (magenta), with arrows showing direction."""
+        st = self.session.state
+        plan, r = st.plan, self.radius
+        if plan is None:
+            self.view.clear("/plan/prefix", "/plan/suffix")
+            self.view.arrows("/plan/arrows", np.zeros((0, 2, 3)), S.SUFFIX, r)
+            return
+        prefix, suffix = plan_walks(st.roadmap, plan.prefix, plan.suffix)
+        z = S.LEVEL["plan"]
+        heads = []
+        for walk, name, color in ((prefix, "/plan/prefix", S.PREFIX), (suffix, "/plan/suffix", S.SUFFIX)):
+            if len(walk) >= 2:
+                self.view.segments(name, polyline(walk, z), color, r * 0.45)
+                for p, q in zip(walk, walk[1:]):
+                    mid = ((p[0] + q[0]) / 2, (p[1] + q[1]) / 2)
+                    d = np.array([q[0] - p[0], q[1] - p[1]])
+                    d = d / (np.hypot(*d) or 1.0) * 1.2 * r
+                    heads.append([[mid[0] - d[0], mid[1] - d[1], z + 0.001], [mid[0] + d[0], mid[1] + d[1], z + 0.001]])
+            else:
+                self.view.clear(name)
+        self.view.arrows("/plan/arrows", np.array(heads, dtype=np.float32).reshape(-1, 2, 3), S.SUFFIX, r * 0.45)
+
+    # ------------------------------------------------------------------ camera
+
+    def _fit_pose(self, aspect: float, fov: float) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        x0, y0, x1, y1 = self.session.bounds
+        w, h = x1 - x0, y1 - y0
+        t = math.tan(fov / 2)
+        distance = 1.06 * max(h / 2 / t, w / 2 / (t * max(aspect, 1e-3)))
+        cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+        return (cx, cy - 1e-4 * h, distance), (cx, cy, 0.0)
+
+    def _set_initial_camera(self) -> None:
+        position, look_at = self._fit_pose(16 / 9, math.radians(75))
+        cam = self.server.initial_camera
+        cam.position = position
+        cam.look_at = look_at
+        cam.up = (0.0, 0.0, 1.0)
+
+    def fit(self, client: Any) -> None:
+        """Look straight down on the whole map, north up (refitted when the canvas changes shape)."""
+        cam = client.camera
+        aspect = cam.aspect if cam.image_height else 16 / 9
+        position, look_at = self._fit_pose(aspect, cam.fov or math.radians(75))
+        with client.atomic():
+            cam.up_direction = (0.0, 0.0, 1.0)
+            cam.position = position
+            cam.look_at = look_at
+        self._fitted[client.client_id] = (aspect, self.session.bounds)
+
+    def _on_connect(self, client: Any) -> None:
+        self.fit(client)
+
+        @client.camera.on_update
+        def _(cam: Any) -> None:
+            aspect = cam.aspect if cam.image_height else 16 / 9
+            fitted = self._fitted.get(client.client_id)
+            if fitted is None or abs(fitted[0] - aspect) > 0.01 * fitted[0] or fitted[1] != self.session.bounds:
+                self.fit(client)
+                return
+            pos, look = np.asarray(cam.position), np.asarray(cam.look_at)
+            height = float(pos[2] - look[2])
+            if height <= 0 or math.hypot(*(pos[:2] - look[:2])) > 0.01 * abs(height) + 1e-3:
+                distance = float(np.linalg.norm(pos - look))
+                x0, y0, x1, y1 = self.session.bounds
+                with client.atomic():
+                    cam.position = (float(look[0]), float(look[1]) - 1e-4 * (y1 - y0), distance)
+                    cam.look_at = (float(look[0]), float(look[1]), 0.0)
+
+    # ------------------------------------------------------------------ pointer events
+
+    def _bind_mesh(self, name: str, handle: Any) -> None:
+        if name == "/map":
+            handle.on_drag(self._on_map_drag)
+        elif name == "/roadmap/nodes":
+            handle.on_drag(self._on_node_drag)
+        elif name == "/spec/nodes":
+            handle.on_drag(self._on_spec_drag)
+
+    async def _on_click(self, event: Any) -> None:
+        point = ground(event.ray_origin, event.ray_direction)
+        if point is not None:
+            self.act(event.client, self.session.click, *point)
+
+    async def _on_rect_select(self, event: Any) -> None:
+        """Registered only so that left-drags on empty space do not orbit the camera."""
+
+    def _pointer(self, event: Any) -> tuple[float, float] | None:
+        camera = np.asarray(event.client.camera.position, dtype=float)
+        return ground(camera, np.asarray(event.end_position, dtype=float) - camera)
+
+    def _stroke(self, event: Any, start: tuple[float, float] | None) -> None:
+        s = self.session
+        if event.phase == "start":
+            self._drags[event.client_id] = ("stroke",)
+            if start is not None:
+                self.act(event.client, s.begin_stroke, *start)
+        point = self._pointer(event)
+        if event.phase == "update" and point is not None:
+            self.act(event.client, s.extend_stroke, *point)
+        if event.phase == "end":
+            self._drags.pop(event.client_id, None)
+            if point is not None and s.stroke:
+                self.act(event.client, s.extend_stroke, *point)
+            self.act(event.client, s.end_stroke)
+
+    async def _on_map_drag(self, event: Any) -> None:
+        if self.session.state.mode == "sketch":
+            self._stroke(event, (float(event.start_position[0]), float(event.start_position[1])))
+
+    async def _on_node_drag(self, event: Any) -> None:
+        s = self.session
+        mode = s.state.mode
+        ids = s.state.roadmap.ids
+        if event.phase == "start":
+            if event.instance_index is None or event.instance_index >= len(ids):
+                return
+            node = s.state.roadmap.node(ids[event.instance_index])
+            if mode == "sketch":
+                self._stroke(event, (node.x, node.y))
+            elif mode == "roadmap":
+                self._drags[event.client_id] = ("node", node.id)
+            return
+        drag = self._drags.get(event.client_id)
+        if drag is None:
+            return
+        if drag[0] == "stroke":
+            self._stroke(event, None)
+            return
+        point = self._pointer(event)
+        if event.phase == "update" and point is not None:
+            with self.server.atomic():
+                self.draw_roadmap(moving=(drag[1], *point))
+        elif event.phase == "end":
+            self._drags.pop(event.client_id, None)
+            if point is not None and drag[1] in ids:
+                self.act(event.client, s.move_node, drag[1], *point)
+            self.draw_roadmap()
+
+    async def _on_spec_drag(self, event: Any) -> None:
+        s = self.session
+        spec = s.state.spec
+        if s.state.mode != "ltl" or spec is None:
+            return
+        if event.phase == "start":
+            if event.instance_index is not None and event.instance_index < len(spec.nodes):
+                n = spec.nodes[event.instance_index]
+                self._drags[event.client_id] = ("spec", n.x, n.y)
+            return
+        drag = self._drags.get(event.client_id)
+        point = self._pointer(event)
+        if drag is None or point is None:
+            return
+        if event.phase == "update":
+            z = S.LEVEL["spec_edges"]
+            self.view.segments("/spec/rubber", np.array([[[drag[1], drag[2], z], [point[0], point[1], z]]], dtype=np.float32),
+                               S.SPEC_EDGE, self.radius * 0.3)
+        else:
+            self._drags.pop(event.client_id, None)
+            self.view.clear("/spec/rubber")
+            self.act(event.client, s.drag, drag[1], drag[2], *point)
+
+    # ------------------------------------------------------------------ buttons
+
+    def _plan(self, client: Any) -> None:
+        note = client.add_notification("Planning…", self.session.formula or "", loading=True, with_close_button=False)
+        try:
+            made = self.act(client, self.session.plan)
+        finally:
+            note.remove()
+        if made is not False:
+            self.notify(client, "Plan found", f"cost {made.cost.total:.2f}: {' → '.join(made.run(1))} → …")
+
+    def _run(self, client: Any) -> None:
+        self.act(client, self.session.simulate, int(self.panel.loops.value))
+
+    def _pause(self, client: Any) -> None:
+        self.player.playing = False
+
+    def _resume(self, client: Any) -> None:
+        run = self.session.state.run
+        if run is None:
+            return
+        if self.player.t >= run.trajectory[-1, 0]:
+            self.player.reset(play=True)
+        else:
+            self.player.playing = True
+
+    def _reset(self, client: Any) -> None:
+        self.player.reset(play=False)
+
+    def _speed(self, client: Any) -> None:
+        self.player.speed = float(self.panel.speed.value)
+
+    def _upload(self, client: Any) -> None:
+        """An image, or a map_server YAML first and then the image it names."""
+        upload = self.panel.upload.value
+        name, data = upload.name, upload.content
+        if len(data) > MAX_UPLOAD_BYTES:
+            self.notify(client, "Upload refused", f"{name} is {len(data) / 2**20:.1f} MB; maps up to {MAX_UPLOAD_BYTES // 2**20} MB are accepted", error=True)
+            return
+        if name.lower().endswith((".yaml", ".yml")):
+            try:
+                meta = parse_map_yaml(data, what=f"map yaml {name}")
+            except PlannerError as exc:
+                self.notify(client, "Upload refused", str(exc), error=True)
+                return
+            self._pending_yaml = (name, data)
+            self.notify(client, "Map YAML received", f"now upload its image, {Path(meta.image).name}")
+            return
+        pending = self._pending_yaml
+        if pending is not None and Path(parse_map_yaml(pending[1]).image).name == Path(name).name:
+            self._pending_yaml = None
+            self.act(client, self.session.upload_map, name, data, pending[0], pending[1])
+        else:
+            self.act(client, self.session.upload_map, name, data)
+
+    def _download_session(self, client: Any) -> None:
+        client.send_file_download("session.eltlvis.json", self.session.script().dumps().encode(), save_immediately=True)
+
+    def _download_roadmap(self, client: Any) -> None:
+        stem = Path(self.session.state.map_path).stem if self.session.state.map_path else "roadmap"
+        client.send_file_download(f"{stem}.roadmap.json", self.session.state.roadmap.dumps().encode(), save_immediately=True)
+
+
+def serve(map_path: str | Path | None, host: str = "127.0.0.1", port: int = 8080, open_browser: bool = False) -> int:
+    """Run the interface until Ctrl-C; prints the URL. Returns the exit code (0)."""
+    session = Session(map_path if map_path is not None else DEFAULT_MAP, workdir=data_dir())
+    with contextlib.redirect_stdout(sys.stderr):  # viser's banner: stdout carries only the URL
+        server = viser.ViserServer(host=host, port=port, verbose=False)
+    app = App(session, server)
+    url = f"http://{'127.0.0.1' if host in ('0.0.0.0', '') else host}:{server.get_port()}/"
+    print(url, flush=True)
+    if open_browser:
+        webbrowser.open(url)
+    try:
+        while True:
+            time.sleep(3600)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        app.close()
+        with contextlib.redirect_stdout(sys.stderr):
+            server.stop()
+    return 0

@@ -1,0 +1,387 @@
+"""The docked control panel (issue 10, "Panel"): its widgets, and what they show.
+
+The panel holds no application state: every widget either calls one session intent through
+``act`` (which turns a :class:`~planner.errors.PlannerError` into a notification) or shows a
+part of the session's state in :meth:`Panel.refresh`. Values set from Python fire the widgets'
+own callbacks with ``client=None``; those are ignored, so a refresh never loops back into the
+session (viser-notes.md).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+import viser
+from viser import uplot
+
+from eltlvis_web.session import Session
+from planner.ltlvis import SLOTS, next_choices
+
+MODE_NAMES = {"roadmap": "Roadmap", "sketch": "Sketch", "ltl": "LTL"}
+EPSILON = "ε"
+HINTS = {
+    "roadmap": (
+        "**Roadmap mode.** Click the map to add a node. Click a node to select it (green, its "
+        "neighbours red), then click another node to add or remove the edge between them. Drag "
+        "a node to move it. The roadmap is saved beside the map when you leave this mode."
+    ),
+    "sketch": (
+        "**Sketch mode.** Drag from near a node across the map to the node where the path ends: "
+        "the best matching path (orange) follows your stroke and stays when you let go. Blue "
+        "dots are the samples p⁰. Click the map to add a node."
+    ),
+    "ltl": (
+        "**LTL mode.** Green nodes are places to visit, red ones places to avoid. Click the map "
+        "for a new node (labelled from the nearest roadmap node); drag from one node to another "
+        "for an edge; click a node or an edge's label to edit it below."
+    ),
+}
+MAX_UPLOAD_BYTES = 20 * 1024 * 1024
+"""Uploads above this size are refused before they are decoded."""
+
+Act = Callable[..., Any]
+
+
+def _op(value: str | None) -> str:
+    return EPSILON if value is None else value
+
+
+def _unop(text: str) -> str | None:
+    return None if text == EPSILON else text
+
+
+def _set(handle: Any, **values: Any) -> None:
+    """Set widget properties only where they differ (each set is a message to every browser)."""
+    for key, value in values.items():
+        if getattr(handle, key) != value:
+            setattr(handle, key, value)
+
+
+class Panel:
+    """All widgets of the control panel, docked to the right."""
+
+    def __init__(self, server: viser.ViserServer, session: Session, act: Act, maps: dict[str, Path], actions: dict[str, Callable[[Any], None]]) -> None:
+        self.session = session
+        self.gui = gui = server.gui
+        self.maps = maps
+        gui.configure_theme(control_width="large", show_share_button=False, brand_color=(40, 70, 160))
+        gui.main_panel.dock_right()
+        gui.set_panel_label("E-LTLvis")
+
+        self.mode = gui.add_dropdown("Mode", tuple(MODE_NAMES.values()), initial_value="Roadmap",
+                                     hint="Roadmap: draw the robot's graph. Sketch: draw preferred paths. LTL: build the specification.")
+        self.status = gui.add_markdown("")
+        self.hint = gui.add_markdown("")
+        self.history = gui.add_button_group("Edit", ("Undo", "Redo"))
+
+        with gui.add_folder("Roadmap") as self.roadmap_folder:
+            self.selected = gui.add_markdown("")
+            self.node_id = gui.add_text("Id", "", hint="letters, digits and _, starting with a letter")
+            self.node_props = gui.add_text("Propositions", "", hint="the propositions true at this node, separated by spaces")
+            self.apply_node = gui.add_button("Apply id and propositions")
+            self.node_buttons = gui.add_button_group("Node", ("Make start", "Delete"))
+            self.spacing = gui.add_number("Grid spacing (m)", 0.5, min=0.05, max=50.0, step=0.05)
+            self.auto = gui.add_button("Auto roadmap", hint="replace the roadmap by a grid over the free space")
+            self.save = gui.add_button("Save roadmap", hint="write <map>.roadmap.json beside the map now")
+
+        with gui.add_folder("Sketch") as self.sketch_folder:
+            self.distance = gui.add_slider("d_m (m)", 0.01, 2.0, 0.01, 0.2, hint="sample spacing; 0.01 = automatic (half the median edge)")
+            self.angle = gui.add_slider("θ_m (°)", 5, 90, 1, 30, hint="a heading change this large keeps a sample")
+            self.sketch_list = gui.add_markdown("")
+            self.sketch_pick = gui.add_dropdown("Sketch", ("-",))
+            self.sketch_buttons = gui.add_button_group("Sketches", ("Delete", "Clear all"))
+
+        with gui.add_folder("LTL") as self.ltl_folder:
+            self.spec_selected = gui.add_markdown("")
+            self.spec_label = gui.add_text("Label", "", hint="a proposition such as q1, or a formula")
+            self.spec_color = gui.add_dropdown("Colour", ("green", "red"))
+            self.spec_buttons = gui.add_button_group("Graph node", ("Apply label", "Make start", "Delete"))
+            self.edge_pick = gui.add_dropdown("Edge", ("-",))
+            self.slots = {slot: gui.add_dropdown(slot.upper(), (EPSILON,)) for slot in SLOTS}
+            self.edge_delete = gui.add_button("Delete edge")
+            self.default = gui.add_button("Default specification from the sketches")
+            self.typed = gui.add_text("Typed formula", "", hint="e.g. G F q1 & G F q3 & G !q2; replaces the graph's formula")
+            self.formula_buttons = gui.add_button_group("Formula", ("Use typed formula", "Use the graph"))
+
+        with gui.add_folder("Plan and run"):
+            self.plan = gui.add_button("Plan", color="green", hint="the cheapest run that satisfies the specification and follows the sketches")
+            self.plan_text = gui.add_markdown("No plan yet.")
+            self.loops = gui.add_number("Loops", 2, min=1, max=100, step=1, hint="how many times the robot drives the suffix")
+            self.speed = gui.add_slider("Speed ×", 0.25, 8.0, 0.25, 1.0)
+            self.run = gui.add_button("Run robot", color="blue")
+            self.run_buttons = gui.add_button_group("Robot", ("Pause", "Resume", "Reset"))
+            self.progress = gui.add_progress_bar(0.0)
+            self.run_text = gui.add_markdown("")
+            self.plot = gui.add_uplot(
+                (np.zeros(1), np.zeros(1)),
+                (uplot.Series(label="t (s)"), uplot.Series(label="v (m/s)", stroke="#1e90ff", width=2)),
+                title="Speed", scales={"x": uplot.Scale(time=False)}, aspect=2.5, visible=False,
+            )
+
+        with gui.add_folder("Map and files", expand_by_default=False):
+            self.map_pick = gui.add_dropdown("Bundled map", tuple(maps) or ("-",))
+            self.upload = gui.add_upload_button("Upload map", hint="a PNG/JPEG/PGM image, or a map_server YAML and then its image (≤ 20 MB)",
+                                                mime_type="image/*,.pgm,.yaml,.yml")
+            self.download_session = gui.add_button("Download session", hint="everything you did, as a replayable eltlvis-session file")
+            self.download_roadmap = gui.add_button("Download roadmap")
+
+        self._bind(act, actions)
+
+    # ------------------------------------------------------------------ callbacks
+
+    def _bind(self, act: Act, actions: dict[str, Callable[[Any], None]]) -> None:
+        s = self.session
+
+        def user(handler: Callable[[Any], None]) -> Callable[[Any], None]:
+            def callback(event: Any) -> None:
+                if event.client is not None:
+                    handler(event)
+            return callback
+
+        self.mode.on_update(user(lambda e: act(e.client, s.set_mode, self.mode.value.lower())))
+        self.history.on_click(user(lambda e: act(e.client, s.undo if self.history.value == "Undo" else s.redo)))
+        self.apply_node.on_click(user(lambda e: self._apply_node(e.client, act)))
+        self.node_buttons.on_click(user(lambda e: self._node_button(e.client, act)))
+        self.auto.on_click(user(lambda e: act(e.client, s.auto_roadmap, float(self.spacing.value))))
+        self.save.on_click(user(lambda e: act(e.client, s.save_roadmap)))
+        self.distance.on_update(user(lambda e: act(e.client, s.set_sketch_settings, *self._sketch_settings())))
+        self.angle.on_update(user(lambda e: act(e.client, s.set_sketch_settings, *self._sketch_settings())))
+        self.sketch_buttons.on_click(user(lambda e: self._sketch_button(e.client, act)))
+        self.spec_buttons.on_click(user(lambda e: self._spec_button(e.client, act)))
+        self.spec_color.on_update(user(lambda e: self._spec_color(e.client, act)))
+        self.edge_pick.on_update(user(lambda e: self._pick_edge(e.client, act)))
+        for slot in SLOTS:
+            self.slots[slot].on_update(user(lambda e, slot=slot: self._set_slot(e.client, act, slot)))
+        self.edge_delete.on_click(user(lambda e: self._delete_edge(e.client, act)))
+        self.default.on_click(user(lambda e: act(e.client, s.default_spec)))
+        self.formula_buttons.on_click(user(lambda e: act(
+            e.client, s.set_formula, self.typed.value if self.formula_buttons.value == "Use typed formula" else "")))
+        self.plan.on_click(user(lambda e: actions["plan"](e.client)))
+        self.run.on_click(user(lambda e: actions["run"](e.client)))
+        self.run_buttons.on_click(user(lambda e: actions[self.run_buttons.value.lower()](e.client)))
+        self.speed.on_update(user(lambda e: actions["speed"](e.client)))
+        self.map_pick.on_update(user(lambda e: act(e.client, s.load_map, str(self.maps[self.map_pick.value]))
+                                     if self.map_pick.value in self.maps else None))
+        self.upload.on_upload(user(lambda e: actions["upload"](e.client)))
+        self.download_session.on_click(user(lambda e: actions["download_session"](e.client)))
+        self.download_roadmap.on_click(user(lambda e: actions["download_roadmap"](e.client)))
+
+    def _sketch_settings(self) -> tuple[float | None, float]:
+        distance = float(self.distance.value)
+        return (None if distance <= 0.01 else distance), float(self.angle.value)
+
+    def _apply_node(self, client: Any, act: Act) -> None:
+        node = self.session.state.selected
+        if node is None:
+            return
+        new_id = self.node_id.value.strip()
+        props = self.node_props.value.replace(",", " ").split()
+        with self.session.batch():
+            if act(client, self.session.rename_node, node, new_id) is not False:
+                act(client, self.session.set_node_props, new_id, props)
+
+    def _node_button(self, client: Any, act: Act) -> None:
+        node = self.session.state.selected
+        if node is None:
+            return
+        if self.node_buttons.value == "Make start":
+            act(client, self.session.set_start, node)
+        else:
+            act(client, self.session.remove_node, node)
+
+    def _sketch_button(self, client: Any, act: Act) -> None:
+        if self.sketch_buttons.value == "Clear all":
+            act(client, self.session.clear_sketches)
+        elif self.sketch_pick.value != "-":
+            act(client, self.session.remove_sketch, int(self.sketch_pick.value.split()[1]) - 1)
+
+    def _spec_node(self) -> str | None:
+        sel = self.session.state.spec_selected
+        return sel[1] if sel is not None and sel[0] == "node" else None
+
+    def _spec_edge(self) -> tuple[str, str] | None:
+        sel = self.session.state.spec_selected
+        return sel[1] if sel is not None and sel[0] == "edge" else None
+
+    def _spec_button(self, client: Any, act: Act) -> None:
+        node = self._spec_node()
+        if node is None:
+            return
+        which = self.spec_buttons.value
+        if which == "Apply label":
+            act(client, self.session.set_spec_node, node, self.spec_label.value)
+        elif which == "Make start":
+            act(client, self.session.set_spec_node, node, None, None, True)
+        else:
+            act(client, self.session.remove_spec_node, node)
+
+    def _spec_color(self, client: Any, act: Act) -> None:
+        node = self._spec_node()
+        if node is not None:
+            act(client, self.session.set_spec_node, node, None, self.spec_color.value)
+
+    def _pick_edge(self, client: Any, act: Act) -> None:
+        if "→" in self.edge_pick.value:
+            u, v = self.edge_pick.value.split(" ")[0].split("→")
+            act(client, self.session.select_spec_edge, u, v)
+
+    def _set_slot(self, client: Any, act: Act, slot: str) -> None:
+        """A slot changed: keep the earlier slots, fill later ones with the first allowed value."""
+        edge = self._spec_edge()
+        if edge is None:
+            return
+        label: list[str | None] = []
+        for name in SLOTS:
+            choices = next_choices(tuple(label))[name]
+            wanted = _unop(self.slots[name].value)
+            label.append(wanted if wanted in choices else choices[0])
+        act(client, self.session.set_edge_ops, edge[0], edge[1], *label)
+
+    def _delete_edge(self, client: Any, act: Act) -> None:
+        edge = self._spec_edge()
+        if edge is not None:
+            act(client, self.session.remove_spec_edge, *edge)
+
+    # ------------------------------------------------------------------ showing the state
+
+    def refresh(self, changed: frozenset[str]) -> None:
+        """Show what changed in the session (``changed`` as the session's events name it)."""
+        s, st = self.session, self.session.state
+        if changed & {"mode", "map"}:
+            _set(self.mode, value=MODE_NAMES[st.mode])
+            _set(self.hint, content=HINTS[st.mode])
+            _set(self.roadmap_folder, visible=st.mode == "roadmap")
+            _set(self.sketch_folder, visible=st.mode == "sketch")
+            _set(self.ltl_folder, visible=st.mode == "ltl")
+        if changed & {"roadmap", "sketches", "spec", "formula_text", "map", "mode"}:
+            formula = s.formula or (f"*none: {s.formula_error}*" if s.formula_error else "*none yet*")
+            shown = f"`{formula}`" if s.formula else formula
+            source = " (typed)" if st.formula_text else ""
+            _set(self.status, content=(
+                f"**Nodes: {len(st.roadmap.nodes)} · Edges: {len(st.roadmap.edges)} · Sketches: {len(st.sketches)}**"
+                f"<br/>Formula{source}: {shown}"
+            ))
+        if changed & {"roadmap", "selected", "mode"}:
+            self._refresh_node()
+        if changed & {"sketches", "distance", "angle_deg", "map"}:
+            self._refresh_sketches()
+        if changed & {"spec", "spec_selected", "mode", "formula_text"}:
+            self._refresh_spec()
+        if changed & {"plan", "run"}:
+            self._refresh_plan()
+        if "map" in changed:
+            name = next((k for k, p in self.maps.items() if str(p) == st.map_path), None)
+            if name is not None:
+                _set(self.map_pick, value=name)
+            if s.map is not None:
+                edges = [self._edge_len(e) for e in st.roadmap.edges]
+                _set(self.spacing, value=round(max(0.1, float(np.median(edges))) if edges else max(0.1, min(s.map.size_m) / 6), 2))
+
+    def _edge_len(self, edge: Any) -> float:
+        rm = self.session.state.roadmap
+        return rm.weight(edge.u, edge.v)
+
+    def _refresh_node(self) -> None:
+        st = self.session.state
+        node = st.roadmap.node(st.selected) if st.selected is not None else None
+        for handle in (self.node_id, self.node_props, self.apply_node):
+            _set(handle, disabled=node is None)
+        if node is None:
+            _set(self.selected, content="*No node selected: click one.*")
+            _set(self.node_id, value="")
+            _set(self.node_props, value="")
+            return
+        start = " (start)" if node.id == st.roadmap.start else ""
+        _set(self.selected, content=f"Selected **{node.id}**{start} at ({node.x:.2f}, {node.y:.2f}) m")
+        _set(self.node_id, value=node.id)
+        _set(self.node_props, value=" ".join(node.props))
+
+    def _refresh_sketches(self) -> None:
+        st = self.session.state
+        lines = []
+        for i, sk in enumerate(st.sketches):
+            if sk.match is None:
+                lines.append(f"{i + 1}. *no match:* {sk.error}")
+            else:
+                lines.append(f"{i + 1}. {' → '.join(sk.match.nodes)} (CWPD {sk.match.cwpd:.2f})")
+        _set(self.sketch_list, content="\n".join(lines) if lines else "*No sketches yet: drag across the map.*")
+        options = tuple(f"Sketch {i + 1}" for i in range(len(st.sketches))) or ("-",)
+        if tuple(self.sketch_pick.options) != options:
+            self.sketch_pick.options = options
+        if st.distance is not None:
+            _set(self.distance, value=round(min(2.0, max(0.01, st.distance)), 2))
+        _set(self.angle, value=round(st.angle_deg))
+
+    def _refresh_spec(self) -> None:
+        st = self.session.state
+        spec = st.spec
+        node_id, edge = self._spec_node(), self._spec_edge()
+        edges = tuple(f"{e.u}→{e.v} ({spec.node(e.u).label} → {spec.node(e.v).label})" for e in spec.edges) if spec else ()
+        options = edges or ("-",)
+        if tuple(self.edge_pick.options) != options:
+            self.edge_pick.options = options
+        for handle in (self.spec_label, self.spec_color):
+            _set(handle, disabled=node_id is None)
+        for handle in (*self.slots.values(), self.edge_delete):
+            _set(handle, disabled=edge is None)
+        if node_id is not None:
+            node = spec.node(node_id)
+            start = " (start v0)" if spec.start == node_id else ""
+            _set(self.spec_selected, content=f"Selected graph node **{node_id}**{start}: `{node.label}`, {node.color}")
+            _set(self.spec_label, value=node.label)
+            _set(self.spec_color, value=node.color)
+        elif edge is not None:
+            _set(self.spec_selected, content=f"Selected edge **{edge[0]} → {edge[1]}**")
+        else:
+            _set(self.spec_selected, content="*Click a graph node, or pick an edge below.*")
+        if edge is not None:
+            label = spec.edge(*edge).label
+            chosen = next(o for o in options if o.startswith(f"{edge[0]}→{edge[1]} "))
+            _set(self.edge_pick, value=chosen)
+            for i, slot in enumerate(SLOTS):
+                choices = tuple(_op(c) for c in next_choices(label[:i])[slot])
+                if tuple(self.slots[slot].options) != choices:
+                    self.slots[slot].options = choices
+                _set(self.slots[slot], value=_op(label[i]))
+        if st.formula_text and self.typed.value != st.formula_text:
+            self.typed.value = st.formula_text
+
+    def _refresh_plan(self) -> None:
+        st = self.session.state
+        plan = st.plan
+        _set(self.run, disabled=plan is None)
+        if plan is None:
+            _set(self.plan_text, content="No plan yet: press **Plan**.")
+            _set(self.plot, visible=False)
+            _set(self.run_text, content="")
+            return
+        c = plan.cost
+        lines = [
+            f"**Cost {c.total:.2f} m** = prefix {c.prefix:.2f} + {c.suffix_weight:g} × suffix {c.suffix:.2f}",
+            f"Prefix: {' → '.join(plan.prefix) or '(empty)'}",
+            f"Suffix (forever): {' → '.join(plan.suffix)}",
+        ]
+        if plan.automaton is not None and plan.product is not None:
+            lines.append(f"Büchi: {plan.automaton.states} states · product: {plan.product.states} states")
+        if plan.timing_ms:
+            lines.append("Time: " + ", ".join(f"{k} {v:.1f} ms" for k, v in plan.timing_ms.items()))
+        for report in plan.sketches:
+            text = f"Sketch {report.index + 1}: **{report.status}**"
+            if report.status == "adjusted":
+                text += f" ({report.reason}; CWPD {report.cwpd_drawn:.2f} → {report.cwpd_used:.2f})"
+            lines.append(text)
+        _set(self.plan_text, content="<br/>".join(lines))
+        run = st.run
+        if run is None:
+            _set(self.plot, visible=False)
+            _set(self.run_text, content="")
+            return
+        trajectory = run.trajectory
+        self.plot.data = (trajectory[:, 0].copy(), trajectory[:, 4].copy())
+        _set(self.plot, visible=True)
+        _set(self.run_text, content=(
+            f"Run: {run.duration:.1f} s, {run.distance:.2f} m, collisions {run.collisions}, "
+            f"reached {' → '.join(run.reached)}; LTL monitor: {run.monitor}"
+        ))

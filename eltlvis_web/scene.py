@@ -1,0 +1,290 @@
+"""What the 3D view shows, drawn with viser from the session's state (issue 10, "Scene").
+
+The map lies on the ground plane z = 0 in map metres (x right, y up, north up) and everything
+else is drawn just above it: roadmap edges, sketch strokes with their samples p^0 and best
+matching paths, the LTLvis graph, the plan and the robot. Each part is one or a few scene nodes
+that are updated in place, never one node per item where viser can batch (viser-notes.md):
+roadmap nodes are one batched mesh with spare capacity (unused instances have scale 0, so the
+mesh and its click callbacks survive), edges one line-segments node, labels one node each but
+diffed so an edit touches only the labels that changed.
+
+The pure helpers (:func:`disc`, :func:`segments`, :func:`polyline`, :func:`plan_walks`) build
+arrays and are tested without a server.
+
+>>> v, f = disc(8)
+>>> v.shape, f.shape
+((9, 3), (8, 3))
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Callable, Sequence
+
+import numpy as np
+import viser
+
+from planner.ltlvis import SYMBOL, explain
+from planner.roadmap import Roadmap
+
+# Colours (RGB 0-255).
+NODE = (40, 70, 160)
+SELECTED = (30, 170, 60)
+NEIGHBOUR = (220, 50, 50)
+EDGE = (60, 60, 60)
+STROKE = (40, 190, 90)
+SAMPLE = (30, 90, 230)
+BMP = (255, 150, 0)
+LIVE = (255, 200, 60)
+GREEN = (40, 170, 70)
+RED = (210, 50, 50)
+SPEC_EDGE = (110, 40, 160)
+START = (20, 20, 20)
+PREFIX = (240, 120, 0)
+SUFFIX = (200, 0, 160)
+ROBOT = (50, 50, 50)
+TRAIL = (0, 150, 200)
+
+LEVEL = {
+    "edges": 0.002, "bmp": 0.003, "plan": 0.004, "stroke": 0.005, "samples": 0.006,
+    "nodes": 0.007, "spec_edges": 0.009, "spec": 0.010, "robot": 0.02,
+}
+"""Height of each layer above the map (metres): later layers are drawn over earlier ones."""
+
+MIN_CAPACITY = 64
+
+
+def disc(sides: int = 24) -> tuple[np.ndarray, np.ndarray]:
+    """A unit disc in the z = 0 plane as a triangle fan: (vertices (sides+1, 3), faces (sides, 3))."""
+    angles = np.linspace(0.0, 2 * np.pi, sides, endpoint=False)
+    vertices = np.zeros((sides + 1, 3), dtype=np.float32)
+    vertices[1:, 0], vertices[1:, 1] = np.cos(angles), np.sin(angles)
+    faces = np.array([(0, 1 + i, 1 + (i + 1) % sides) for i in range(sides)], dtype=np.uint32)
+    return vertices, faces
+
+
+def ring(inner: float = 0.7, sides: int = 24) -> tuple[np.ndarray, np.ndarray]:
+    """A unit annulus (outer radius 1, inner ``inner``) in the z = 0 plane."""
+    angles = np.linspace(0.0, 2 * np.pi, sides, endpoint=False)
+    outer = np.stack([np.cos(angles), np.sin(angles), np.zeros(sides)], axis=1)
+    vertices = np.concatenate([outer, outer * [inner, inner, 0]]).astype(np.float32)
+    faces = []
+    for i in range(sides):
+        j = (i + 1) % sides
+        faces += [(i, j, sides + i), (j, sides + j, sides + i)]
+    return vertices, np.array(faces, dtype=np.uint32)
+
+
+def segments(points: np.ndarray, pairs: Sequence[tuple[int, int]], z: float) -> np.ndarray:
+    """(len(pairs), 2, 3) segment end points at height ``z`` from (N, 2) points and index pairs.
+
+    >>> segments(np.array([[0, 0], [1, 2]]), [(0, 1)], 0.5).tolist()
+    [[[0.0, 0.0, 0.5], [1.0, 2.0, 0.5]]]
+    """
+    pts = np.asarray(points, dtype=np.float32).reshape(-1, 2)
+    idx = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    out = np.zeros((len(idx), 2, 3), dtype=np.float32)
+    out[:, :, :2] = pts[idx]
+    out[:, :, 2] = z
+    return out
+
+
+def polyline(points: Sequence[Sequence[float]], z: float) -> np.ndarray:
+    """The (N-1, 2, 3) segments joining consecutive points (N ≥ 2), at height ``z``."""
+    pts = np.asarray(points, dtype=np.float32).reshape(-1, 2)
+    return segments(pts, [(i, i + 1) for i in range(len(pts) - 1)], z)
+
+
+def plan_walks(roadmap: Roadmap, prefix: Sequence[str], suffix: Sequence[str]) -> tuple[list[tuple[float, float]], list[tuple[float, float]]]:
+    """The plan's prefix and suffix as point lists, waits dropped; the prefix ends at suffix[0]
+    and the suffix closes its loop (suffix[-1] back to suffix[0]).
+
+    >>> rm = Roadmap.model_validate({"nodes": [{"id": "a", "x": 0, "y": 0}, {"id": "b", "x": 1, "y": 0}],
+    ...                              "edges": [{"u": "a", "v": "b"}]})
+    >>> plan_walks(rm, ["a"], ["b", "a"])
+    ([(0.0, 0.0), (1.0, 0.0)], [(1.0, 0.0), (0.0, 0.0), (1.0, 0.0)])
+    """
+    where = {n.id: (n.x, n.y) for n in roadmap.nodes}
+
+    def walk(ids: Sequence[str]) -> list[tuple[float, float]]:
+        out: list[tuple[float, float]] = []
+        for node_id in ids:
+            if not out or out[-1] != where[node_id]:
+                out.append(where[node_id])
+        return out
+
+    return walk(list(prefix) + [suffix[0]]), walk(list(suffix) + [suffix[0]])
+
+
+def ops_text(label: Sequence[str | None], color: str) -> str:
+    """An edge's four operators and how they read, e.g. ``& & F ε · then, later``."""
+    symbols = " ".join("ε" if op is None else SYMBOL[op] for op in label)
+    return f"{symbols} · {explain(label, color)}"  # type: ignore[arg-type]
+
+
+@dataclass
+class Instances:
+    """A batched disc mesh with spare capacity; instance i is item i, the rest have scale 0."""
+
+    handle: Any
+    capacity: int
+    count: int = 0
+
+
+class SceneView:
+    """The viser scene of one server: the map and every overlay, updated in place."""
+
+    def __init__(self, server: viser.ViserServer, on_new_mesh: Callable[[str, Any], None]) -> None:
+        self.server = server
+        self.scene = server.scene
+        self.on_new_mesh = on_new_mesh
+        """Called with (name, handle) when a clickable mesh is (re)created, to bind its events."""
+        self.scene.configure_environment_map(None)
+        self.scene.configure_default_lights(enabled=True, cast_shadow=False)
+        self.scene.set_up_direction("+z")
+        self.map_handle: Any = None
+        self.meshes: dict[str, Instances] = {}
+        self.labels: dict[str, dict[str, tuple[Any, str, tuple[float, float]]]] = {"nodes": {}, "spec": {}, "ops": {}}
+        self.lines: dict[str, Any] = {}
+        self.points: dict[str, Any] = {}
+        self.radius = 0.05
+
+    # ------------------------------------------------------------------ map
+
+    def draw_map(self, image: np.ndarray, bounds: tuple[float, float, float, float]) -> Any:
+        """Show the map image on the ground, north up, covering ``bounds`` (metres)."""
+        x0, y0, x1, y1 = bounds
+        rgb = image if image.ndim == 3 else np.repeat(image[:, :, None], 3, axis=2)
+        self.map_handle = self.scene.add_image(
+            "/map", rgb, render_width=x1 - x0, render_height=y1 - y0, format="png",
+            cast_shadow=False, receive_shadow=False,
+            wxyz=(0.0, 1.0, 0.0, 0.0), position=((x0 + x1) / 2, (y0 + y1) / 2, 0.0),
+        )
+        self.on_new_mesh("/map", self.map_handle)
+        return self.map_handle
+
+    # ------------------------------------------------------------------ batched discs
+
+    def discs(self, name: str, xy: np.ndarray, colors: np.ndarray, radius: float | np.ndarray, z: float, shape: str = "disc") -> None:
+        """Show discs at ``xy`` (N, 2) with per-disc ``colors`` (N, 3) in the batched mesh ``name``."""
+        n = len(xy)
+        inst = self.meshes.get(name)
+        if inst is None or n > inst.capacity:
+            capacity = max(MIN_CAPACITY, 2 * n)
+            if inst is not None:
+                inst.handle.remove()
+            vertices, faces = disc() if shape == "disc" else ring()
+            handle = self.scene.add_batched_meshes_simple(
+                name, vertices, faces,
+                batched_wxyzs=np.tile([1.0, 0.0, 0.0, 0.0], (capacity, 1)),
+                batched_positions=np.zeros((capacity, 3)),
+                batched_scales=np.zeros(capacity),
+                batched_colors=np.zeros((capacity, 3), dtype=np.uint8),
+                material="toon3", side="double", cast_shadow=False, receive_shadow=False, lod="off",
+            )
+            inst = Instances(handle, capacity)
+            self.meshes[name] = inst
+            self.on_new_mesh(name, handle)
+        positions = np.zeros((inst.capacity, 3), dtype=np.float32)
+        positions[:n, :2] = xy
+        positions[:n, 2] = z
+        scales = np.zeros(inst.capacity, dtype=np.float32)
+        scales[:n] = radius
+        cols = np.zeros((inst.capacity, 3), dtype=np.uint8)
+        cols[:n] = colors
+        with self.server.atomic():
+            inst.handle.batched_positions = positions
+            inst.handle.batched_scales = scales
+            inst.handle.batched_colors = cols
+        inst.count = n
+
+    def move_instance(self, name: str, index: int, x: float, y: float) -> None:
+        """Move one disc (a live drag preview)."""
+        inst = self.meshes[name]
+        positions = np.array(inst.handle.batched_positions, dtype=np.float32)
+        positions[index, :2] = (x, y)
+        inst.handle.batched_positions = positions
+
+    # ------------------------------------------------------------------ lines, points, labels
+
+    def segments(self, name: str, segs: np.ndarray, color: tuple[int, int, int] | np.ndarray, thickness: float) -> None:
+        """Show line segments (N, 2, 3) as the one scene node ``name`` (hidden when N = 0)."""
+        handle = self.lines.get(name)
+        if len(segs) == 0:
+            if handle is not None:
+                handle.visible = False
+            return
+        colors = np.broadcast_to(np.asarray(color, dtype=np.uint8).reshape(-1, 1, 3) if np.ndim(color) > 1 else np.asarray(color, dtype=np.uint8), (len(segs), 2, 3))
+        if handle is None:
+            self.lines[name] = self.scene.add_line_segments(name, segs, np.ascontiguousarray(colors), thickness=thickness)
+            return
+        with self.server.atomic():
+            handle.points = segs
+            handle.colors = np.ascontiguousarray(colors)
+            handle.thickness = thickness
+            handle.visible = True
+
+    def arrows(self, name: str, segs: np.ndarray, color: tuple[int, int, int], size: float) -> None:
+        """Show arrows (N, 2, 3) from start to end as the one scene node ``name``."""
+        old = self.lines.pop(name, None)
+        if old is not None:
+            old.remove()
+        if len(segs):
+            self.lines[name] = self.scene.add_arrows(
+                name, segs, color, shaft_radius=size * 0.25, head_radius=size * 0.8, head_length=size * 2.0
+            )
+
+    def dots(self, name: str, xy: np.ndarray, color: tuple[int, int, int], size: float, z: float) -> None:
+        """Show round dots at ``xy`` (N, 2) as one point cloud ``name``."""
+        old = self.points.pop(name, None)
+        if old is not None:
+            old.remove()
+        if len(xy):
+            pts = np.zeros((len(xy), 3), dtype=np.float32)
+            pts[:, :2], pts[:, 2] = xy, z
+            self.points[name] = self.scene.add_point_cloud(name, pts, color, point_size=size, point_shape="circle")
+
+    def texts(self, group: str, items: dict[str, tuple[str, tuple[float, float]]], z: float) -> None:
+        """Show one label per item ``{key: (text, (x, y))}``: add, update or remove only what changed."""
+        shown = self.labels[group]
+        for key in [k for k in shown if k not in items]:
+            shown.pop(key)[0].remove()
+        for key, (text, xy) in items.items():
+            old = shown.get(key)
+            if old is None:
+                handle = self.scene.add_label(
+                    f"/labels/{group}/{key}", text, position=(xy[0], xy[1], z),
+                    anchor="bottom-left" if group == "nodes" else "center-center", font_screen_scale=0.8,
+                )
+                shown[key] = (handle, text, xy)
+                continue
+            handle, old_text, old_xy = old
+            if old_text != text:
+                handle.text = text
+            if old_xy != xy:
+                handle.position = (xy[0], xy[1], z)
+            shown[key] = (handle, text, xy)
+
+    def clear(self, *names: str) -> None:
+        """Hide the named line nodes and remove the named point clouds / arrows."""
+        for name in names:
+            if name in self.points:
+                self.points.pop(name).remove()
+            if name in self.lines:
+                self.lines[name].visible = False
+
+    # ------------------------------------------------------------------ robot
+
+    def robot(self, pose: tuple[float, float, float] | None, radius: float) -> None:
+        """Show the robot (a disc and a heading tick) at ``pose`` = (x, y, θ), or hide it."""
+        body = self.meshes.get("/robot/body")
+        if pose is None:
+            if body is not None:
+                self.discs("/robot/body", np.zeros((0, 2)), np.zeros((0, 3)), radius, LEVEL["robot"])
+            self.clear("/robot/heading")
+            return
+        x, y, theta = pose
+        self.discs("/robot/body", np.array([[x, y]]), np.array([ROBOT]), radius, LEVEL["robot"])
+        tip = (x + radius * math.cos(theta), y + radius * math.sin(theta))
+        self.segments("/robot/heading", polyline([(x, y), tip], LEVEL["robot"] + 0.001), (255, 255, 255), radius * 0.25)
