@@ -286,6 +286,16 @@ def test_jpeg_and_pgm_load(tmp_path: Path) -> None:
         assert m.occupied[12:18, 12:18].all() and m.free[:5].all()
 
 
+def test_sixteen_bit_images_are_scaled(tmp_path: Path) -> None:
+    pixels = np.array([[0, 65535, 205 * 257]], np.uint16)
+    for name in ("m16.png", "m16.pgm"):
+        Image.fromarray(pixels).save(tmp_path / name)
+        m = load_map(tmp_path / name)
+        assert m.occupied[0].tolist() == [True, False, False]
+        assert m.free[0].tolist() == [False, True, False]
+        assert m.image[0].tolist() == [0, 255, 205]
+
+
 def test_bare_image_takes_its_placement_from_the_roadmap_file(tmp_path: Path) -> None:
     (tmp_path / "room.png").write_bytes(_png(np.full((10, 10), 254, np.uint8)))
     m = load_map(tmp_path / "room.png")

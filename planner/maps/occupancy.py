@@ -48,6 +48,9 @@ DEFAULT_RESOLUTION = 0.01
 IMAGE_FORMATS = ("PNG", "JPEG", "PPM")
 """Pillow's names for PNG, JPEG and the Netpbm family (PGM/PPM/PBM)."""
 
+SIXTEEN_BIT = ("I;16", "I;16B", "I;16L", "I")
+"""Pillow's modes for 16-bit greyscale PNG and PGM; their values are scaled to 0 … 255."""
+
 Mode = Literal["trinary", "scale", "raw"]
 
 
@@ -209,10 +212,8 @@ def classify(
 
 def _channels(image: Image.Image) -> tuple[np.ndarray, np.ndarray | None]:
     """Colour channels (H, W, C) on a 0 … 255 scale, and the alpha channel (H, W) if any."""
-    if image.mode in ("I;16", "I;16B", "I;16L", "I"):
-        grey = np.asarray(image, dtype=float)
-        scale = 257.0 if grey.max(initial=0) > 255 or image.mode.startswith("I;16") else 1.0
-        return (grey / scale)[..., None], None
+    if image.mode in SIXTEEN_BIT:
+        return (np.asarray(image, dtype=float) / 257.0)[..., None], None
     has_alpha = image.mode in ("RGBA", "LA", "PA") or "transparency" in image.info
     if image.mode in ("L", "1") and not has_alpha:
         return np.asarray(image.convert("L"), dtype=float)[..., None], None
@@ -231,10 +232,8 @@ def _grey_palette(image: Image.Image) -> bool:
 
 def _display(image: Image.Image) -> np.ndarray:
     """The picture to show: greyscale stays ``L`` (H, W), anything else becomes RGB (H, W, 3)."""
-    if image.mode in ("I;16", "I;16B", "I;16L", "I"):
-        grey = np.asarray(image, dtype=float)
-        scale = 257.0 if grey.max(initial=0) > 255 or image.mode.startswith("I;16") else 1.0
-        return np.clip(np.rint(grey / scale), 0, 255).astype(np.uint8)
+    if image.mode in SIXTEEN_BIT:
+        return np.clip(np.rint(np.asarray(image, dtype=float) / 257.0), 0, 255).astype(np.uint8)
     if image.mode in ("L", "LA", "1") or (image.mode == "P" and _grey_palette(image)):
         return np.asarray(image.convert("L"), dtype=np.uint8)
     return np.asarray(image.convert("RGB"), dtype=np.uint8)
