@@ -48,7 +48,7 @@ from planner.fileformat import FileModel
 from planner.ltl import parse
 from planner.maps import OccupancyMap, load_map, load_map_bytes, open_roadmap, save_roadmap
 from planner.maps.autoroadmap import auto_roadmap
-from planner.plan import Plan
+from planner.plan import Plan, optimal_plan
 from planner.roadmap import Edge, Node, Roadmap, check_identifier
 from planner.sketch import Match, SketchMatcher, match_sketch
 from robot_sim import simulate as simulate_run
@@ -858,8 +858,6 @@ class Session:
             raise SpecError(
                 "specification", "", self.formula_error or "there is none yet: sketch a path, build a graph in LTL mode or type a formula"
             )
-        from planner.plan import optimal_plan
-
         made = optimal_plan(self._state.roadmap, formula)
         self._set(plan=made, run=None)
         return made

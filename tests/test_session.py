@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -404,3 +405,107 @@ def test_plan_needs_a_specification() -> None:
     s = Session()
     with pytest.raises(SpecError, match="sketch a path, build a graph"):
         s.plan()
+
+
+# ---------------------------------------------------------------------- sketches, plan, robot (bundled lab)
+
+LAB = Path(__file__).resolve().parent.parent / "maps" / "lab"
+
+
+@pytest.fixture
+def lab(tmp_path: Path) -> Path:
+    """A copy of the bundled lab map and its roadmap (autosave must not touch the original)."""
+    shutil.copytree(LAB, tmp_path / "lab")
+    return tmp_path / "lab" / "lab.yaml"
+
+
+def node_xy(s: Session, q: str) -> tuple[float, float]:
+    n = s.state.roadmap.node(q)
+    return (n.x, n.y)
+
+
+def stroke_through(s: Session, *nodes: str, steps: int = 8) -> list[list[float]]:
+    """A stroke that runs straight from node to node (a little off to the side)."""
+    points: list[list[float]] = []
+    for a, b in zip(nodes, nodes[1:]):
+        (ax, ay), (bx, by) = node_xy(s, a), node_xy(s, b)
+        points += [[ax + (bx - ax) * t / steps + 0.02, ay + (by - ay) * t / steps] for t in range(steps)]
+    points.append(list(node_xy(s, nodes[-1])))
+    return points
+
+
+def test_lab_opens_in_sketch_mode_and_a_sketch_gets_its_bmp_and_default_spec(lab: Path) -> None:
+    s = Session(lab)
+    assert s.state.mode == "sketch" and s.state.roadmap.ids == ("q0", "q1", "q2", "q3", "q4", "q5")
+    made = s.sketch(stroke_through(s, "q0", "q1", "q3", "q2"))
+    assert made.match.nodes == ("q0", "q1", "q3", "q2")
+    assert len(made.match.samples) == len(made.match.path)
+    assert s.formula == "q0 & F (q1 & F (q3 & F q2))"  # the report's Fig. 6 default
+    s.set_mode("ltl")
+    assert [n.label for n in s.state.spec.nodes] == ["q0", "q1", "q3", "q2"]
+
+
+def test_live_stroke_follows_the_pointer_and_release_records_one_sketch(lab: Path) -> None:
+    s = Session(lab)
+    heard: list[frozenset[str]] = []
+    s.subscribe(heard.append)
+    points = stroke_through(s, "q0", "q1", "q4")
+    s.begin_stroke(*points[0])
+    for p in points[1:]:
+        s.extend_stroke(*p)
+    assert s.stroke_match is not None and s.stroke_match.nodes == ("q0", "q1", "q4")
+    assert s.state.sketches == () and all(h == {"stroke"} for h in heard)
+    s.end_stroke()
+    assert s.stroke == () and s.stroke_match is None
+    assert [sk.match.nodes for sk in s.state.sketches] == [("q0", "q1", "q4")]
+    assert [a["do"] for a in s.script().actions] == ["sketch"]
+    assert Session.replay(s.script(), autosave=False).document() == s.document()
+
+
+def test_sketches_follow_roadmap_edits_settings_and_can_be_removed(lab: Path) -> None:
+    s = Session(lab, autosave=False)
+    s.sketch(stroke_through(s, "q0", "q1", "q3", "q2"))
+    s.sketch(stroke_through(s, "q2", "q4", "q1"))
+    assert s.formula.startswith("(q0 & F (q1 & F (q3 & F q2))) & (q0 & F (q2 & F (q4 & F ")  # two branches
+    s.remove_edge("q1", "q3")  # the first sketch must now go another way
+    assert s.state.sketches[0].match.nodes != ("q0", "q1", "q3", "q2")
+    s.undo()
+    s.set_sketch_settings(0.05, 45.0)
+    assert (s.state.distance, s.state.angle_deg) == (0.05, 45.0)
+    assert len(s.state.sketches[0].match.samples) > 10
+    s.remove_sketch(0)
+    assert [sk.match.nodes[0] for sk in s.state.sketches] == ["q2"]
+    s.clear_sketches()
+    assert s.state.sketches == () and s.formula == ""
+    s.undo()
+    assert len(s.state.sketches) == 1
+
+
+def test_plan_and_robot_run_on_the_lab(lab: Path) -> None:
+    s = Session(lab, autosave=False)
+    s.sketch(stroke_through(s, "q0", "q1", "q3", "q2"))
+    plan = s.plan()
+    assert plan.run(1)[0] == "q0" and "q2" in plan.run(1)
+    assert s.state.plan is plan
+    run = s.simulate(loops=1)
+    assert s.state.run is run and run.reached[0] == "q0" and run.collisions == 0
+    assert run.trajectory.shape[1] == 6 and run.trajectory[-1, 0] > 1.0
+    s.move_node("q5", 0.6, 3.9)  # an edit makes the plan and its run out of date
+    assert s.state.plan is None and s.state.run is None
+    s.set_formula("q0 & G F q4 & G F q5")
+    s.plan()
+    assert set(s.state.plan.suffix) >= {"q4", "q5"}
+    again = Session.replay(s.script(), autosave=False)
+    assert again.document()["plan"] == s.document()["plan"]
+
+
+def test_auto_roadmap_replaces_the_roadmap(lab: Path) -> None:
+    s = Session(lab, autosave=False)
+    s.set_mode("roadmap")
+    s.auto_roadmap(spacing=0.6)
+    rm = s.state.roadmap
+    assert len(rm.nodes) > 6 and rm.edges and rm.map is not None
+    x0, y0, x1, y1 = s.bounds
+    assert all(x0 <= n.x <= x1 and y0 <= n.y <= y1 for n in rm.nodes)
+    s.undo()
+    assert s.state.roadmap.ids == ("q0", "q1", "q2", "q3", "q4", "q5")
