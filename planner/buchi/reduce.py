@@ -12,7 +12,7 @@ guards (cube covering, never letters). Then:
   are renumbered in breadth-first order from the initial states.
 
 Simulation needs about (number of edges)² guard checks, so it is skipped on automata with more
-than :data:`SIMULATION_LIMIT` states (such as ``F p1 & … & F p9``, whose 512 states are needed).
+than :data:`SIMULATION_LIMIT` edges (such as ``F p1 & … & F p9``, whose 512 states are needed).
 
 >>> from planner.buchi.automaton import BuchiAutomaton
 >>> t = ((0, 0),)
@@ -29,13 +29,13 @@ from planner.buchi.automaton import BuchiAutomaton, Guard
 from planner.buchi.cubes import guard_implies, simplify_guard
 from planner.buchi.scc import strongly_connected_components
 
-SIMULATION_LIMIT = 128
+SIMULATION_LIMIT = 500
 
 
 def reduce_automaton(ba: BuchiAutomaton) -> BuchiAutomaton:
     """``ba`` with simulation-equivalent states merged, dominated edges and useless states gone."""
     ba = prune(ba)
-    if 1 < ba.num_states <= SIMULATION_LIMIT:
+    if ba.num_states > 1 and ba.num_edges <= SIMULATION_LIMIT:
         ba = prune(_use_simulation(ba, direct_simulation(ba)))
     return ba
 

@@ -53,9 +53,16 @@ def build_tgba(formula: Formula, aps: tuple[str, ...]) -> Tgba:
     return _Builder(aps).run(formula)
 
 
+@lru_cache(maxsize=65536)
 def key(f: Formula) -> str:
     """A deterministic sort key for formulas (hash order changes between processes)."""
     return str(f)
+
+
+@lru_cache(maxsize=65536)
+def state_key(state: State) -> tuple[str, ...]:
+    """A deterministic sort key for states."""
+    return tuple(sorted(map(key, state)))
 
 
 class _Builder:
@@ -101,7 +108,7 @@ class _Builder:
         for pos, neg, target, prom in kept:
             grouped.setdefault((target, prom), []).append((pos, neg))
         out = [(simplify_guard(cubes), target, prom) for (target, prom), cubes in grouped.items()]
-        out.sort(key=lambda e: (e[0], sorted(map(key, e[1])), e[2]))
+        out.sort(key=lambda e: (e[0], state_key(e[1]), e[2]))
         return out
 
     def normalize(self, obligations: frozenset[Formula]) -> State | None:

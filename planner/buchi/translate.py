@@ -40,3 +40,13 @@ def translate(formula: str | Formula) -> BuchiAutomaton:
 def _translate(formula: Formula) -> BuchiAutomaton:
     aps = tuple(sorted(formula.props()))
     return reduce_automaton(degeneralize(build_tgba(nnf(formula), aps), str(formula)))
+
+
+def clear_caches() -> None:
+    """Forget every cached translation and rewriting (for benchmarks that time cold runs)."""
+    from planner.buchi import implication, rewrite, tgba
+
+    _translate.cache_clear()
+    for cached in (rewrite._nnf, rewrite.is_eventual, rewrite.is_universal, implication.implies,
+                   tgba.key, tgba.state_key, tgba._parts, tgba._is_safety):
+        cached.cache_clear()
