@@ -83,3 +83,22 @@ def test_too_large(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     path.write_text("{}     ")
     with pytest.raises(SketchError, match="larger than"):
         Note.load(path)
+
+
+def test_atomic_write_keeps_ordinary_permissions(tmp_path):
+    """A saved file is as readable as one written with open(): mkstemp's 0600 must not leak."""
+    import os
+    import stat
+
+    from planner.atomic import write_text_atomic
+
+    fresh = tmp_path / "fresh.json"
+    write_text_atomic(fresh, "{}")
+    umask = os.umask(0)
+    os.umask(umask)
+    assert stat.S_IMODE(fresh.stat().st_mode) == 0o666 & ~umask
+    kept = tmp_path / "kept.json"
+    kept.write_text("old")
+    kept.chmod(0o640)
+    write_text_atomic(kept, "new")
+    assert stat.S_IMODE(kept.stat().st_mode) == 0o640 and kept.read_text() == "new"
