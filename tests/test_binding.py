@@ -1,0 +1,247 @@
+"""The viser binding driven through viser's own websocket protocol, without a browser.
+
+A small Python client speaks the protocol the browser speaks (msgpack messages from
+``viser._messages``, subprotocol ``viser-v<version>``; viser-notes.md): it registers with a
+camera message, then sends clicks, drags, GUI updates and uploads. The real server and binding
+handle them; the test checks the session and the scene the browser would be sent.
+It uses viser's private message module, so viser's version is pinned (pyproject.toml).
+"""
+
+from __future__ import annotations
+
+import io
+import shutil
+import threading
+import time
+import uuid
+from pathlib import Path
+from typing import Any, Callable, Iterator
+
+import msgspec
+import numpy as np
+import pytest
+import viser
+import viser._messages as m
+from PIL import Image
+from websockets.sync.client import connect
+
+from eltlvis_web.app import App, ground
+from eltlvis_web.session import Session
+from planner.maps import roadmap_path
+from planner.roadmap import Roadmap
+
+LAB = Path(__file__).resolve().parent.parent / "maps" / "lab"
+
+
+def wait_for(condition: Callable[[], Any], timeout: float = 10.0) -> Any:
+    """Poll until ``condition()`` is truthy (the server handles messages asynchronously)."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        value = condition()
+        if value:
+            return value
+        time.sleep(0.02)
+    raise AssertionError(f"not reached within {timeout} s: {condition}")
+
+
+class Browserless:
+    """The browser's half of viser's websocket protocol, from Python."""
+
+    def __init__(self, port: int) -> None:
+        self.ws = connect(f"ws://127.0.0.1:{port}", subprotocols=[f"viser-v{viser.__version__}"], max_size=None)
+        self.received = 0
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+
+    def _read(self) -> None:
+        try:
+            for _ in self.ws:
+                self.received += 1
+        except Exception:  # the connection closes at the end of the test
+            return
+
+    def send(self, message: m.Message) -> None:
+        self.ws.send(msgspec.msgpack.encode(message.as_serializable_dict()))
+
+    def camera(self, width: int = 1200, height: int = 800) -> None:
+        self.send(m.ViewerCameraMessage(
+            wxyz=(1.0, 0.0, 0.0, 0.0), position=(1.0, 2.0, 5.0), fov=1.3, near=0.01, far=100.0,
+            image_height=height, image_width=width, look_at=(1.0, 2.0, 0.0), up_direction=(0.0, 0.0, 1.0),
+        ))
+
+    def click(self, x: float, y: float) -> None:
+        self.send(m.ScenePointerMessage(event_type="click", ray_origin=(x, y, 5.0), ray_direction=(0.0, 0.0, -1.0),
+                                        screen_pos=((0.5, 0.5),), modifier=None))
+
+    def drag(self, name: str, points: list[tuple[float, float]], instance: int | None = None) -> None:
+        start = (*points[0], 0.0)
+        for phase, p in [("start", points[0])] + [("update", p) for p in points[1:]] + [("end", points[-1])]:
+            self.send(m.SceneNodeDragMessage(
+                phase=phase, name=name, instance_index=instance, start_position=start, start_screen_pos=(0.5, 0.5),
+                end_position=(p[0], p[1], 0.0), end_screen_pos=(0.5, 0.5), button="left", modifier=None,
+            ))
+
+    def gui(self, handle: Any, value: Any) -> None:
+        self.send(m.GuiUpdateMessage(handle._impl.uuid, {"value": value}))
+
+    def upload(self, handle: Any, name: str, content: bytes) -> None:
+        transfer = str(uuid.uuid4())
+        self.send(m.FileTransferStartUpload(source_component_uuid=handle._impl.uuid, transfer_uuid=transfer,
+                                            filename=name, mime_type="application/octet-stream", part_count=1,
+                                            size_bytes=len(content)))
+        self.send(m.FileTransferPart(source_component_uuid=handle._impl.uuid, transfer_uuid=transfer, part_index=0,
+                                     content=content))
+
+    def close(self) -> None:
+        self.ws.close()
+
+
+@pytest.fixture(scope="module")
+def served(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[App, Browserless, Path]]:
+    folder = tmp_path_factory.mktemp("binding")
+    shutil.copytree(LAB, folder / "lab")
+    lab = folder / "lab" / "lab.yaml"
+    session = Session(lab, workdir=folder / "work")
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    app = App(session, server, maps={"lab": lab})
+    client = Browserless(server.get_port())
+    client.camera()
+    wait_for(lambda: server.get_clients())
+    yield app, client, lab
+    client.close()
+    app.close()
+    server.stop()
+
+
+def positions(app: App, name: str) -> np.ndarray:
+    inst = app.view.meshes[name]
+    return np.asarray(inst.handle.batched_positions)[: inst.count, :2]
+
+
+def test_the_camera_looks_straight_down_on_the_whole_map(served: tuple[App, Browserless, Path]) -> None:
+    app, _, _ = served
+    client = next(iter(app.server.get_clients().values()))
+    x0, y0, x1, y1 = app.session.bounds
+    wait_for(lambda: abs(client.camera.look_at[0] - (x0 + x1) / 2) < 1e-6)
+    pos, look = np.asarray(client.camera.position), np.asarray(client.camera.look_at)
+    assert look[1] == pytest.approx((y0 + y1) / 2)
+    assert abs(pos[0] - look[0]) < 1e-9 and 0 < look[1] - pos[1] < 1e-3  # north up, straight down
+    fov, aspect = client.camera.fov, client.camera.aspect
+    half_h = pos[2] * np.tan(fov / 2)
+    assert half_h >= (y1 - y0) / 2 and half_h * aspect >= (x1 - x0) / 2  # the whole map is in view
+
+
+def test_click_in_roadmap_mode_adds_a_node_where_clicked_and_draws_it(served: tuple[App, Browserless, Path]) -> None:
+    app, client, _ = served
+    s = app.session
+    client.gui(app.panel.mode, "Roadmap")
+    wait_for(lambda: s.state.mode == "roadmap")
+    n = len(s.state.roadmap.nodes)
+    client.click(1.2, 2.2)
+    wait_for(lambda: len(s.state.roadmap.nodes) == n + 1)
+    new = s.state.roadmap.nodes[-1]
+    assert (new.x, new.y) == pytest.approx((1.2, 2.2))
+    assert positions(app, "/roadmap/nodes")[-1] == pytest.approx((1.2, 2.2))
+    assert app.view.labels["nodes"][new.id][1] == new.id
+    client.click(1.2, 2.2)  # select it: green
+    wait_for(lambda: s.state.selected == new.id)
+    assert tuple(np.asarray(app.view.meshes["/roadmap/nodes"].handle.batched_colors)[n]) == (30, 170, 60)
+    q2 = s.state.roadmap.node("q2")
+    client.click(q2.x, q2.y)  # another node: the edge appears
+    wait_for(lambda: any({e.u, e.v} == {new.id, "q2"} for e in s.state.roadmap.edges))
+    assert len(app.view.lines["/roadmap/edges"].points) == len(s.state.roadmap.edges)
+
+
+def test_dragging_a_node_moves_it(served: tuple[App, Browserless, Path]) -> None:
+    app, client, _ = served
+    s = app.session
+    index = s.state.roadmap.ids.index("q5")
+    q5 = s.state.roadmap.node("q5")
+    client.drag("/roadmap/nodes", [(q5.x, q5.y), (q5.x + 0.05, q5.y - 0.05), (q5.x + 0.1, q5.y - 0.1)], instance=index)
+    wait_for(lambda: s.state.roadmap.node("q5").x == pytest.approx(q5.x + 0.1))
+    assert positions(app, "/roadmap/nodes")[index] == pytest.approx((q5.x + 0.1, q5.y - 0.1), abs=1e-5)
+
+
+def test_leaving_roadmap_mode_saves_and_a_sketch_drag_makes_a_stroke_and_bmp(served: tuple[App, Browserless, Path]) -> None:
+    app, client, lab = served
+    s = app.session
+    client.gui(app.panel.mode, "Sketch")
+    wait_for(lambda: s.state.mode == "sketch")
+    assert len(Roadmap.load(roadmap_path(lab)).nodes) == len(s.state.roadmap.nodes)  # autosaved
+    q0, q1, q3 = (s.state.roadmap.node(q) for q in ("q0", "q1", "q3"))
+    stroke = [(q0.x + (q1.x - q0.x) * t, q0.y + (q1.y - q0.y) * t) for t in np.linspace(0, 1, 6)]
+    stroke += [(q1.x + (q3.x - q1.x) * t, q1.y + (q3.y - q1.y) * t) for t in np.linspace(0.2, 1, 5)]
+    client.drag("/map", stroke)
+    wait_for(lambda: len(s.state.sketches) == 1)
+    assert s.state.sketches[0].match.nodes == ("q0", "q1", "q3")
+    assert app.view.lines["/sketch/bmp"].visible and len(app.view.lines["/sketch/bmp"].points) == 2
+    assert len(app.view.points["/sketch/samples"].points) == len(s.state.sketches[0].match.samples)
+    assert "Sketches: 1" in app.panel.status.content and "q0 & F (q1 & F q3)" in app.panel.status.content
+
+
+def test_a_bad_typed_formula_is_reported_and_the_work_kept(served: tuple[App, Browserless, Path]) -> None:
+    app, client, _ = served
+    s = app.session
+    before = s.formula
+    client.gui(app.panel.typed, "G F q1 &")
+    wait_for(lambda: app.panel.typed.value == "G F q1 &")
+    client.gui(app.panel.formula_buttons, "Use typed formula")
+    time.sleep(0.3)
+    assert s.formula == before and s.state.formula_text == ""
+    assert app.panel.typed.value == "G F q1 &"
+
+
+def test_plan_and_run_robot_buttons(served: tuple[App, Browserless, Path]) -> None:
+    app, client, _ = served
+    s = app.session
+    client.gui(app.panel.plan, True)
+    wait_for(lambda: s.state.plan is not None)
+    assert wait_for(lambda: "Cost" in app.panel.plan_text.content)
+    assert app.view.lines["/plan/prefix"].visible  # q0 → q1 → q3, then wait at q3 forever
+    client.gui(app.panel.loops, 1)
+    wait_for(lambda: app.panel.loops.value == 1)
+    client.gui(app.panel.run, True)
+    wait_for(lambda: s.state.run is not None)
+    wait_for(lambda: app.player.t > 0.2)  # the robot is moving
+    body = app.view.meshes["/robot/body"]
+    start = s.state.roadmap.node(s.state.plan.start)
+    moved = np.asarray(body.handle.batched_positions)[0, :2]
+    assert np.hypot(moved[0] - start.x, moved[1] - start.y) > 0.01
+    assert app.panel.plot.visible
+
+
+def test_undo_button_and_ltl_mode_click(served: tuple[App, Browserless, Path]) -> None:
+    app, client, _ = served
+    s = app.session
+    client.gui(app.panel.mode, "LTL")
+    wait_for(lambda: s.state.mode == "ltl")
+    wait_for(lambda: len(positions(app, "/spec/nodes")) == len(s.state.spec.nodes))
+    n = len(s.state.spec.nodes)
+    q4 = s.state.roadmap.node("q4")
+    client.click(q4.x, q4.y)
+    wait_for(lambda: len(s.state.spec.nodes) == n + 1)
+    assert s.state.spec.nodes[-1].label == "q4"
+    client.gui(app.panel.history, "Undo")
+    wait_for(lambda: len(s.state.spec.nodes) == n)
+
+
+def test_upload_refuses_a_non_image_and_opens_a_good_one(served: tuple[App, Browserless, Path]) -> None:
+    app, client, _ = served
+    s = app.session
+    before = s.state
+    client.upload(app.panel.upload, "notes.png", b"this is not a picture")
+    time.sleep(0.5)
+    assert s.state is before
+    pixels = np.full((60, 90), 254, dtype=np.uint8)
+    buffer = io.BytesIO()
+    Image.fromarray(pixels).save(buffer, format="PNG")
+    client.upload(app.panel.upload, "hall.png", buffer.getvalue())
+    wait_for(lambda: s.state.map_path is not None and s.state.map_path.endswith("hall.png"))
+    assert s.state.mode == "roadmap" and s.state.roadmap.nodes == ()
+    assert s.bounds == pytest.approx((0.0, 0.0, 0.9, 0.6))
+
+
+def test_ground_intersection() -> None:
+    assert ground((0.0, 0.0, 1.0), (0.0, 0.0, 1.0)) is None  # pointing away
+    assert ground((0.0, 0.0, 1.0), (1.0, 0.0, 0.0)) is None  # parallel
+    assert ground((1.0, 2.0, 4.0), (1.0, -1.0, -2.0)) == (3.0, 0.0)
