@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
-from typing import ClassVar, Literal
+from typing import ClassVar, Literal, Sequence
 
 import networkx as nx
 import numpy as np
@@ -305,10 +305,29 @@ def plan_from_lasso(
     satisfies ``formula`` (waits cost nothing, so the search has no reason to avoid them);
     ``"classic"`` keeps Smith et al.'s shape.
     """
-    ts = product.ts
     path_nodes = product.walk(lasso.path)
     loop_nodes = product.walk(list(lasso.loop) + [lasso.loop[0]])[:-1]
-    prefix = [ts.ids[q] for q in path_nodes[:-1]]
+    return plan_from_run(
+        product, path_nodes[:-1], loop_nodes,
+        formula=formula, suffix_weight=suffix_weight, objective=objective, timing_ms=timing_ms,
+    )
+
+
+def plan_from_run(
+    product: Product,
+    prefix_nodes: Sequence[int],
+    loop_nodes: Sequence[int],
+    *,
+    formula: Formula,
+    suffix_weight: float = 1.0,
+    objective: Literal["run", "classic"] = "run",
+    timing_ms: dict[str, float] | None = None,
+) -> Plan:
+    """The :class:`Plan` of a run given as TS node indices (prefix, then loop forever), as
+    :func:`plan_from_lasso` makes it; ``product`` gives the TS and the sizes reported. For
+    searches on a graph that extends the product (the extended planner's macro transitions)."""
+    ts = product.ts
+    prefix = [ts.ids[q] for q in prefix_nodes]
     suffix = [ts.ids[q] for q in loop_nodes]
     if objective == "run":
         prefix, suffix = _canonical(prefix, suffix)

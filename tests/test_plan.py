@@ -257,11 +257,11 @@ def test_cli_no_plan_exits_3(tmp_path: Path, capsys: pytest.CaptureFixture[str])
     assert captured.err.strip() == "error: no plan: q3 is not reachable from q0"
 
 
-def test_cli_refuses_sketches_for_now(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_cli_names_a_missing_sketch_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     path = tmp_path / "line.roadmap.json"
     LINE.save(path)
     assert main(["plan", str(path), "--formula", "F q2", "--sketch", "s.json"]) == 2
-    assert "--sketch" in capsys.readouterr().err
+    assert "s.json" in capsys.readouterr().err
 
 
 # --- the report's two experiments on its lab roadmap ----------------------------------------------

@@ -1,0 +1,484 @@
+"""The extended planner: the cheapest run that satisfies the specification and follows the
+user's sketches wherever the specification allows (report §"Planning Using E-LTLvis", Alg. 3;
+algorithms.md §6; the exact objective and every case are in docs/extended.md).
+
+Each sketch is matched to its Best Matching Path π = q_u … q_v (:mod:`planner.sketch`). For
+every Büchi state s the robot can have at q_u, π becomes a *macro transition* of the product
+from (q_u, s) to every live (q_v, s') the automaton can reach by reading π's labels (live: an
+accepting cycle can still be reached from there). Where π cannot be read from s, the macro
+transition follows instead, for ``method="closest"``, the *constrained BMP*: the walk of the same
+length from q_u of least CWPD among the walks the automaton can read from s and that end live
+(a dynamic program over sample, node, last node left and Büchi state); for ``method="paper"``,
+the report's fallback: the cheapest walk from (q_u, s) to a live state at q_v.
+
+A macro transition costs α·(1 + c(walk)/w_min), α = 10⁻⁶·w_min with w_min the smallest edge
+weight: the search minimises the cost of the run outside the sketches' walks first, then the
+cost of those walks (docs/extended.md). It passes through a vertex of its own, accepting when a
+Büchi run along the walk visits an accepting state strictly inside it, so a loop drawn for
+``G F`` counts as visiting what it passes. The plan reports its real cost.
+
+>>> from planner.roadmap import Roadmap
+>>> ring = Roadmap.model_validate({"nodes": [{"id": f"q{i}", "x": x, "y": y} for i, (x, y) in
+...     enumerate([(0, 0), (1, 0), (2, 0), (2, 1), (1, 1), (0, 1)])],
+...     "edges": [{"u": f"q{i}", "v": f"q{(i + 1) % 6}"} for i in range(6)] + [{"u": "q1", "v": "q4"}]})
+>>> plan_with_sketches(ring, "F q4", []).prefix
+['q0', 'q1']
+>>> plan = plan_with_sketches(ring, "F q4", [[(0, 0), (1, 0), (2, 0), (2, 1), (1, 1)]], distance=0.5)
+>>> plan.prefix, plan.sketches[0].status
+(['q0', 'q1', 'q2', 'q3'], 'followed')
+>>> plan = plan_with_sketches(ring, "F q4 & G !q3", [[(0, 0), (1, 0), (2, 0), (2, 1), (1, 1)]], distance=0.5)
+>>> plan.sketches[0].status, plan.sketches[0].used, plan.sketches[0].reason
+('adjusted', ['q0', 'q1', 'q2', 'q1', 'q4'], 'q3 must be avoided: G !q3')
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Literal, Sequence
+
+import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import connected_components, dijkstra
+
+from planner.buchi import translate
+from planner.buchi.automaton import BuchiAutomaton
+from planner.errors import NoPlanError, PlannerError, SketchError
+from planner.ltl.formula import Formula
+from planner.ltl.parser import parse
+from planner.plan import Plan, SketchReport, Size, cheapest_lasso, explain_no_plan, plan_from_run
+from planner.product import Product, build_product
+from planner.roadmap import Roadmap
+from planner.sketch import DEFAULT_ANGLE_DEG, Match, _Graph, match_sketch
+from planner.ts import TransitionSystem
+
+ALPHA = 1e-6
+"""A macro transition's cost per unit of the smallest edge weight (the report's infinitesimal α)."""
+
+Stroke = Sequence[Sequence[float]]
+
+
+@dataclass(frozen=True)
+class Macro:
+    """One macro transition: product state ``source`` → ``target`` along ``walk`` (TS nodes,
+    both ends included, waits as repeats), standing for sketch ``sketch``."""
+
+    sketch: int
+    kind: Literal["drawn", "closest", "paper"]
+    """``drawn``: the sketch's BMP; ``closest``: the constrained BMP; ``paper``: the report's fallback."""
+    source: int
+    target: int
+    walk: tuple[int, ...]
+    accepting: bool
+    """Some Büchi run along the walk from source to target visits an accepting state inside it."""
+    weight: float
+    cwpd: float
+
+
+# ---------------------------------------------------------------------------------------------
+# Reading walks with the automaton
+
+
+def live_states(product: Product) -> np.ndarray:
+    """(N,) bool: the product states from which a cycle through an accepting state is reachable."""
+    graph = product.graph()
+    n = product.num_states
+    if n == 0:
+        return np.zeros(0, dtype=bool)
+    num_comp, comp = connected_components(graph, directed=True, connection="strong")
+    cyclic = np.bincount(comp, minlength=num_comp) > 1
+    cyclic[comp[product.src[product.src == product.dst]]] = True
+    seeds = np.flatnonzero(product.accepting & cyclic[comp])
+    if not len(seeds):
+        return np.zeros(n, dtype=bool)
+    return np.isfinite(dijkstra(graph.T.tocsr(), indices=seeds, min_only=True, unweighted=True))
+
+
+class _Reader:
+    """The automaton reading TS walks inside the product: Büchi state sets along a walk,
+    restricted to live product states."""
+
+    def __init__(self, product: Product, live: np.ndarray) -> None:
+        ts, ba = product.ts, product.ba
+        self.ba = ba
+        self.size = ba.num_states
+        self.letters = [ba.letter(label) for label in ts.labels]
+        self.live = np.zeros(ts.num_states * ba.num_states, dtype=bool)
+        self.live[product.codes[live]] = True
+        self.live_somewhere = self.live.reshape(ts.num_states, ba.num_states).any(axis=0)
+        """Büchi states that are live at some node."""
+
+    def ends(self, state: int, walk: Sequence[int], letters: Sequence[int] | None = None) -> tuple[dict[int, bool], int]:
+        """Read ``walk[1:]`` from Büchi state ``state`` (the robot at ``walk[0]``).
+
+        Returns ({live end state: whether a run to it visits an accepting state strictly inside
+        the walk}, the first position at which no live state is left, or ``len(walk)``).
+        ``letters`` overrides the letters read at the walk's positions."""
+        letters = [self.letters[q] for q in walk] if letters is None else letters
+        runs = {state: False}
+        last = len(walk) - 1
+        for k in range(1, len(walk)):
+            q = walk[k]
+            nxt: dict[int, bool] = {}
+            for b, seen in runs.items():
+                for b2 in self.ba.successors(b, letters[k]):
+                    if self.live[q * self.size + b2]:
+                        flag = seen or (k < last and b2 in self.ba.accepting)
+                        nxt[b2] = nxt.get(b2, False) or flag
+            if not nxt:
+                return {}, k
+            runs = nxt
+        return runs, len(walk)
+
+
+# ---------------------------------------------------------------------------------------------
+# The constrained BMP: DP over (sample, node, last node left, Büchi state), algorithms.md §6
+
+
+def closest_walk(
+    graph: _Graph, reader: _Reader, samples: np.ndarray, start: int, end: int, state: int
+) -> tuple[float, list[int]] | None:
+    """The walk of ``len(samples)`` nodes from ``start`` of least CWPD to ``samples`` among those
+    the automaton can read from Büchi state ``state`` and that end in a live product state:
+    (its CWPD, its node indices), or None when there is none. It may end anywhere; among walks
+    of equal CWPD one that ends at ``end`` (the sketch's end node) is preferred.
+
+    The DP state is (DP state of :class:`planner.sketch._Graph`, Büchi state): a wait or a
+    move reads the label of the node it arrives at, as in the product. Ties: a wait before a
+    move, then the lowest state, as in the unconstrained DP. O(N·E·|S|²) time."""
+    ts, ba, size = graph.ts, reader.ba, reader.size
+    letter_ids: dict[int, int] = {}
+    letter_of_node = np.array([letter_ids.setdefault(x, len(letter_ids)) for x in reader.letters])
+    table = np.zeros((len(letter_ids), size, size), dtype=bool)
+    for letter, k in letter_ids.items():
+        for b in range(size):
+            table[k, b, list(ba.successors(b, letter))] = True
+    allow = table[letter_of_node[graph.node]]
+    live = reader.live.reshape(ts.num_states, size)[graph.node]
+    num, d = graph.s, graph.d
+    order, first = graph.at_flat, graph.at_ptr[:-1]
+    node_of_ordered = graph.node[order]
+    values = np.full((num, size), np.inf)
+    values[d + start, state] = 0.0
+    rows = []
+    keep = np.arange(num)[:, None] * size
+    for cost in graph.cost_rows(samples[1:]):
+        waits = np.where(allow, values[:, :, None], np.inf)
+        new, back_b = waits.min(axis=1), waits.argmin(axis=1)
+        back = keep + back_b
+        ordered = values[order]
+        low = np.minimum.reduceat(ordered, first, axis=0)
+        pick = np.where(ordered == low[node_of_ordered], np.arange(num)[:, None], num)
+        best_state = order[np.minimum.reduceat(pick, first, axis=0)]
+        moves = np.where(allow[:d], low[graph.dir_left][:, :, None], np.inf)
+        move, move_b = moves.min(axis=1), moves.argmin(axis=1)
+        better = move < new[:d]
+        came = best_state[graph.dir_left[:, None], move_b] * size + move_b
+        new[:d] = np.where(better, move, new[:d])
+        back[:d] = np.where(better, came, back[:d])
+        new += cost[graph.column][:, None]
+        new[~live] = np.inf
+        rows.append(back)
+        values = new
+    value = float(values.min())
+    if not math.isfinite(value):
+        return None
+    ties = np.flatnonzero(values.ravel() <= value)
+    at_end = ties[graph.node[ties // size] == end]
+    flat = int(at_end[0] if len(at_end) else ties[0])
+    states = [flat]
+    for back in reversed(rows):
+        states.append(int(back.flat[states[-1]]))
+    return value, [int(graph.node[k // size]) for k in reversed(states)]
+
+
+def aligned_cwpd(ts: TransitionSystem, samples: np.ndarray, nodes: Sequence[int]) -> float:
+    """The least CWPD of ``samples`` against a walk of any length that passes ``nodes`` in order:
+    sample 0 at nodes[0], the last at nodes[-1], each sample at the same node as the one before
+    or at a later one, its segment the last edge of ``nodes`` passed (for ``method="paper"``,
+    whose fallback walk is not one node per sample).
+
+    >>> from planner.roadmap import Roadmap
+    >>> ts = TransitionSystem.from_roadmap(Roadmap.model_validate({"nodes": [{"id": "a", "x": 0, "y": 0},
+    ...     {"id": "b", "x": 2, "y": 0}, {"id": "c", "x": 2, "y": 2}], "edges": [{"u": "a", "v": "b"}, {"u": "b", "v": "c"}]}))
+    >>> aligned_cwpd(ts, np.array([(0, 0), (2, 2)]), [0, 1, 2])
+    0.0
+    """
+    a = ts.pos[np.asarray([nodes[0]] + list(nodes[:-1]))]
+    b = ts.pos[np.asarray(nodes)]
+    delta = b - a
+    length2 = (delta**2).sum(axis=1)
+    rel = samples[:, None, :] - a[None, :, :]
+    t = np.clip(np.divide((rel * delta).sum(axis=2), length2, out=np.zeros(rel.shape[:2]), where=length2 > 0), 0, 1)
+    dist = np.hypot(*(rel - t[:, :, None] * delta).transpose(2, 0, 1))
+    best = np.full(len(nodes), np.inf)
+    best[0] = 0.0
+    for row in dist[1:]:
+        best = np.minimum.accumulate(best) + row
+    return float(best[-1])
+
+
+# ---------------------------------------------------------------------------------------------
+# Macro transitions
+
+
+def _as_match(ts: TransitionSystem, sketch: Match | Stroke, index: int, distance: float | None,
+              angle_deg: float) -> Match:
+    if isinstance(sketch, Match):
+        for i, q in enumerate(sketch.path):
+            if q not in ts.index:
+                raise SketchError(f"sketch {index}", f"path[{i}]", f"no such node {q!r} in the roadmap")
+        if len(sketch.path) != len(sketch.samples) or not sketch.path:
+            raise SketchError(f"sketch {index}", "path", "needs one node per sample")
+        return sketch
+    try:
+        return match_sketch(ts, sketch, distance=distance, angle_deg=angle_deg)
+    except SketchError as error:
+        raise SketchError(f"sketch {index}", ": ".join(p for p in (error.what, error.where) if p), error.why) from None
+
+
+def sketch_macros(
+    product: Product,
+    reader: _Reader,
+    graph: _Graph,
+    match: Match,
+    index: int,
+    method: Literal["closest", "paper"],
+) -> list[Macro]:
+    """The macro transitions of one sketch, from every product state at its start node."""
+    ts = product.ts
+    walk = [ts.index[q] for q in match.path]
+    samples = np.asarray(match.samples, dtype=float)
+    positive = ts.weights[ts.weights > 0]
+    w_min = float(positive.min()) if len(positive) else 1.0
+    macros = []
+    for x in product.states_at(walk[0]).tolist():
+        state = product.pair(x)[1]
+        ends, _ = reader.ends(state, walk)
+        kind, used, value = "drawn", walk, match.cwpd
+        if not ends:
+            kind = method
+            if method == "closest":
+                found = closest_walk(graph, reader, samples, walk[0], walk[-1], state)
+                if found is None:
+                    continue
+                value, used = found
+            else:
+                fallback = _cheapest_walk(product, reader, x, walk[-1])
+                if fallback is None:
+                    continue
+                value, used = aligned_cwpd(ts, samples, _collapse(fallback)), fallback
+            ends, _ = reader.ends(state, used)
+        weight = ALPHA * (w_min + sum(ts.weight(a, b) for a, b in zip(used, used[1:])))
+        for b, accepting in sorted(ends.items()):
+            target = product.index(used[-1], b)
+            macros.append(Macro(index, kind, x, target, tuple(used), accepting, weight, value))
+    return macros
+
+
+def _cheapest_walk(product: Product, reader: _Reader, source: int, end: int) -> list[int] | None:
+    """The report's fallback: the nodes of a cheapest product path from ``source`` to a live
+    state at node ``end`` (ties: the lowest state), or None when there is none."""
+    dist, pred = dijkstra(product.graph(), indices=source, return_predecessors=True)
+    targets = [t for t in product.states_at(end).tolist()
+               if reader.live[product.codes[t]] and math.isfinite(dist[t])]
+    if not targets:
+        return None
+    t = min(targets, key=lambda k: (dist[k], k))
+    path = [t]
+    while path[-1] != source:
+        path.append(int(pred[path[-1]]))
+    return [product.node(k) for k in reversed(path)]
+
+
+def _collapse(walk: Sequence[int]) -> list[int]:
+    return [q for i, q in enumerate(walk) if i == 0 or q != walk[i - 1]]
+
+
+def augmented_graph(product: Product, macros: Sequence[Macro]) -> tuple[csr_matrix, np.ndarray]:
+    """The product graph with one vertex N+k per macro k, joined source → N+k (its cost) → target
+    (cost 0), and the accepting flags of all vertices."""
+    n, k = product.num_states, len(macros)
+    mid = np.arange(n, n + k)
+    src = np.concatenate([product.src, [m.source for m in macros], mid]).astype(np.int64)
+    dst = np.concatenate([product.dst, mid, [m.target for m in macros]]).astype(np.int64)
+    weight = np.concatenate([product.weight, [m.weight for m in macros], np.zeros(k)])
+    order = np.lexsort((dst, src))
+    indptr = np.zeros(n + k + 1, dtype=np.int64)
+    np.cumsum(np.bincount(src, minlength=n + k), out=indptr[1:])
+    graph = csr_matrix((weight[order], dst[order], indptr), shape=(n + k, n + k))
+    accepting = np.concatenate([product.accepting, np.array([m.accepting for m in macros], dtype=bool)])
+    return graph, accepting
+
+
+# ---------------------------------------------------------------------------------------------
+# Reasons
+
+
+def _conjuncts(formula: Formula) -> list[Formula]:
+    out, todo = [], [formula]
+    while todo:
+        f = todo.pop()
+        if f.op == "&":
+            todo.extend(reversed(f.args))
+        else:
+            out.append(f)
+    return list(dict.fromkeys(out))
+
+
+def _rejects(ts: TransitionSystem, part: Formula, history: Sequence[int] | None, walk: Sequence[int]) -> bool:
+    """Whether ``part`` alone forbids ``walk`` after the run ``history`` (which ends at walk[0]),
+    or, without a history, from every state it can have at walk[0]."""
+    product = build_product(ts, translate(part))
+    reader = _Reader(product, live_states(product))
+    if history is None:
+        starts = {product.pair(x)[1] for x in product.states_at(walk[0]).tolist()}
+    else:
+        starts = {b for x in product.init.tolist() for b in reader.ends(product.pair(x)[1], history)[0]}
+    return not any(reader.ends(s, walk)[0] for s in starts)
+
+
+def conflict_reason(
+    product: Product, reader: _Reader, formula: Formula, states: Sequence[int], walk: Sequence[int],
+    history: Sequence[int] | None,
+) -> str:
+    """Why the automaton cannot read ``walk`` from any Büchi state in ``states``: the proposition
+    at the first node where it fails and the top-level conjunct that forbids it, e.g.
+    ``"q2 must be avoided: G !q2"``."""
+    ts = product.ts
+    fail = max(reader.ends(s, walk)[1] for s in states)
+    if fail >= len(walk):
+        return ""
+    node = walk[fail]
+    culprit = ""
+    before = {b for s in states for b in reader.ends(s, walk[:fail])[0]} if fail > 1 else set(states)
+    for p in sorted(ts.labels[node] & set(reader.ba.aps)):
+        letter = reader.letters[node] & ~(1 << reader.ba.aps.index(p))
+        if any(reader.live_somewhere[b2] for b in before for b2 in reader.ba.successors(b, letter)):
+            culprit = p
+            break
+    parts = _conjuncts(formula)
+    part = formula
+    if len(parts) > 1:
+        blamed = [c for c in parts if _rejects(ts, c, history, walk[: fail + 1])]
+        blamed.sort(key=lambda c: culprit not in c.props())
+        part = blamed[0] if blamed else formula
+    if culprit:
+        return f"{culprit} must be avoided: {part}"
+    return f"the specification does not allow {ts.ids[node]} at that point of the sketch: {part}"
+
+
+# ---------------------------------------------------------------------------------------------
+# The planner
+
+
+def _check(suffix_weight: float, method: str) -> None:
+    if not (isinstance(suffix_weight, (int, float)) and math.isfinite(suffix_weight) and suffix_weight > 0):
+        raise PlannerError("suffix weight", repr(suffix_weight), "must be a positive number")
+    if method not in ("closest", "paper"):
+        raise PlannerError("method", repr(method), "must be 'closest' or 'paper'")
+
+
+def _run(product: Product, macros: Sequence[Macro], states: Sequence[int]) -> list[int]:
+    """The TS nodes of a path of the augmented graph (macro vertices expanded)."""
+    nodes: list[int] = []
+    for v in states:
+        if v < product.num_states:
+            nodes.append(product.node(v))
+        else:
+            nodes.extend(macros[v - product.num_states].walk[1:-1])
+    return nodes
+
+
+def _report(
+    product: Product, reader: _Reader, formula: Formula, match: Match, index: int,
+    macros: Sequence[Macro], used: list[tuple[int, list[int]]], run_nodes: set[int],
+) -> SketchReport:
+    """The per-sketch report of contracts.md; ``used`` are (macro index, run before it) in run order."""
+    ts = product.ts
+    walk = [ts.index[q] for q in match.path]
+    base = dict(index=index, samples=[tuple(p) for p in match.samples], bmp=list(match.nodes), cwpd_drawn=match.cwpd)
+    mine = [(macros[k], history) for k, history in used if macros[k].sketch == index]
+    adjusted = [(m, h) for m, h in mine if m.kind != "drawn"]
+    if adjusted:
+        macro, history = adjusted[0]
+        reason = conflict_reason(product, reader, formula, [product.pair(macro.source)[1]], walk, history)
+        return SketchReport(status="adjusted", used=[ts.ids[q] for q in _collapse(macro.walk)],
+                            cwpd_used=macro.cwpd, reason=reason, **base)
+    if mine:
+        return SketchReport(status="followed", used=list(match.nodes), cwpd_used=match.cwpd, **base)
+    u, v = match.start, match.end
+    if walk[0] not in run_nodes:
+        why = f"the plan does not pass {u}, where the sketch starts"
+    else:
+        why = f"the plan does not need the stretch from {u} to {v}"
+    states = [product.pair(x)[1] for x in product.states_at(walk[0]).tolist()]
+    if states and not any(reader.ends(s, walk)[0] for s in states):
+        why += "; besides, " + conflict_reason(product, reader, formula, states, walk, None)
+    elif not states:
+        why = f"the specification never lets the robot be at {u}"
+    return SketchReport(status="unused", reason=why, **base)
+
+
+def plan_with_sketches(
+    roadmap: Roadmap,
+    formula: str | Formula,
+    sketches: Sequence[Match | Stroke],
+    *,
+    start: str | None = None,
+    suffix_weight: float = 1.0,
+    method: Literal["closest", "paper"] = "closest",
+    distance: float | None = None,
+    angle_deg: float = DEFAULT_ANGLE_DEG,
+) -> Plan:
+    """The optimal plan of ``formula`` that follows ``sketches`` wherever the formula allows
+    (algorithms.md §6, objective in docs/extended.md), with one :class:`SketchReport` per sketch.
+
+    ``sketches`` are raw strokes (points in map metres, matched with ``distance`` and
+    ``angle_deg`` as in :func:`planner.sketch.match_sketch`) or :class:`Match` objects. The run
+    always satisfies ``formula``; its reported cost is its real cost. Raises
+    :class:`~planner.errors.NoPlanError` when no run satisfies the formula, and the package's
+    other errors on bad input (the sketch named by its index).
+    """
+    _check(suffix_weight, method)
+    tree = parse(formula) if isinstance(formula, str) else formula
+    ts = TransitionSystem.from_roadmap(roadmap, start)
+    matches = [_as_match(ts, s, i, distance, angle_deg) for i, s in enumerate(sketches)]
+    clock = time.perf_counter()
+    ba = translate(tree)
+    translated = time.perf_counter()
+    product = build_product(ts, ba)
+    built = time.perf_counter()
+    macros: list[Macro] = []
+    reader = None
+    if matches:
+        reader = _Reader(product, live_states(product))
+        graph = _Graph(ts)
+        for i, match in enumerate(matches):
+            macros.extend(sketch_macros(product, reader, graph, match, i, method))
+    augmented, accepting = augmented_graph(product, macros)
+    sketched = time.perf_counter()
+    lasso = cheapest_lasso(augmented, product.init, accepting, suffix_weight=suffix_weight)
+    if lasso is None:
+        raise NoPlanError(explain_no_plan(ts, tree))
+    searched = time.perf_counter()
+    n = product.num_states
+    path, loop = list(lasso.path), list(lasso.loop)
+    if loop[0] >= n:
+        path.append(macros[loop[0] - n].target)
+        loop = loop[1:] + loop[:1]
+    timing = {
+        "translate": (translated - clock) * 1e3,
+        "product": (built - translated) * 1e3,
+        "sketches": (sketched - built) * 1e3,
+        "search": (searched - sketched) * 1e3,
+    }
+    plan = plan_from_run(product, _run(product, macros, path)[:-1], _run(product, macros, loop),
+                         formula=tree, suffix_weight=suffix_weight, timing_ms=timing)
+    states = path + loop[1:]
+    used = [(v - n, _run(product, macros, states[:i])) for i, v in enumerate(states) if v >= n]
+    run_nodes = {ts.index[q] for q in plan.prefix + plan.suffix}
+    reports = [_report(product, reader, tree, m, i, macros, used, run_nodes) for i, m in enumerate(matches)]
+    size = Size(states=n, edges=product.num_edges + len(macros))
+    return plan.model_copy(update={"sketches": reports, "product": size})
