@@ -1,0 +1,198 @@
+"""The interface in a real headless Chromium: what only a browser can show.
+
+The map renders (pixels), a click lands on the clicked map position, a mouse drag sketches a
+stroke with its best matching path, Plan plans and the robot moves. Screenshots of each mode go
+to ``docs/img/``. One browser and one server for the whole module (viser-notes.md: launching
+and connecting cost seconds). Debian's chromium is driven through Playwright's Python API with
+``executable_path``; Playwright's own browser download is never used.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import shutil
+import time
+from pathlib import Path
+from typing import Any, Callable, Iterator
+
+import numpy as np
+import pytest
+
+CHROMIUM = Path("/usr/bin/chromium")
+if not CHROMIUM.exists():
+    pytest.skip("no /usr/bin/chromium: install it with `apt-get install -y chromium`", allow_module_level=True)
+sync_api = pytest.importorskip("playwright.sync_api", reason="install Playwright for Python: pip install 'playwright>=1.40,<2'")
+
+import viser  # noqa: E402
+from PIL import Image  # noqa: E402
+
+from eltlvis_web.app import App  # noqa: E402
+from eltlvis_web.session import Session  # noqa: E402
+
+pytestmark = pytest.mark.browser
+
+ROOT = Path(__file__).resolve().parents[2]
+IMG = ROOT / "docs" / "img"
+FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage"]
+
+
+def wait_for(condition: Callable[[], Any], timeout: float = 15.0) -> Any:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        value = condition()
+        if value:
+            return value
+        time.sleep(0.02)
+    raise AssertionError(f"not reached within {timeout} s")
+
+
+class Ui:
+    """The page, the server-side app, and map metres ↔ page pixels."""
+
+    def __init__(self, page: Any, app: App) -> None:
+        self.page, self.app, self.session = page, app, app.session
+
+    @property
+    def camera(self) -> Any:
+        return next(iter(self.app.server.get_clients().values())).camera
+
+    def screen(self, x: float, y: float) -> tuple[float, float]:
+        """Page pixel of map point (x, y) under the top-down perspective camera."""
+        c = self.camera
+        box = self.page.locator("canvas").first.bounding_box()
+        pos, look = np.asarray(c.position), np.asarray(c.look_at)
+        height = pos[2] - look[2]
+        t = math.tan(c.fov / 2)
+        nx = (x - look[0]) / (height * t * c.aspect)
+        ny = (y - look[1]) / (height * t)
+        return box["x"] + (nx + 1) / 2 * box["width"], box["y"] + (1 - ny) / 2 * box["height"]
+
+    def pixels(self) -> np.ndarray:
+        return np.asarray(Image.open(io.BytesIO(self.page.screenshot())).convert("RGB")).astype(int)
+
+    def shot(self, name: str) -> None:
+        IMG.mkdir(parents=True, exist_ok=True)
+        self.page.screenshot(path=str(IMG / name))
+
+    def settle(self) -> None:
+        """Let the browser draw what the server sent (two animation frames)."""
+        self.page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
+        time.sleep(0.3)
+
+
+@pytest.fixture(scope="module")
+def ui(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Ui]:
+    folder = tmp_path_factory.mktemp("browser")
+    shutil.copytree(ROOT / "maps" / "lab", folder / "lab")
+    session = Session(folder / "lab" / "lab.yaml", workdir=folder / "work")
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    app = App(session, server, maps={"lab": folder / "lab" / "lab.yaml"})
+    with sync_api.sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=FLAGS)
+        page = browser.new_page(viewport={"width": 1280, "height": 800})
+        page.goto(f"http://127.0.0.1:{server.get_port()}/?fixedDpr=1")
+        notice = page.locator(".mantine-Notification-root").filter(has_text="Software WebGL")
+        notice.wait_for(timeout=30000)
+        notice.locator("button").first.click()
+        wait_for(lambda: server.get_clients())
+        out = Ui(page, app)
+        wait_for(lambda: out.camera.image_width > 0)
+        out.settle()
+        yield out
+        browser.close()
+    app.close()
+    server.stop()
+
+
+def test_the_map_renders_north_up_with_the_roadmap_on_it(ui: Ui) -> None:
+    s = ui.session
+    ui.settle()
+    px = ui.pixels()
+    x0, y0, x1, y1 = s.bounds
+    for q in s.state.roadmap.nodes:  # every node's disc is drawn where the node is
+        u, v = ui.screen(q.x, q.y)
+        r, g, b = px[int(v), int(u)]
+        assert b > r + 40, f"node {q.id} not drawn at its place (pixel {r, g, b})"
+    free = ui.screen(0.9, 2.2)  # open floor of the lab: light
+    assert px[int(free[1]), int(free[0])].mean() > 200
+    outside = ui.screen(x1 + 0.3, (y0 + y1) / 2)  # beside the map: the page background
+    assert px[int(outside[1]), int(outside[0])].mean() > 200
+    q0, q2 = (s.state.roadmap.node(q) for q in ("q0", "q2"))
+    assert ui.screen(q0.x, q0.y)[1] > ui.screen(q2.x, q2.y)[1]  # south (q0) is below north (q2)
+    ui.shot("sketch-mode-start.png")
+
+
+def test_a_click_in_roadmap_mode_adds_a_node_at_the_clicked_position(ui: Ui) -> None:
+    s = ui.session
+    s.set_mode("roadmap")
+    ui.settle()
+    n = len(s.state.roadmap.nodes)
+    ui.page.mouse.click(*ui.screen(1.05, 2.0))
+    wait_for(lambda: len(s.state.roadmap.nodes) == n + 1)
+    new = s.state.roadmap.nodes[-1]
+    assert math.hypot(new.x - 1.05, new.y - 2.0) < 0.03
+    ui.page.mouse.click(*ui.screen(new.x, new.y))
+    wait_for(lambda: s.state.selected == new.id)
+    q4 = s.state.roadmap.node("q4")
+    ui.page.mouse.click(*ui.screen(q4.x, q4.y))
+    wait_for(lambda: any({e.u, e.v} == {new.id, "q4"} for e in s.state.roadmap.edges))
+    ui.settle()
+    ui.shot("roadmap-mode.png")
+
+
+def test_a_mouse_drag_in_sketch_mode_makes_a_stroke_and_its_bmp(ui: Ui) -> None:
+    s = ui.session
+    s.set_mode("sketch")
+    ui.settle()
+    q0, q1, q3, q2 = (s.state.roadmap.node(q) for q in ("q0", "q1", "q3", "q2"))
+    route = [(q0.x, q0.y), (q1.x + 0.05, q1.y), (q3.x + 0.05, q3.y), (q2.x, q2.y)]
+    points = [(a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t) for a, b in zip(route, route[1:]) for t in np.linspace(0, 1, 5)[:-1]]
+    points.append(route[-1])
+    ui.page.mouse.move(*ui.screen(*points[0]))
+    ui.page.mouse.down()
+    for p in points[1:]:
+        ui.page.mouse.move(*ui.screen(*p), steps=2)
+    ui.page.mouse.up()
+    wait_for(lambda: len(s.state.sketches) == 1)
+    sketch = s.state.sketches[0]
+    assert sketch.match is not None and sketch.match.nodes[0] == "q0" and sketch.match.nodes[-1] == "q2"
+    ui.settle()
+    px = ui.pixels()
+    mid = ui.screen((q1.x + q3.x) / 2, (q1.y + q3.y) / 2)
+    r, g, b = px[int(mid[1]), int(mid[0])]
+    if "q3" in sketch.match.nodes:
+        assert r > 200 and 100 < g < 210 and b < 120, f"no orange BMP between q1 and q3 (pixel {r, g, b})"
+    ui.shot("sketch-mode.png")
+
+
+def test_ltl_mode_shows_the_default_specification(ui: Ui) -> None:
+    s = ui.session
+    s.set_mode("ltl")
+    ui.settle()
+    assert s.formula.startswith("q0 & F (")
+    assert ui.page.get_by_text(s.formula, exact=False).count() >= 1
+    ui.shot("ltl-mode.png")
+
+
+def test_plan_button_plans_and_the_robot_moves(ui: Ui) -> None:
+    s = ui.session
+    ui.page.get_by_role("button", name="Plan", exact=True).click()
+    wait_for(lambda: s.state.plan is not None)
+    ui.page.get_by_role("button", name="Run robot").click()
+    wait_for(lambda: s.state.run is not None)
+    wait_for(lambda: ui.app.player.t > 1.5)
+    ui.page.get_by_role("button", name="Pause").click()
+    wait_for(lambda: not ui.app.player.playing)
+    ui.app.player.draw()
+    ui.settle()
+    start = s.state.roadmap.node(s.state.plan.start)
+    pose = np.asarray(ui.app.view.meshes["/robot/body"].handle.batched_positions)[0, :2]
+    assert math.hypot(pose[0] - start.x, pose[1] - start.y) > 0.1
+    k = int(np.searchsorted(s.state.run.trajectory[:, 0], ui.app.player.t, side="right")) - 1
+    theta = float(s.state.run.trajectory[k, 3])
+    behind = (pose[0] - 0.08 * math.cos(theta), pose[1] - 0.08 * math.sin(theta))  # off the white heading tick
+    u, v = ui.screen(float(behind[0]), float(behind[1]))
+    assert ui.pixels()[int(v), int(u)].mean() < 160  # the dark robot body is drawn where it is
+    ui.shot("plan-and-robot.png")
