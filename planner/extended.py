@@ -23,10 +23,10 @@ Büchi run along the walk visits an accepting state strictly inside it, so a loo
 ...     "edges": [{"u": f"q{i}", "v": f"q{(i + 1) % 6}"} for i in range(6)] + [{"u": "q1", "v": "q4"}]})
 >>> plan_with_sketches(ring, "F q4", []).prefix
 ['q0', 'q1']
->>> plan = plan_with_sketches(ring, "F q4", [[(0, 0), (1, 0), (2, 0), (2, 1), (1, 1)]], distance=0.5)
+>>> plan = plan_with_sketches(ring, "F q4", [[(0.1, -0.1), (1, -0.1), (2.1, -0.1), (2.1, 1.1), (1.1, 1.1)]], distance=0.5)
 >>> plan.prefix, plan.sketches[0].status
 (['q0', 'q1', 'q2', 'q3'], 'followed')
->>> plan = plan_with_sketches(ring, "F q4 & G !q3", [[(0, 0), (1, 0), (2, 0), (2, 1), (1, 1)]], distance=0.5)
+>>> plan = plan_with_sketches(ring, "F q4 & G !q3", [[(0.1, -0.1), (1, -0.1), (2.1, -0.1), (2.1, 1.1), (1.1, 1.1)]], distance=0.5)
 >>> plan.sketches[0].status, plan.sketches[0].used, plan.sketches[0].reason
 ('adjusted', ['q0', 'q1', 'q2', 'q1', 'q4'], 'q3 must be avoided: G !q3')
 """
@@ -50,7 +50,7 @@ from planner.ltl.parser import parse
 from planner.plan import Plan, SketchReport, Size, cheapest_lasso, explain_no_plan, plan_from_run
 from planner.product import Product, build_product
 from planner.roadmap import Roadmap
-from planner.sketch import DEFAULT_ANGLE_DEG, Match, _Graph, match_sketch
+from planner.sketch import DEFAULT_ANGLE_DEG, Match, match_sketch
 from planner.ts import TransitionSystem
 
 ALPHA = 1e-6
@@ -136,48 +136,72 @@ class _Reader:
 # The constrained BMP: DP over (sample, node, last node left, Büchi state), algorithms.md §6
 
 
+class Segments:
+    """The walk states of a TS for CWPD dynamic programs: state e < 2E is "at a node, came along
+    directed edge e" (the E edges, then reversed), state 2E + v "resting at v" (not moved yet).
+    Each state's CWPD segment runs from the node left last to the current node."""
+
+    def __init__(self, ts: TransitionSystem) -> None:
+        eu, ev, nodes = ts.edge_u.astype(np.int64), ts.edge_v.astype(np.int64), np.arange(ts.num_states)
+        self.ts = ts
+        self.moves = 2 * len(eu)
+        self.node = np.concatenate([ev, eu, nodes])
+        self.left = np.concatenate([eu, ev, nodes])
+        self.order = np.argsort(self.node, kind="stable")
+        """The states sorted by current node; node v's are ``order[first[v]:first[v + 1]]``."""
+        self.first = np.searchsorted(self.node[self.order], np.arange(ts.num_states + 1))
+        self.a = ts.pos[self.left]
+        self.delta = ts.pos[self.node] - self.a
+        length2 = (self.delta**2).sum(axis=1)
+        self.inv = np.divide(1.0, length2, out=np.zeros_like(length2), where=length2 > 0)
+
+    def cost(self, sample: np.ndarray) -> np.ndarray:
+        """dist(sample, segment) for every state."""
+        rel = sample - self.a
+        t = np.clip((rel * self.delta).sum(axis=1) * self.inv, 0.0, 1.0)
+        return np.hypot(*(rel - t[:, None] * self.delta).T)
+
+
 def closest_walk(
-    graph: _Graph, reader: _Reader, samples: np.ndarray, start: int, end: int, state: int
+    segments: Segments, reader: _Reader, samples: np.ndarray, start: int, end: int, state: int
 ) -> tuple[float, list[int]] | None:
     """The walk of ``len(samples)`` nodes from ``start`` of least CWPD to ``samples`` among those
     the automaton can read from Büchi state ``state`` and that end in a live product state:
     (its CWPD, its node indices), or None when there is none. It may end anywhere; among walks
     of equal CWPD one that ends at ``end`` (the sketch's end node) is preferred.
 
-    The DP state is (DP state of :class:`planner.sketch._Graph`, Büchi state): a wait or a
-    move reads the label of the node it arrives at, as in the product. Ties: a wait before a
-    move, then the lowest state, as in the unconstrained DP. O(N·E·|S|²) time."""
-    ts, ba, size = graph.ts, reader.ba, reader.size
+    The DP state is (walk state of :class:`Segments`, Büchi state); a wait or a move reads the
+    label of the node it arrives at, as in the product. Ties: a wait before a move, then the
+    lowest state. O(N·E·|S|²) time, O(N·E·|S|) back-pointers."""
+    ts, ba, size = segments.ts, reader.ba, reader.size
     letter_ids: dict[int, int] = {}
     letter_of_node = np.array([letter_ids.setdefault(x, len(letter_ids)) for x in reader.letters])
     table = np.zeros((len(letter_ids), size, size), dtype=bool)
     for letter, k in letter_ids.items():
         for b in range(size):
             table[k, b, list(ba.successors(b, letter))] = True
-    allow = table[letter_of_node[graph.node]]
-    live = reader.live.reshape(ts.num_states, size)[graph.node]
-    num, d = graph.s, graph.d
-    order, first = graph.at_flat, graph.at_ptr[:-1]
-    node_of_ordered = graph.node[order]
+    node, left, order, first, d = segments.node, segments.left, segments.order, segments.first[:-1], segments.moves
+    allow = table[letter_of_node[node]]
+    live = reader.live.reshape(ts.num_states, size)[node]
+    num = len(node)
     values = np.full((num, size), np.inf)
     values[d + start, state] = 0.0
     rows = []
     keep = np.arange(num)[:, None] * size
-    for cost in graph.cost_rows(samples[1:]):
+    for sample in samples[1:]:
         waits = np.where(allow, values[:, :, None], np.inf)
-        new, back_b = waits.min(axis=1), waits.argmin(axis=1)
-        back = keep + back_b
+        new, back = waits.min(axis=1), keep + waits.argmin(axis=1)
         ordered = values[order]
         low = np.minimum.reduceat(ordered, first, axis=0)
-        pick = np.where(ordered == low[node_of_ordered], np.arange(num)[:, None], num)
+        pick = np.where(ordered == low[node[order]], np.arange(num)[:, None], num)
         best_state = order[np.minimum.reduceat(pick, first, axis=0)]
-        moves = np.where(allow[:d], low[graph.dir_left][:, :, None], np.inf)
+        moves = np.where(allow[:d], low[left[:d]][:, :, None], np.inf)
         move, move_b = moves.min(axis=1), moves.argmin(axis=1)
         better = move < new[:d]
-        came = best_state[graph.dir_left[:, None], move_b] * size + move_b
+        came = best_state[left[:d, None], move_b] * size + move_b
         new[:d] = np.where(better, move, new[:d])
         back[:d] = np.where(better, came, back[:d])
-        new += cost[graph.column][:, None]
+        new += segments.cost(sample)[:, None]
         new[~live] = np.inf
         rows.append(back)
         values = new
@@ -185,12 +209,12 @@ def closest_walk(
     if not math.isfinite(value):
         return None
     ties = np.flatnonzero(values.ravel() <= value)
-    at_end = ties[graph.node[ties // size] == end]
+    at_end = ties[node[ties // size] == end]
     flat = int(at_end[0] if len(at_end) else ties[0])
     states = [flat]
     for back in reversed(rows):
         states.append(int(back.flat[states[-1]]))
-    return value, [int(graph.node[k // size]) for k in reversed(states)]
+    return value, [int(node[k // size]) for k in reversed(states)]
 
 
 def aligned_cwpd(ts: TransitionSystem, samples: np.ndarray, nodes: Sequence[int]) -> float:
@@ -241,7 +265,7 @@ def _as_match(ts: TransitionSystem, sketch: Match | Stroke, index: int, distance
 def sketch_macros(
     product: Product,
     reader: _Reader,
-    graph: _Graph,
+    segments: Segments,
     match: Match,
     index: int,
     method: Literal["closest", "paper"],
@@ -260,7 +284,7 @@ def sketch_macros(
         if not ends:
             kind = method
             if method == "closest":
-                found = closest_walk(graph, reader, samples, walk[0], walk[-1], state)
+                found = closest_walk(segments, reader, samples, walk[0], walk[-1], state)
                 if found is None:
                     continue
                 value, used = found
@@ -454,9 +478,9 @@ def plan_with_sketches(
     reader = None
     if matches:
         reader = _Reader(product, live_states(product))
-        graph = _Graph(ts)
+        segments = Segments(ts)
         for i, match in enumerate(matches):
-            macros.extend(sketch_macros(product, reader, graph, match, i, method))
+            macros.extend(sketch_macros(product, reader, segments, match, i, method))
     augmented, accepting = augmented_graph(product, macros)
     sketched = time.perf_counter()
     lasso = cheapest_lasso(augmented, product.init, accepting, suffix_weight=suffix_weight)

@@ -1,0 +1,337 @@
+"""The extended planner (algorithms.md §6, docs/extended.md): scenarios on a ring roadmap with a
+chord, the constrained BMP against enumeration, and random roadmaps, formulas and sketches."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+from ltl_strategies import formulas
+from test_product import PROPS, roadmaps
+
+from eltlvis_web.cli import main
+from planner.buchi import translate
+from planner.errors import NoPlanError, PlannerError, SketchError
+from planner.extended import Segments, _Reader, aligned_cwpd, closest_walk, live_states, plan_with_sketches
+from planner.ltl.parser import parse
+from planner.ltl.semantics import holds
+from planner.plan import Plan, optimal_plan
+from planner.product import build_product
+from planner.roadmap import Roadmap
+from planner.sketch import Match, Sketch, match_sketch
+from planner.ts import TransitionSystem
+
+# --- the ring: q0..q7 on a circle of radius 2, and a chord q0 - q4 (4 m; the ring's half is 6.1 m)
+
+RADIUS = 2.0
+RING = Roadmap.model_validate({
+    "nodes": [{"id": f"q{i}", "x": RADIUS * math.cos(i * math.pi / 4), "y": RADIUS * math.sin(i * math.pi / 4)}
+              for i in range(8)],
+    "edges": [{"u": f"q{i}", "v": f"q{(i + 1) % 8}"} for i in range(8)] + [{"u": "q0", "v": "q4"}],
+    "start": "q0",
+})
+DISTANCE = 0.8
+
+
+def arc(first: int, last: int, per_edge: int = 10) -> list[tuple[float, float]]:
+    """A stroke along the ring from node ``first`` to node ``last`` (counter-clockwise), a little
+    outside it, its ends a little short of the nodes (so no end sample lies on the chord)."""
+    steps = (last - first) * per_edge
+    return [((RADIUS + 0.05) * math.cos(a), (RADIUS + 0.05) * math.sin(a))
+            for a in np.linspace(first * math.pi / 4 + 0.05, last * math.pi / 4 - 0.05, steps + 1)]
+
+
+def collapse(walk: list[str]) -> list[str]:
+    return [q for i, q in enumerate(walk) if i == 0 or q != walk[i - 1]]
+
+
+def labels(roadmap: Roadmap, walk: list[str]) -> list[frozenset[str]]:
+    return [frozenset(roadmap.node(q).props) for q in walk]
+
+
+def check_run(roadmap: Roadmap, formula: str, plan: Plan) -> None:
+    """The plan is a walk from the start that satisfies the formula, and its cost is its real cost."""
+    ts = TransitionSystem.from_roadmap(roadmap, plan.start)
+    run = plan.prefix + plan.suffix + plan.suffix[:1]
+    assert run[0] == plan.start
+    for a, b in zip(run, run[1:]):
+        assert a == b or b in roadmap.graph()[a]
+    assert holds(parse(formula), labels(roadmap, plan.prefix), labels(roadmap, plan.suffix))
+    prefix_cost = ts.walk_cost(plan.prefix + plan.suffix[:1])
+    suffix_cost = ts.walk_cost(plan.suffix + plan.suffix[:1])
+    assert plan.cost.prefix == pytest.approx(prefix_cost)
+    assert plan.cost.suffix == pytest.approx(suffix_cost)
+    assert plan.cost.total == pytest.approx(prefix_cost + plan.cost.suffix_weight * suffix_cost)
+
+
+def driven(plan: Plan, walk: list[str]) -> bool:
+    """Whether the run passes the places of ``walk`` one after the other (waits aside)."""
+    run = collapse(plan.prefix + plan.suffix * (len(walk) + 2))
+    want = collapse(walk)
+    return any(run[i : i + len(want)] == want for i in range(len(run)))
+
+
+def test_a_sketch_the_long_way_round_is_followed_although_the_chord_is_shorter() -> None:
+    plain = optimal_plan(RING, "F q4")
+    assert plain.prefix == ["q0"] and plain.cost.total == pytest.approx(4.0)
+    plan = plan_with_sketches(RING, "F q4", [arc(0, 4)], distance=DISTANCE)
+    check_run(RING, "F q4", plan)
+    (report,) = plan.sketches
+    assert report.status == "followed" and report.reason == ""
+    assert report.bmp == report.used == ["q0", "q1", "q2", "q3", "q4"]
+    assert report.cwpd_used == report.cwpd_drawn
+    assert plan.prefix == ["q0", "q1", "q2", "q3"] and plan.suffix == ["q4"]
+    assert plan.cost.total == pytest.approx(4 * 2 * RADIUS * math.sin(math.pi / 8))
+
+
+def least_cwpd_avoiding(ts: TransitionSystem, samples: np.ndarray, start: int, avoid: int) -> float:
+    """Enumeration (branch and bound): the least CWPD of walks of len(samples) nodes from
+    ``start`` that never enter ``avoid``, with the CWPD of Eq. 1 computed from scratch."""
+
+    def dist(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+        d = b - a
+        t = 0.0 if not d.any() else min(1.0, max(0.0, float((p - a) @ d / (d @ d))))
+        return float(np.hypot(*(p - a - t * d)))
+
+    best = math.inf
+
+    def extend(node: int, left: int, total: float, i: int) -> None:
+        nonlocal best
+        if total >= best:
+            return
+        if i == len(samples):
+            best = total
+            return
+        for nxt in [node] + ts.neighbors(node).tolist():
+            if nxt != avoid:
+                came = left if nxt == node else node
+                extend(nxt, came, total + dist(samples[i], ts.pos[came], ts.pos[nxt]), i + 1)
+
+    extend(start, start, 0.0, 1)
+    return best
+
+
+def test_a_sketch_through_a_forbidden_node_is_adjusted_to_the_closest_allowed_walk() -> None:
+    formula = "F q4 & G !q2"
+    plan = plan_with_sketches(RING, formula, [arc(0, 4)], distance=DISTANCE)
+    check_run(RING, formula, plan)
+    (report,) = plan.sketches
+    assert report.status == "adjusted"
+    assert report.reason == "q2 must be avoided: G !q2"
+    assert "q2" in report.bmp and "q2" not in report.used
+    assert driven(plan, report.used)
+    ts = TransitionSystem.from_roadmap(RING)
+    samples = np.array(report.samples)
+    assert report.cwpd_used == pytest.approx(least_cwpd_avoiding(ts, samples, ts.index["q0"], ts.index["q2"]))
+    assert report.cwpd_used > report.cwpd_drawn
+
+
+def test_the_paper_method_falls_back_to_the_cheapest_allowed_walk() -> None:
+    formula = "F q4 & G !q2"
+    plan = plan_with_sketches(RING, formula, [arc(0, 4)], distance=DISTANCE, method="paper")
+    check_run(RING, formula, plan)
+    (report,) = plan.sketches
+    assert report.status == "adjusted" and report.used == ["q0", "q4"]
+    assert report.reason == "q2 must be avoided: G !q2"
+    ts = TransitionSystem.from_roadmap(RING)
+    assert report.cwpd_used == pytest.approx(aligned_cwpd(ts, np.array(report.samples), [0, 4]))
+
+
+def test_no_sketches_gives_the_plain_optimal_plan() -> None:
+    for formula in ("F q4", "G F q3 & G F q6", "F q4 & G !q2", "q0 & X q7 & F G q5"):
+        plain = optimal_plan(RING, formula)
+        plan = plan_with_sketches(RING, formula, [])
+        assert plan.cost.total == pytest.approx(plain.cost.total)
+        assert (plan.prefix, plan.suffix, plan.sketches) == (plain.prefix, plain.suffix, [])
+
+
+def test_a_cyclic_sketch_is_the_loop_of_a_recurring_mission() -> None:
+    # Without the sketch: drive the chord to q4 and stay. The loop drawn round the whole ring
+    # visits q4 halfway, inside the macro transition: it must still count as visiting q4.
+    formula = "G F q4"
+    assert optimal_plan(RING, formula).suffix == ["q4"]
+    loop = arc(0, 8)
+    plan = plan_with_sketches(RING, formula, [loop], distance=DISTANCE)
+    check_run(RING, formula, plan)
+    (report,) = plan.sketches
+    assert report.status == "followed" and report.bmp == [f"q{i}" for i in range(8)] + ["q0"]
+    assert plan.prefix == [] and plan.suffix == [f"q{i}" for i in range(8)]
+
+
+def test_several_sketches_chain_and_a_sketch_elsewhere_is_unused() -> None:
+    sketches = [arc(0, 2), arc(2, 4), arc(5, 6)]
+    plan = plan_with_sketches(RING, "F q4", sketches, distance=DISTANCE)
+    check_run(RING, "F q4", plan)
+    assert [r.status for r in plan.sketches] == ["followed", "followed", "unused"]
+    assert plan.prefix == ["q0", "q1", "q2", "q3"]
+    assert plan.sketches[2].reason == "the plan does not pass q5, where the sketch starts"
+    assert plan.sketches[2].used == []
+
+
+def test_overlapping_sketches_the_plan_takes_the_one_that_leaves_least_unsketched() -> None:
+    plan = plan_with_sketches(RING, "F q4", [arc(0, 2), arc(0, 4)], distance=DISTANCE)
+    assert [r.status for r in plan.sketches] == ["unused", "followed"]
+    assert plan.sketches[0].reason == "the plan does not need the stretch from q0 to q2"
+
+
+def test_an_unused_sketch_that_conflicts_says_so() -> None:
+    plan = plan_with_sketches(RING, "F q4 & G !q6", [arc(5, 7)], distance=DISTANCE)
+    (report,) = plan.sketches
+    assert report.status == "unused"
+    assert report.reason.endswith("q6 must be avoided: G !q6")
+
+
+def test_the_reason_names_the_conjunct_and_uses_the_run_so_far() -> None:
+    # q2 may be entered only after q7 was visited: from q0 the sketch q0..q4 breaks `!q2 U q7`.
+    formula = "(!q2 U q7) & F q4"
+    plan = plan_with_sketches(RING, formula, [arc(0, 4)], distance=DISTANCE)
+    check_run(RING, formula, plan)
+    (report,) = plan.sketches
+    assert report.status == "adjusted" and report.reason == "q2 must be avoided: !q2 U q7"
+
+
+def test_sketches_as_matches_and_bad_input() -> None:
+    ts = TransitionSystem.from_roadmap(RING)
+    match = match_sketch(ts, arc(0, 4), distance=DISTANCE)
+    assert plan_with_sketches(RING, "F q4", [match]).sketches[0].status == "followed"
+    with pytest.raises(PlannerError, match="method"):
+        plan_with_sketches(RING, "F q4", [match], method="shortest")
+    with pytest.raises(SketchError, match="sketch 1"):
+        plan_with_sketches(RING, "F q4", [match, [(0.0, 0.0)]])
+    wrong = Match(("q0", "x9"), ("q0", "x9"), 0.0, ((0, 0), (1, 1)), "q0", "x9", "exact")
+    with pytest.raises(SketchError, match="x9"):
+        plan_with_sketches(RING, "F q4", [wrong])
+    with pytest.raises(NoPlanError):
+        plan_with_sketches(RING, "F q4 & G !q4", [match])
+
+
+def test_cli_plans_with_sketch_files(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    RING.save(tmp_path / "ring.roadmap.json")
+    Sketch(points=tuple(arc(0, 4, per_edge=2))).save(tmp_path / "s0.json")
+    Sketch(points=tuple(arc(5, 6, per_edge=2))).save(tmp_path / "s1.json")
+    args = ["plan", str(tmp_path / "ring.roadmap.json"), "--formula", "F q4 & G !q2",
+            "--sketch", str(tmp_path / "s0.json"), "--sketch", str(tmp_path / "s1.json")]
+    assert main(args) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert [s["status"] for s in out["sketches"]] == ["adjusted", "unused"]
+    assert main(args + ["--method", "paper"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["sketches"][0]["used"] == ["q0", "q4"]
+
+
+# --- the constrained BMP against enumeration ----------------------------------------------------
+
+
+def readable_walks(ts: TransitionSystem, reader: _Reader, start: int, state: int, n: int):
+    """Every walk of n nodes from ``start`` that the automaton reads from ``state`` ending live,
+    by brute force over the walks and the automaton's runs, with the product's live table."""
+    walks = [[start]]
+    for _ in range(n - 1):
+        walks = [w + [q] for w in walks for q in [w[-1]] + ts.neighbors(w[-1]).tolist()]
+    for w in walks:
+        runs = {state}
+        for q in w[1:]:
+            runs = {t for b in runs for t in reader.ba.successors(b, reader.letters[q])}
+        if any(reader.live[w[-1] * reader.size + b] for b in runs):
+            yield w
+
+
+def eq1(ts: TransitionSystem, samples: np.ndarray, walk: list[int]) -> float:
+    total, left = 0.0, walk[0]
+    for i in range(1, len(walk)):
+        if walk[i] != walk[i - 1]:
+            left = walk[i - 1]
+        a, b, p = ts.pos[left], ts.pos[walk[i]], samples[i]
+        d = b - a
+        t = 0.0 if not d.any() else min(1.0, max(0.0, float((p - a) @ d / (d @ d))))
+        total += float(np.hypot(*(p - a - t * d)))
+    return total
+
+
+@settings(max_examples=150, deadline=None)
+@given(roadmaps(max_nodes=5), formulas(PROPS, max_ops=4), st.integers(2, 5), st.data())
+def test_closest_walk_is_the_least_cwpd_readable_walk(roadmap, formula, n, data) -> None:
+    ts = TransitionSystem.from_roadmap(roadmap)
+    product = build_product(ts, translate(formula))
+    reader = _Reader(product, live_states(product))
+    segments = Segments(ts)
+    coords = st.tuples(st.floats(-0.5, len(ts.ids) - 0.5), st.floats(-0.5, 1.5))
+    samples = np.array(data.draw(st.lists(coords, min_size=n, max_size=n)))
+    start = data.draw(st.integers(0, ts.num_states - 1))
+    samples[0] = ts.pos[start]
+    for x in product.states_at(start).tolist():
+        state = product.pair(x)[1]
+        found = closest_walk(segments, reader, samples, start, start, state)
+        values = [eq1(ts, samples, w) for w in readable_walks(ts, reader, start, state, n)]
+        if not values:
+            assert found is None
+            continue
+        value, walk = found
+        assert value == pytest.approx(min(values), abs=1e-9)
+        assert walk in list(readable_walks(ts, reader, start, state, n))
+        assert eq1(ts, samples, walk) == pytest.approx(value, abs=1e-9)
+
+
+# --- random roadmaps, formulas and sketches ------------------------------------------------------
+
+
+TEMPLATES = ["G F a & G !b", "F a & G !b", "!b U a", "G F a & G F b & G !c", "F G a & G !c",
+             "G (b -> X c) & G F a", "F a & F b & G !c", "G F a & (!a U b)"]
+
+
+@st.composite
+def connected_roadmaps(draw: st.DrawFn, max_nodes: int = 7) -> Roadmap:
+    """Connected roadmaps on distinct grid points: a random tree plus random chords, lengths as
+    weights, at most one proposition per node."""
+    n = draw(st.integers(2, max_nodes))
+    points = draw(st.lists(st.tuples(st.integers(0, 3), st.integers(0, 3)), min_size=n, max_size=n, unique=True))
+    nodes = [{"id": f"q{i}", "x": float(x), "y": float(y), "props": draw(st.sampled_from([[], *([p] for p in PROPS)]))}
+             for i, (x, y) in enumerate(points)]
+    edges = {(draw(st.integers(0, i - 1)), i) for i in range(1, n)}
+    pairs = [(i, j) for i in range(n) for j in range(i + 1, n)]
+    edges |= set(draw(st.lists(st.sampled_from(pairs), max_size=n)))
+    return Roadmap.model_validate({"nodes": nodes, "edges": [{"u": f"q{i}", "v": f"q{j}"} for i, j in sorted(edges)],
+                                   "start": f"q{draw(st.integers(0, n - 1))}"})
+
+
+@settings(max_examples=300, deadline=None)
+@given(connected_roadmaps(), st.one_of(st.sampled_from(TEMPLATES).map(parse), formulas(PROPS, max_ops=4)),
+       st.data(), st.sampled_from(["closest", "paper"]))
+def test_with_any_sketches_the_plan_satisfies_the_formula(roadmap, formula, data, method) -> None:
+    ts = TransitionSystem.from_roadmap(roadmap)
+    coords = st.tuples(st.floats(-0.5, 3.5), st.floats(-0.5, 3.5))
+    at_node = st.sampled_from([tuple(p) for p in ts.pos.tolist()])
+    home = tuple(ts.pos[ts.init].tolist())
+    stroke = st.tuples(st.one_of(st.just(home), at_node), st.lists(st.one_of(at_node, coords), min_size=1, max_size=5))
+    strokes = [[first, *rest] for first, rest in data.draw(st.lists(stroke, max_size=3))]
+    matches = []
+    for stroke in strokes:
+        try:
+            matches.append(match_sketch(ts, stroke, distance=0.4))
+        except SketchError:
+            pass
+    try:
+        plain = optimal_plan(roadmap, formula)
+    except NoPlanError:
+        with pytest.raises(NoPlanError):
+            plan_with_sketches(roadmap, formula, matches, method=method)
+        return
+    plan = plan_with_sketches(roadmap, formula, matches, method=method)
+    check_run(roadmap, str(formula), plan)
+    assert [r.index for r in plan.sketches] == list(range(len(matches)))
+    for report, match in zip(plan.sketches, matches):
+        assert report.bmp == list(match.nodes) and report.cwpd_drawn == match.cwpd
+        if report.status == "followed":
+            assert report.used == report.bmp and driven(plan, report.used)
+        elif report.status == "adjusted":
+            assert report.reason and driven(plan, report.used)
+        else:
+            assert report.used == [] and report.reason
+    if all(r.status == "unused" for r in plan.sketches):
+        assert plan.cost.total == pytest.approx(plain.cost.total)
+    assume(matches)
