@@ -1,10 +1,45 @@
-"""``eltlvis replay SESSION.json [--out DIR]``: run a session script headless."""
+"""``eltlvis replay SESSION.json [--out DIR]``: run a session script headless (contracts.md).
+
+The script's actions are performed, in order, by the same :class:`~eltlvis_web.session.Session`
+model the browser drives, with no server. Then DIR (default: ``<session stem>.out`` in the
+current folder) receives, each file written atomically:
+
+- ``roadmap.json``: the roadmap at the end (an ``eltlvis-roadmap`` file; also written at each
+  ``save_roadmap`` action, so a replay writes only into DIR, never beside the map);
+- ``spec.json``: the LTLvis graph, if there is one; ``formula.txt``: the specification;
+- ``plan.json``: the plan, if the script planned; ``trajectory.csv``: the robot's run
+  (t, x, y, θ, v, ω), if it simulated;
+- ``session.png``: the picture of it all (:func:`eltlvis_web.picture.session_picture`).
+
+and a summary JSON is printed (formula, plan and its cost, nodes reached, collisions, files).
+
+Actions are counted from 1, as a person counts them in the file: a failing action stops the
+replay with ``error: action 4 (set_formula): column 5: …`` and exit code 2 (a specification that
+no run satisfies: exit code 3). Nothing in DIR is removed or half-written: the files of an
+earlier replay, and the roadmap a ``save_roadmap`` before the failure wrote, stay as they were.
+
+Paths a script opens (its ``map`` and each ``load_map``) are looked up in the script's folder,
+then in the project's folder, and must lie inside one of them (also the image a map YAML
+names): a script may come from someone else, so no absolute path or ``..`` leads elsewhere.
+"""
 
 from __future__ import annotations
 
 import argparse
+import inspect
+from pathlib import Path
+from typing import Any
 
-from eltlvis_web.commands import not_built
+from eltlvis_web.commands import emit
+from eltlvis_web.commands.simulate import trajectory_csv
+from eltlvis_web.picture import png_bytes, session_picture
+from eltlvis_web.session import ACTIONS, Session, SessionError, SessionScript
+from planner.atomic import write_bytes_atomic, write_text_atomic
+from planner.errors import NoPlanError, PlannerError
+from planner.maps import parse_map_yaml, save_roadmap
+
+PROJECT_ROOT = Path(__file__).resolve().parents[2]
+"""The project's folder (where ``maps/`` lives); scripts may open files inside it."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -12,5 +47,151 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", help="folder for the results (default: SESSION's stem + '.out')")
 
 
+def _inside(path: Path, folders: list[Path]) -> bool:
+    return any(path.is_relative_to(folder) for folder in folders)
+
+
+def resolve_path(name: str, script_dir: Path, where: str, root: Path = PROJECT_ROOT) -> Path:
+    """The file a script names: ``name`` in the script's folder, else in the project's folder.
+
+    The file must exist and lie inside one of these folders (after following ``..`` and links);
+    else :class:`~eltlvis_web.session.SessionError` says so, at ``where``. A map YAML's image
+    must lie inside them too.
+
+    >>> import tempfile
+    >>> folder = Path(tempfile.mkdtemp())
+    >>> resolve_path("maps/lab/lab.yaml", folder, "map").relative_to(PROJECT_ROOT).as_posix()
+    'maps/lab/lab.yaml'
+    >>> resolve_path("../../etc/passwd", folder, "map")
+    Traceback (most recent call last):
+    ...
+    eltlvis_web.session.SessionError: session: map: '../../etc/passwd' lies outside the script's folder and the project's folder; a session script may only open files inside them
+    """
+    folders = list(dict.fromkeys([script_dir.resolve(), root.resolve()]))
+    candidates = [(folder / name).resolve() for folder in folders]
+    found = next((c for c in candidates if c.is_file() and _inside(c, folders)), None)
+    if found is None:
+        if any(not _inside(c, folders) for c in candidates):
+            raise SessionError("session", where, f"{name!r} lies outside the script's folder and the project's "
+                                                 "folder; a session script may only open files inside them")
+        raise SessionError("session", where, f"no file {name!r} in {folders[0]} or {folders[-1]}")
+    if found.suffix.lower() in (".yaml", ".yml"):
+        meta = parse_map_yaml(found.read_bytes(), what=f"map yaml {found}")
+        image = (found.parent / meta.image).resolve()
+        if not _inside(image, folders):
+            raise SessionError("session", where, f"the map YAML {name!r} names the image {meta.image!r}, which lies "
+                                                 "outside the script's folder and the project's folder")
+    return found
+
+
+def _located(exc: PlannerError, number: int, name: str) -> PlannerError:
+    """The error of action ``number`` (1-based) as ``action N (name): where: why``."""
+    what = f"action {number} ({name})"
+    if isinstance(exc, NoPlanError):
+        return NoPlanError(exc.why, what)
+    return SessionError(what, exc.where, exc.why or exc.what)
+
+
+def _write_roadmap(session: Session, out: Path) -> Path:
+    target = out / "roadmap.json"
+    if session.map is not None:
+        save_roadmap(session.state.roadmap, session.map, target)
+    else:
+        session.state.roadmap.save(target)
+    return target
+
+
+def perform(session: Session, script: SessionScript, script_dir: Path, out: Path) -> list[str]:
+    """Do the script's actions on ``session``; ``save_roadmap`` writes ``out/roadmap.json``.
+
+    Returns the files written on the way. Raises the first failing action's error, located.
+    """
+    written: list[str] = []
+    for number, record in enumerate(script.actions, start=1):
+        name = record.get("do")
+        if not isinstance(name, str) or name not in ACTIONS:
+            raise SessionError(f"action {number}", "do", f"unknown action {name!r}; known: {', '.join(sorted(ACTIONS))}")
+        args = {k: v for k, v in record.items() if k != "do"}
+        try:
+            inspect.signature(ACTIONS[name]).bind(session, **args)
+        except TypeError as exc:
+            raise SessionError(f"action {number} ({name})", "", str(exc)) from None
+        try:
+            if name == "load_map":
+                args["path"] = str(resolve_path(str(args["path"]), script_dir, "path"))
+            if name == "save_roadmap":
+                written.append(str(_write_roadmap(session, out)))
+            else:
+                getattr(session, name)(**args)
+        except PlannerError as exc:
+            raise _located(exc, number, name) from exc
+    return written
+
+
+def write_results(session: Session, out: Path) -> dict[str, str]:
+    """Write the session's results into ``out`` (atomically); returns {kind: path}."""
+    st = session.state
+    files = {"roadmap": str(_write_roadmap(session, out))}
+    if st.spec is not None:
+        files["spec"] = str(out / "spec.json")
+        st.spec.save(files["spec"])
+    if session.formula:
+        files["formula"] = str(out / "formula.txt")
+        write_text_atomic(files["formula"], session.formula + "\n")
+    if st.plan is not None:
+        files["plan"] = str(out / "plan.json")
+        st.plan.save(files["plan"])
+    if st.run is not None:
+        files["trajectory"] = str(out / "trajectory.csv")
+        write_text_atomic(files["trajectory"], trajectory_csv(st.run.trajectory))
+    files["picture"] = str(out / "session.png")
+    write_bytes_atomic(files["picture"], png_bytes(session_picture(session)))
+    return files
+
+
+def summary(session: Session, files: dict[str, str], script_path: Path, saved: list[str]) -> dict[str, Any]:
+    """What the replay printed: the specification, the plan, the robot's result, the files."""
+    st = session.state
+    plan, run = st.plan, st.run
+    return {
+        "session": str(script_path),
+        "map": st.map_path,
+        "actions": len(session.script().actions),
+        "formula": session.formula or None,
+        "plan": None if plan is None else {"start": plan.start, "prefix": plan.prefix, "suffix": plan.suffix},
+        "cost": None if plan is None else plan.cost.model_dump(),
+        "sketches": [list(s.match.nodes) if s.match is not None else None for s in st.sketches],
+        "planned": None if run is None else list(run.planned),
+        "reached": None if run is None else list(run.reached),
+        "collisions": None if run is None else run.collisions,
+        "finished": None if run is None else run.finished,
+        "monitor": None if run is None else str(run.monitor),
+        "notices": list(session.notices),
+        "files": files,
+        "saved_during_replay": saved,
+    }
+
+
+def replay(script_path: str | Path, out: str | Path | None = None) -> dict[str, Any]:
+    """Replay the session script at ``script_path`` into ``out``; returns the summary.
+
+    Raises the package's errors (the first failing action's, located) and then writes nothing.
+    """
+    script_path = Path(script_path)
+    script = SessionScript.load(script_path)
+    out = Path(out) if out is not None else Path.cwd() / f"{script_path.stem}.out"
+    script_dir = script_path.parent
+    map_path = resolve_path(script.map, script_dir, "map") if script.map is not None else None
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise SessionError("output folder", str(out), exc.strerror or str(exc)) from None
+    session = Session(map_path, autosave=False)
+    written = perform(session, script, script_dir, out)
+    files = write_results(session, out)
+    return summary(session, files, script_path, written)
+
+
 def run(args: argparse.Namespace) -> int:
-    return not_built("replay", 11)
+    emit(replay(args.session, args.out))
+    return 0

@@ -1,0 +1,485 @@
+"""The session picture: everything a session did, drawn on its map in one PNG (issue 11).
+
+:func:`draw_picture` is a plain function of the pieces (map, roadmap, sketches with their best
+matching paths, LTLvis graph, plan, robot run, formula); :func:`session_picture` takes them from
+a :class:`~eltlvis_web.session.Session` (what ``eltlvis replay`` writes as ``session.png`` and the
+browser's "export picture" offers); :func:`png_bytes` encodes the result.
+
+Layers, bottom to top: the map (lightened, so the drawing stands out), the LTLvis graph (green
+"visit" and red "avoid" discs, arrows, each edge's operators), roadmap edges, each sketch's best
+matching path (a thick translucent gold band along the roadmap), its raw stroke (purple), the
+plan (prefix orange, suffix magenta, each move offset to the left of its direction of travel and
+marked with an arrow; a wait is a ring), the robot's trail and final pose (teal), roadmap nodes
+(black) with their ids, the samples p^0 (blue dots). Below the map: the formula, the plan's cost
+and route, the robot's result, and a legend of what is drawn. Small maps are scaled up (nearest
+neighbour) so that the longer side is about :data:`TARGET` pixels; everything is drawn at twice
+that size and scaled down, for smooth lines.
+
+>>> from planner.roadmap import Roadmap
+>>> rm = Roadmap.model_validate({"nodes": [{"id": "a", "x": 0, "y": 0}, {"id": "b", "x": 1, "y": 0}],
+...                              "edges": [{"u": "a", "v": "b"}]})
+>>> image = draw_picture(roadmap=rm, formula="F b")
+>>> image.mode, image.width >= MIN_WIDTH
+('RGB', True)
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from functools import lru_cache
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+from PIL import Image, ImageDraw, ImageFont
+
+from eltlvis_web.session import edge_anchor
+from planner.atomic import write_bytes_atomic
+from planner.ltlvis import SYMBOL, SpecGraph
+from planner.maps import OccupancyMap
+from planner.plan import Plan
+from planner.roadmap import Roadmap
+from planner.sketch import Match
+from robot_sim import Run, TurtleBot
+
+TARGET = 1100
+"""The longer side of the map area in pixels (maps are scaled up or down to about this)."""
+MIN_WIDTH = 720
+"""The picture is at least this wide, so the caption and legend have room."""
+SUPER = 2
+"""Everything is drawn this many times larger, then scaled down (anti-aliasing)."""
+
+RGB = tuple[int, int, int]
+NODE: RGB = (25, 25, 25)
+EDGE: RGB = (150, 150, 150)
+STROKE: RGB = (110, 60, 170)
+SAMPLE: RGB = (20, 90, 230)
+BMP: RGB = (255, 190, 0)
+PREFIX: RGB = (235, 100, 0)
+SUFFIX: RGB = (200, 0, 160)
+TRAIL: RGB = (0, 150, 170)
+GREEN: RGB = (40, 160, 60)
+RED: RGB = (210, 40, 40)
+INK: RGB = (30, 30, 30)
+PAPER: RGB = (255, 255, 255)
+
+Point = tuple[float, float]
+SketchPiece = tuple[Sequence[Sequence[float]], "Match | None"]
+
+
+class _Frame:
+    """World metres → canvas pixels (of the supersampled canvas)."""
+
+    def __init__(self, bounds: tuple[float, float, float, float], scale: float, offset: Point) -> None:
+        self.x0, self.y0, self.x1, self.y1 = bounds
+        self.scale = scale
+        self.offset = offset
+
+    def __call__(self, x: float, y: float) -> Point:
+        return (self.offset[0] + (x - self.x0) * self.scale, self.offset[1] + (self.y1 - y) * self.scale)
+
+    def size(self) -> tuple[int, int]:
+        return (round((self.x1 - self.x0) * self.scale), round((self.y1 - self.y0) * self.scale))
+
+
+@lru_cache(maxsize=8)
+def _font(size: int) -> ImageFont.FreeTypeFont | ImageFont.ImageFont:
+    return ImageFont.load_default(size=size)
+
+
+def _bounds(
+    occupancy_map: OccupancyMap | None, roadmap: Roadmap, spec: SpecGraph | None, sketches: Sequence[SketchPiece]
+) -> tuple[float, float, float, float]:
+    """The map's extent; for a bare roadmap, the drawn things with a margin."""
+    if occupancy_map is not None:
+        return occupancy_map.bounds
+    points = [(n.x, n.y) for n in roadmap.nodes]
+    points += [(n.x, n.y) for n in (spec.nodes if spec is not None else ())]
+    points += [(float(p[0]), float(p[1])) for stroke, _ in sketches for p in stroke]
+    if not points:
+        return (0.0, 0.0, 1.0, 1.0)
+    xs, ys = [p[0] for p in points], [p[1] for p in points]
+    pad = max(max(xs) - min(xs), max(ys) - min(ys), 1.0) * 0.1
+    return (min(xs) - pad, min(ys) - pad, max(xs) + pad, max(ys) + pad)
+
+
+def _map_scale(occupancy_map: OccupancyMap | None, bounds: tuple[float, float, float, float]) -> float:
+    """Pixels per metre of the final picture: the map's pixels enlarged by a whole factor (or
+    reduced) so that its longer side is about :data:`TARGET`."""
+    extent = max(bounds[2] - bounds[0], bounds[3] - bounds[1])
+    if occupancy_map is None:
+        return TARGET / extent
+    pixels = max(occupancy_map.width, occupancy_map.height)
+    zoom = max(1, round(TARGET / pixels)) if pixels <= TARGET else TARGET / pixels
+    return zoom / occupancy_map.resolution
+
+
+def _layout(
+    occupancy_map: OccupancyMap | None, roadmap: Roadmap, spec: SpecGraph | None, sketches: Sequence[SketchPiece]
+) -> tuple[_Frame, int]:
+    """The map area's frame (centred when the picture is wider than the map) and the width."""
+    bounds = _bounds(occupancy_map, roadmap, spec, sketches)
+    scale = _map_scale(occupancy_map, bounds) * SUPER
+    map_w = round((bounds[2] - bounds[0]) * scale)
+    width = max(map_w, MIN_WIDTH * SUPER)
+    return _Frame(bounds, scale, ((width - map_w) / 2, 0.0)), width
+
+
+def _map_layer(occupancy_map: OccupancyMap, size: tuple[int, int]) -> Image.Image:
+    """The map image, lightened towards white, at ``size``."""
+    shown = Image.fromarray(occupancy_map.image).convert("RGB")
+    light = (np.asarray(shown, dtype=np.float32) * 0.6 + 255 * 0.4).astype(np.uint8)
+    return Image.fromarray(light).resize(size, Image.NEAREST)
+
+
+def _arrow_head(draw: ImageDraw.ImageDraw, tip: Point, direction: Point, size: float, fill: Any) -> None:
+    dx, dy = direction
+    length = math.hypot(dx, dy) or 1.0
+    ux, uy = dx / length, dy / length
+    back = (tip[0] - ux * size, tip[1] - uy * size)
+    left = (back[0] - uy * size * 0.55, back[1] + ux * size * 0.55)
+    right = (back[0] + uy * size * 0.55, back[1] - ux * size * 0.55)
+    draw.polygon([tip, left, right], fill=fill)
+
+
+def _lane(a: Point, b: Point, shift: float) -> tuple[Point, Point]:
+    """The segment a→b moved ``shift`` pixels to its left (as seen on the picture)."""
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    length = math.hypot(dx, dy) or 1.0
+    nx_, ny_ = dy / length * shift, -dx / length * shift
+    return (a[0] + nx_, a[1] + ny_), (b[0] + nx_, b[1] + ny_)
+
+
+def _text(draw: ImageDraw.ImageDraw, xy: Point, text: str, size: int, fill: RGB = INK, anchor: str = "la",
+          halo: RGB | None = PAPER) -> None:
+    font = _font(size)
+    if halo is not None:
+        draw.text(xy, text, font=font, fill=halo, anchor=anchor, stroke_width=max(2, size // 6), stroke_fill=halo)
+    draw.text(xy, text, font=font, fill=fill, anchor=anchor)
+
+
+def _edge_label(spec: SpecGraph, index: int) -> str:
+    """An LTLvis edge's operators as symbols, ε left out; BO1 in brackets where it matters
+    (the source node's second and later edges)."""
+    edge = spec.edges[index]
+    words = [SYMBOL[op] for op in (edge.bo2, edge.to2, edge.to1) if op is not None]
+    earlier = [e for e in spec.edges[:index] if e.u == edge.u]
+    prefix = f"[{SYMBOL[edge.bo1]}] " if earlier else ""
+    return prefix + " ".join(words)
+
+
+def _draw_spec(image: Image.Image, frame: _Frame, spec: SpecGraph, radius_m: float) -> None:
+    """The LTLvis graph: translucent discs, arrows between their rims, operator labels."""
+    layer = Image.new("RGBA", image.size, (0, 0, 0, 0))
+    draw = ImageDraw.Draw(layer)
+    disc = max(2 * radius_m * frame.scale, 12 * SUPER)
+    pos = {n.id: frame(n.x, n.y) for n in spec.nodes}
+    width = 2 * SUPER
+    pairs = {(e.u, e.v) for e in spec.edges}
+    for edge in spec.edges:
+        a, b = pos[edge.u], pos[edge.v]
+        if edge.u == edge.v:
+            loop = (a[0] - disc * 0.7, a[1] - disc * 2.0, a[0] + disc * 0.7, a[1] - disc * 0.6)
+            draw.arc(loop, 140, 400, fill=INK + (255,), width=width)
+            _arrow_head(draw, (a[0] + disc * 0.45, a[1] - disc * 0.85), (-0.3, 1.0), 5 * SUPER + width, INK + (255,))
+            continue
+        if (edge.v, edge.u) in pairs:
+            a, b = _lane(a, b, 0.3 * disc)
+        dx, dy = b[0] - a[0], b[1] - a[1]
+        length = math.hypot(dx, dy) or 1.0
+        start = (a[0] + dx / length * disc, a[1] + dy / length * disc)
+        tip = (b[0] - dx / length * disc, b[1] - dy / length * disc)
+        if length > 2 * disc:
+            draw.line([start, tip], fill=INK + (255,), width=width)
+            _arrow_head(draw, tip, (dx, dy), 6 * SUPER + width, INK + (255,))
+    for node in spec.nodes:
+        x, y = pos[node.id]
+        colour = GREEN if node.color == "green" else RED
+        draw.ellipse((x - disc, y - disc, x + disc, y + disc), fill=colour + (150,), outline=colour + (255,),
+                     width=width)
+        if node.id == spec.start:
+            ring = disc + 3 * SUPER
+            draw.ellipse((x - ring, y - ring, x + ring, y + ring), outline=colour + (255,), width=width)
+    image.alpha_composite(layer)
+    draw = ImageDraw.Draw(image)
+    for node in spec.nodes:
+        x, y = pos[node.id]
+        label = node.label if node.color == "green" else f"!{node.label}"
+        _text(draw, (x, y + disc + 2 * SUPER), label, 13 * SUPER, fill=GREEN if node.color == "green" else RED,
+              anchor="ma")
+    for i, edge in enumerate(spec.edges):
+        ax, ay = edge_anchor(spec, edge.u, edge.v, radius_m)
+        _text(draw, frame(ax, ay), _edge_label(spec, i), 12 * SUPER, anchor="mm")
+
+
+def _walk_points(roadmap: Roadmap, walk: Sequence[str], frame: _Frame) -> list[Point]:
+    return [frame(roadmap.node(n).x, roadmap.node(n).y) for n in walk]
+
+
+def _draw_plan(draw: ImageDraw.ImageDraw, roadmap: Roadmap, plan: Plan, frame: _Frame, node_px: float) -> None:
+    """Prefix then suffix moves (the suffix closes its loop), offset into lanes, arrows, wait rings."""
+    width = 4 * SUPER
+    prefix_moves = list(zip(plan.prefix, plan.prefix[1:] + plan.suffix[:1]))
+    loop = plan.suffix + plan.suffix[:1]
+    suffix_moves = list(zip(loop, loop[1:]))
+    for moves, colour in ((suffix_moves, SUFFIX), (prefix_moves, PREFIX)):
+        for u, v in moves:
+            a, b = _walk_points(roadmap, (u, v), frame)
+            if u == v:
+                ring = node_px + 4 * SUPER
+                draw.ellipse((a[0] - ring, a[1] - ring, a[0] + ring, a[1] + ring), outline=colour, width=width)
+                continue
+            a, b = _lane(a, b, width * 0.9)
+            draw.line([a, b], fill=colour, width=width)
+            at = (a[0] + (b[0] - a[0]) * 0.6, a[1] + (b[1] - a[1]) * 0.6)
+            _arrow_head(draw, at, (b[0] - a[0], b[1] - a[1]), 6 * SUPER + width, colour)
+
+
+def _draw_sketches(image: Image.Image, roadmap: Roadmap, sketches: Sequence[SketchPiece], frame: _Frame,
+                   node_px: float) -> None:
+    layer = Image.new("RGBA", image.size, (0, 0, 0, 0))
+    band = ImageDraw.Draw(layer)
+    for _, match in sketches:
+        if match is not None and len(match.nodes) > 1:
+            band.line(_walk_points(roadmap, match.nodes, frame), fill=BMP + (150,), width=round(2.2 * node_px),
+                      joint="curve")
+    image.alpha_composite(layer)
+    draw = ImageDraw.Draw(image)
+    for stroke, _ in sketches:
+        points = [frame(float(p[0]), float(p[1])) for p in stroke]
+        if len(points) > 1:
+            draw.line(points, fill=STROKE, width=2 * SUPER, joint="curve")
+
+
+def _draw_samples(draw: ImageDraw.ImageDraw, sketches: Sequence[SketchPiece], frame: _Frame) -> None:
+    dot = 3.5 * SUPER
+    for _, match in sketches:
+        for x, y in match.samples if match is not None else ():
+            px, py = frame(x, y)
+            draw.ellipse((px - dot, py - dot, px + dot, py + dot), fill=SAMPLE, outline=PAPER, width=SUPER)
+
+
+def _draw_run(draw: ImageDraw.ImageDraw, run: Run, frame: _Frame) -> None:
+    traj = run.trajectory
+    if len(traj) == 0:
+        return
+    step = max(1, len(traj) // 4000)
+    points = [frame(float(x), float(y)) for x, y in traj[::step, 1:3]]
+    points.append(frame(float(traj[-1, 1]), float(traj[-1, 2])))
+    if len(points) > 1:
+        draw.line(points, fill=TRAIL, width=round(1.5 * SUPER), joint="curve")
+    x, y, theta = (float(v) for v in traj[-1, 1:4])
+    cx, cy = frame(x, y)
+    r = max(TurtleBot().radius * frame.scale, 6 * SUPER)
+    draw.ellipse((cx - r, cy - r, cx + r, cy + r), outline=TRAIL, width=3 * SUPER)
+    draw.line([(cx, cy), (cx + r * math.cos(theta), cy - r * math.sin(theta))], fill=TRAIL, width=3 * SUPER)
+
+
+def _draw_roadmap_edges(draw: ImageDraw.ImageDraw, roadmap: Roadmap, frame: _Frame) -> None:
+    for e in roadmap.edges:
+        draw.line(_walk_points(roadmap, (e.u, e.v), frame), fill=EDGE, width=2 * SUPER)
+
+
+def _draw_roadmap_nodes(draw: ImageDraw.ImageDraw, roadmap: Roadmap, frame: _Frame, node_px: float) -> None:
+    for n in roadmap.nodes:
+        x, y = frame(n.x, n.y)
+        draw.ellipse((x - node_px, y - node_px, x + node_px, y + node_px), fill=NODE, outline=PAPER, width=SUPER)
+        if n.id == roadmap.start:
+            ring = node_px + 2 * SUPER
+            draw.ellipse((x - ring, y - ring, x + ring, y + ring), outline=NODE, width=SUPER)
+    for n in roadmap.nodes:
+        x, y = frame(n.x, n.y)
+        _text(draw, (x + node_px + 2 * SUPER, y - node_px - 2 * SUPER), n.id, 13 * SUPER, anchor="ld")
+
+
+def _route(walk: Sequence[str]) -> str:
+    return " ".join(walk) if walk else "(none)"
+
+
+def caption_lines(formula: str, plan: Plan | None, run: Run | None, sketches: Sequence[SketchPiece]) -> list[str]:
+    """The caption's lines: formula, plan (route and cost), each sketch, the robot's result.
+
+    >>> caption_lines("F q1", None, None, [])
+    ['formula: F q1', 'plan: none']
+    """
+    lines = [f"formula: {formula or '(none)'}"]
+    if plan is None:
+        lines.append("plan: none")
+    else:
+        c = plan.cost
+        weight = "" if c.suffix_weight == 1 else f"{c.suffix_weight:g} x "
+        lines.append(
+            f"plan: cost {c.total:.2f} m = prefix {c.prefix:.2f} + {weight}suffix {c.suffix:.2f};"
+            f" prefix {_route(plan.prefix)}, then repeat {_route(plan.suffix)}"
+        )
+    for i, (_, match) in enumerate(sketches):
+        if match is not None:
+            lines.append(f"sketch {i + 1}: best matching path {_route(match.nodes)} (CWPD {match.cwpd:.2f},"
+                         f" {len(match.samples)} samples)")
+        else:
+            lines.append(f"sketch {i + 1}: does not match the roadmap")
+    if run is not None:
+        outcome = "finished" if run.finished else "did not finish"
+        lines.append(f"robot: {outcome}, reached {_route(run.reached)}; {run.collisions} collision(s),"
+                     f" {run.distance:.1f} m in {run.duration:.1f} s; {run.monitor}")
+    return lines
+
+
+def _legend(roadmap: Roadmap, sketches: Sequence[SketchPiece], spec: SpecGraph | None, plan: Plan | None,
+            run: Run | None) -> list[tuple[str, RGB, str]]:
+    """(swatch kind, colour, text) for each kind of thing that is drawn."""
+    items: list[tuple[str, RGB, str]] = []
+    if roadmap.nodes:
+        items += [("disc", NODE, "roadmap node (ringed: start)"), ("line", EDGE, "roadmap edge")]
+    if sketches:
+        items += [("line", STROKE, "sketch stroke"), ("dot", SAMPLE, "samples p^0"),
+                  ("band", BMP, "best matching path")]
+    colours = {n.color for n in spec.nodes} if spec is not None else set()
+    if "green" in colours:
+        items.append(("disc", GREEN, "LTLvis node: visit (green)"))
+    if "red" in colours:
+        items.append(("disc", RED, "LTLvis node: avoid (red)"))
+    if spec is not None and spec.edges:
+        items.append(("arrow", INK, "LTLvis edge: operators, [BO1]"))
+    if plan is not None:
+        items += [("arrow", PREFIX, "plan prefix"), ("arrow", SUFFIX, "plan suffix (repeats)")]
+    if run is not None:
+        items += [("line", TRAIL, "robot trail, final pose")]
+    return items
+
+
+def _wrap(text: str, font: Any, width: float) -> list[str]:
+    lines, current = [], ""
+    for word in text.split(" "):
+        trial = f"{current} {word}" if current else word
+        if current and font.getlength(trial) > width:
+            lines.append(current)
+            current = "    " + word
+        else:
+            current = trial
+    return lines + [current]
+
+
+def _footer(width: int, caption: list[str], legend: list[tuple[str, RGB, str]]) -> Image.Image:
+    """Caption lines (wrapped), then the legend in columns, on white."""
+    size, pad, line = 15 * SUPER, 12 * SUPER, 21 * SUPER
+    font = _font(size)
+    wrapped = [part for text in caption for part in _wrap(text, font, width - 2 * pad)]
+    cell = 235 * SUPER
+    per_row = max(1, (width - 2 * pad) // cell)
+    rows = math.ceil(len(legend) / per_row)
+    height = pad + line * len(wrapped) + (pad + line * rows if legend else 0) + pad
+    footer = Image.new("RGBA", (width, height), PAPER + (255,))
+    draw = ImageDraw.Draw(footer)
+    draw.line([(0, SUPER), (width, SUPER)], fill=EDGE, width=SUPER)
+    y = pad
+    for text in wrapped:
+        draw.text((pad, y), text, font=font, fill=INK)
+        y += line
+    y += pad
+    small = _font(13 * SUPER)
+    for i, (kind, colour, text) in enumerate(legend):
+        x = pad + (i % per_row) * cell
+        top = y + (i // per_row) * line
+        mid = top + line * 0.45
+        if kind == "disc" or kind == "dot":
+            r = (7 if kind == "disc" else 4) * SUPER
+            draw.ellipse((x + 14 * SUPER - r, mid - r, x + 14 * SUPER + r, mid + r), fill=colour)
+        elif kind == "band":
+            draw.line([(x, mid), (x + 28 * SUPER, mid)], fill=colour, width=10 * SUPER)
+        else:
+            draw.line([(x, mid), (x + 28 * SUPER, mid)], fill=colour, width=3 * SUPER)
+            if kind == "arrow":
+                _arrow_head(draw, (x + 30 * SUPER, mid), (1.0, 0.0), 9 * SUPER, colour)
+        draw.text((x + 38 * SUPER, mid), text, font=small, fill=INK, anchor="lm")
+    return footer
+
+
+def draw_picture(
+    *,
+    occupancy_map: OccupancyMap | None = None,
+    roadmap: Roadmap | None = None,
+    sketches: Sequence[SketchPiece] = (),
+    spec: SpecGraph | None = None,
+    plan: Plan | None = None,
+    run: Run | None = None,
+    formula: str = "",
+) -> Image.Image:
+    """The picture of a session's pieces (any may be missing) as an RGB image.
+
+    ``sketches`` are ``(raw points, match)`` pairs, ``match`` a :class:`~planner.sketch.Match`
+    or ``None`` for a stroke that does not match the roadmap. ``run`` is the robot's
+    :class:`robot_sim.Run` (its trajectory, nodes reached, collisions).
+    """
+    roadmap = roadmap if roadmap is not None else Roadmap()
+    frame, width = _layout(occupancy_map, roadmap, spec, sketches)
+    extent = max(frame.x1 - frame.x0, frame.y1 - frame.y0)
+    area = Image.new("RGBA", (width, frame.size()[1]), PAPER + (255,))
+    if occupancy_map is not None:
+        area.paste(_map_layer(occupancy_map, frame.size()), (round(frame.offset[0]), 0))
+    radius_m = extent * 0.012
+    node_px = max(radius_m * frame.scale, 6 * SUPER)
+    if spec is not None and spec.nodes:
+        _draw_spec(area, frame, spec, radius_m)
+    draw = ImageDraw.Draw(area)
+    _draw_roadmap_edges(draw, roadmap, frame)
+    _draw_sketches(area, roadmap, sketches, frame, node_px)
+    draw = ImageDraw.Draw(area)
+    if plan is not None:
+        _draw_plan(draw, roadmap, plan, frame, node_px)
+    if run is not None:
+        _draw_run(draw, run, frame)
+    _draw_roadmap_nodes(draw, roadmap, frame, node_px)
+    _draw_samples(draw, sketches, frame)
+    footer = _footer(width, caption_lines(formula, plan, run, sketches), _legend(roadmap, sketches, spec, plan, run))
+    canvas = Image.new("RGBA", (width, area.height + footer.height), PAPER + (255,))
+    canvas.paste(area, (0, 0))
+    canvas.paste(footer, (0, area.height))
+    final = (canvas.width // SUPER, canvas.height // SUPER)
+    return canvas.convert("RGB").resize(final, Image.LANCZOS)
+
+
+def picture_frame(
+    *, occupancy_map: OccupancyMap | None = None, roadmap: Roadmap | None = None, spec: SpecGraph | None = None,
+    sketches: Sequence[SketchPiece] = (),
+) -> Any:
+    """A function (x, y) metres → (column, row) pixel of the picture :func:`draw_picture` makes
+    of these pieces (for checking where things are drawn)."""
+    frame, _ = _layout(occupancy_map, roadmap if roadmap is not None else Roadmap(), spec, sketches)
+
+    def to_pixel(x: float, y: float) -> tuple[float, float]:
+        px, py = frame(x, y)
+        return (px / SUPER, py / SUPER)
+
+    return to_pixel
+
+
+def session_picture(session: Any) -> Image.Image:
+    """The picture of a :class:`~eltlvis_web.session.Session`'s current state.
+
+    The LTLvis graph is drawn when it is the specification, not when a typed formula replaces it.
+    """
+    st = session.state
+    return draw_picture(
+        occupancy_map=session.map,
+        roadmap=st.roadmap,
+        sketches=[(s.points, s.match) for s in st.sketches],
+        spec=None if st.formula_text else st.spec,
+        plan=st.plan,
+        run=st.run,
+        formula=session.formula,
+    )
+
+
+def png_bytes(image: Image.Image) -> bytes:
+    """The image as PNG file bytes (to save atomically or send to the browser)."""
+    buffer = io.BytesIO()
+    image.save(buffer, format="PNG", optimize=True)
+    return buffer.getvalue()
+
+
+def save_picture(image: Image.Image, path: str | Path) -> Path:
+    """Write the image as a PNG file, atomically."""
+    write_bytes_atomic(path, png_bytes(image))
+    return Path(path)
