@@ -38,8 +38,9 @@ DEFAULT_ANGLE_DEG = 30.0
 SMALL_STATES = 48
 """Graphs with at most this many DP states run the dynamic program in plain Python: at the
 report's size (6 nodes) numpy's per-call overhead costs more than the arithmetic."""
-CHUNK_CELLS = 1 << 19
-"""Segment distances are computed for this many (sample, segment) pairs at a time."""
+CHUNK_CELLS = 1 << 14
+"""Segment distances are computed for about this many (sample, segment) pairs at a time: a
+block that stays in the CPU cache (bigger blocks were several times slower per sample)."""
 
 
 class Sketch(FileModel):
@@ -242,175 +243,193 @@ def cwpd(roadmap: Roadmap | TransitionSystem, samples: Sequence[Sequence[float]]
 
 
 # ---------------------------------------------------------------------------------------------
-# The dynamic program's graph: states and segments as arrays
+# The dynamic program's states, in a (slot, node) layout
+
+
+_LOWEST_BIT = np.array([(b & -b).bit_length() - 1 if b else 0 for b in range(256)], dtype=np.uint8)
 
 
 class _Graph:
-    """The DP states of a TS as arrays. State e (0 ≤ e < E) is "at edge_v[e], came from
-    edge_u[e]", state E+e the reverse, state 2E+v "resting at v" (the walk has not moved yet).
-    Segment columns: the E edges, then the M nodes as points."""
+    """The DP states of a TS as a K×M grid (K = 1 + the largest degree). Column v holds the
+    states whose current node is v: slot 0 "resting at v" (the walk has not moved yet), slot
+    k ≥ 1 "at v, came from the k-th neighbour of v" (neighbours in increasing order), and unused
+    slots (value ∞ for ever). A state's number is ``slot * M + node``. Each state has a segment
+    column: the roadmap's edges 0…E-1, and E for the start node as a point: only the resting
+    state at ``start`` is ever reached, so resting and unused slots all use column E."""
 
-    def __init__(self, ts: TransitionSystem) -> None:
+    def __init__(self, ts: TransitionSystem, start: int) -> None:
         m, e = ts.num_states, len(ts.edge_u)
-        self.ts, self.m, self.e, self.d, self.s = ts, m, e, 2 * e, 2 * e + m
-        eu, ev = ts.edge_u.astype(np.int64), ts.edge_v.astype(np.int64)
-        nodes = np.arange(m)
-        self.node = np.concatenate([ev, eu, nodes])
-        """The current node of each state."""
-        self.left = np.concatenate([eu, ev, nodes])
-        """The node each state's walk left last (itself for a resting state)."""
-        self.column = np.concatenate([np.arange(e), np.arange(e), e + nodes])
-        a = np.concatenate([ts.pos[eu], ts.pos])
-        delta = np.concatenate([ts.pos[ev] - ts.pos[eu], np.zeros((m, 2))])
+        degree = np.diff(ts.indptr)
+        k = 1 + int(degree.max(initial=0))
+        self.ts, self.m, self.e, self.k, self.start = ts, m, e, k, start
+        rows = np.repeat(np.arange(m), degree)
+        slots = np.arange(len(ts.indices)) - ts.indptr[rows] + 1
+        edge_key = np.minimum(ts.edge_u, ts.edge_v) * m + np.maximum(ts.edge_u, ts.edge_v)
+        order = np.argsort(edge_key)
+        csr_key = np.minimum(rows, ts.indices) * m + np.maximum(rows, ts.indices)
+        self.left = np.full((k, m), m)
+        """The node each state's walk left last; ``m`` (no node) for resting and unused slots."""
+        self.left[slots, rows] = ts.indices
+        self.column = np.full((k, m), e)
+        self.column[slots, rows] = order[np.searchsorted(edge_key[order], csr_key)]
+        a = np.concatenate([ts.pos[ts.edge_u], ts.pos[start : start + 1]])
+        delta = np.concatenate([ts.pos[ts.edge_v] - ts.pos[ts.edge_u], np.zeros((1, 2))])
         length2 = (delta**2).sum(axis=1)
         self.ax, self.ay = a[:, 0].copy(), a[:, 1].copy()
         self.dx, self.dy = delta[:, 0].copy(), delta[:, 1].copy()
         self.inv = np.divide(1.0, length2, out=np.zeros_like(length2), where=length2 > 0)
-        self.at_ptr = np.concatenate([[0], np.cumsum(np.bincount(self.node, minlength=m))])
-        self.at_flat = np.argsort(self.node, kind="stable")
-        self.dir_node = self.node[: self.d]
-        self.dir_left = self.left[: self.d]
-        self.rest = np.arange(self.d, self.s)
-        self.state_dtype = np.uint16 if self.s < 2**16 else np.uint32
-        self.small = self.s <= SMALL_STATES
-        if self.small:
-            self.at_lists = [self.at(v) for v in range(m)]
-            self.dir_left_column = list(zip(self.dir_left.tolist(), self.column[: self.d].tolist()))
-            self.out_lists = [
-                sorted((int(self.node[st]), int(st)) for st in np.flatnonzero(self.dir_left == j)) for j in range(m)
-            ]
+        self.degree = degree.tolist()
+        self.small = k * m <= SMALL_STATES
+        self.left_flat = self.left.ravel()
+        self.column_flat = self.column.ravel()
+        self.left_list = self.left_flat.tolist()
+        self.column_list = self.column_flat.tolist()
+        self.state_dtype = np.uint8 if k <= 256 else np.uint16
+        self.node_dtype = np.uint16 if m < 2**16 else np.uint32
+        self.own = np.arange(m)
 
-    def at(self, v: int) -> list[int]:
-        """The states at node ``v``, in increasing order."""
-        return self.at_flat[self.at_ptr[v] : self.at_ptr[v + 1]].tolist()
+    def states_at(self, v: int) -> range:
+        """The used states at node ``v``, slot 0 first."""
+        return range(v, (self.degree[v] + 1) * self.m, self.m)
 
-    def costs(self, samples: np.ndarray) -> np.ndarray:
-        """dist(p, segment) for every sample (rows) and segment column (edges, then nodes)."""
-        rx = samples[:, 0:1] - self.ax
-        ry = samples[:, 1:2] - self.ay
-        t = (rx * self.dx + ry * self.dy) * self.inv
+    def costs(self, samples: np.ndarray, columns: slice | list[int] = slice(None)) -> np.ndarray:
+        """dist(p, segment) for every sample (rows) and segment column (all, or ``columns``)."""
+        ax, ay, dx, dy = self.ax[columns], self.ay[columns], self.dx[columns], self.dy[columns]
+        rx = samples[:, 0:1] - ax
+        ry = samples[:, 1:2] - ay
+        t = rx * dx
+        t += ry * dy
+        t *= self.inv[columns]
         np.clip(t, 0.0, 1.0, out=t)
-        rx -= t * self.dx
-        ry -= t * self.dy
+        rx -= t * dx
+        ry -= t * dy
         rx *= rx
         ry *= ry
         rx += ry
         return np.sqrt(rx, out=rx)
 
     def cost_rows(self, samples: np.ndarray) -> Iterator[np.ndarray]:
-        """``costs`` row by row, computed in blocks so that memory stays bounded."""
-        rows = max(1, CHUNK_CELLS // (self.e + self.m))
+        """``costs`` row by row, computed in blocks small enough to stay in cache."""
+        rows = max(1, CHUNK_CELLS // (self.e + 1))
         for first in range(0, len(samples), rows):
             yield from self.costs(samples[first : first + rows])
 
 
 # ---------------------------------------------------------------------------------------------
 # The exact dynamic program over (node, last node left), algorithms.md §5
-
-
-Row = tuple[Sequence[bool], Sequence[int]]
-"""The back-pointers of one sample: ``waited`` per directed state, ``best`` state per node."""
+#
+# A state at (slot k ≥ 1, node v) coming from u either waits (keeps its value) or is entered
+# from the best state at u: the one of least value, ties to the lowest slot; waiting wins ties.
+# A resting state can only wait. Then every state pays the distance from the sample to its
+# segment. The plain-Python version (small graphs) and the numpy version do the same
+# arithmetic with the same ties, so they return the same walk.
 
 
 def _start_values(graph: _Graph, start: int) -> np.ndarray | list[float]:
     """Before any move only the resting state at ``start`` is reached, at cost 0 (sample 0)."""
-    values = np.full(graph.s, np.inf)
-    values[graph.d + start] = 0.0
+    values = np.full(graph.k * graph.m, np.inf)
+    values[start] = 0.0
     return values.tolist() if graph.small else values
 
 
-def _exact_step(graph: _Graph, values: np.ndarray, cost: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """One sample: the new values and the back-pointers (``waited``, ``best``).
-
-    ``best[u]`` is the state at node u of least value (ties: the lowest state); every move out
-    of u extends it. A directed state (u→v) waits (keeps its value) or is entered from
-    ``best[u]``, waiting on ties; a resting state can only wait. Then each state pays the
-    distance from the sample to its segment."""
-    d, e = graph.d, graph.e
-    dir_values = values[:d]
-    mins = values[d:].copy()
-    np.minimum.at(mins, graph.dir_node, dir_values)
-    best = np.where(values[d:] == mins, graph.rest, graph.s)
-    ties = np.flatnonzero(dir_values == mins[graph.dir_node])
-    np.minimum.at(best, graph.dir_node[ties], ties)
-    moves = mins[graph.dir_left]
-    waited = dir_values <= moves
-    new = np.empty(graph.s)
-    np.minimum(dir_values, moves, out=new[:d])
-    new[:e] += cost[:e]
-    new[e:d] += cost[:e]
-    np.add(values[d:], cost[e:], out=new[d:])
-    return new, waited, best.astype(graph.state_dtype)
+def _exact_step(graph: _Graph, values: np.ndarray, cost: np.ndarray) -> tuple[np.ndarray, tuple[bytes, np.ndarray]]:
+    """One sample on the numpy layout: new values and back-pointers (``waited`` bits per
+    state, ``best`` slot per node)."""
+    grid = values.reshape(graph.k, graph.m)
+    mins = np.empty(graph.m + 1)
+    mins[-1] = np.inf
+    np.minimum.reduce(grid, axis=0, out=mins[:-1])
+    ties = (grid == mins[:-1]).view(np.uint8)
+    if graph.k <= 8:
+        bits = ties[0].copy()
+        for slot in range(1, graph.k):
+            bits |= ties[slot] << slot
+        best = np.take(_LOWEST_BIT, bits)
+    else:
+        best = ties.argmax(axis=0).astype(graph.state_dtype)
+    moves = np.take(mins, graph.left_flat)
+    waited = np.packbits(values <= moves, bitorder="little").tobytes()
+    new = np.minimum(values, moves, out=moves)
+    new += np.take(cost, graph.column_flat)
+    return new, (waited, best)
 
 
-def _exact_step_small(graph: _Graph, values: list[float], cost: list[float]) -> tuple[list[float], list[bool], list[int]]:
-    """``_exact_step`` on plain lists: the same arithmetic and the same ties."""
-    d, e = graph.d, graph.e
-    mins, best = [], []
-    for states in graph.at_lists:
-        low, arg = math.inf, states[0]
-        for st in states:
-            if values[st] < low:
-                low, arg = values[st], st
-        mins.append(low)
-        best.append(arg)
-    new = [0.0] * graph.s
-    waited = [False] * d
-    for st, (left, col) in enumerate(graph.dir_left_column):
-        move = mins[left]
-        if values[st] <= move:
-            new[st] = values[st] + cost[col]
-            waited[st] = True
-        else:
-            new[st] = move + cost[col]
-    for v in range(graph.m):
-        new[d + v] = values[d + v] + cost[e + v]
-    return new, waited, best
+def _exact_step_small(graph: _Graph, values: list[float], cost: list[float]) -> list[float]:
+    """One sample on plain lists (the back-pointers are recomputed from ``values`` later)."""
+    m = graph.m
+    mins = [min(values[v::m]) for v in range(m)]
+    mins.append(math.inf)
+    return [
+        (x if x <= mins[u] else mins[u]) + cost[c]
+        for x, u, c in zip(values, graph.left_list, graph.column_list)
+    ]
 
 
-def _steps(graph: _Graph, values: np.ndarray | list[float],
-           samples: np.ndarray) -> Iterator[tuple[np.ndarray | list[float], Row]]:
-    """The exact DP over ``samples``: yield (values, back-pointers) after each sample."""
+def _best_state(graph: _Graph, values: Sequence[float], u: int) -> tuple[float, int]:
+    """(least value, state) among the states at node ``u``; ties to the lowest slot."""
+    column = values[u :: graph.m]
+    column = column.tolist() if isinstance(column, np.ndarray) else column
+    low = min(column)
+    return low, column.index(low) * graph.m + u
+
+
+def _previous_small(graph: _Graph, values: list[float], state: int) -> int:
+    """The state before ``state``, from the values of the previous sample."""
+    u = graph.left_list[state]
+    if u == graph.m:
+        return state
+    low, arg = _best_state(graph, values, u)
+    return state if values[state] <= low else arg
+
+
+def _steps(graph: _Graph, values: np.ndarray | list[float], samples: np.ndarray) -> Iterator[tuple[object, object]]:
+    """The exact DP over ``samples``: yield (values, row) after each one. A row is what
+    backtracking needs: the previous values (small graphs) or the back-pointers (numpy)."""
     if graph.small:
         for cost in graph.costs(samples).tolist():
-            values, waited, best = _exact_step_small(graph, values, cost)
-            yield values, (waited, best)
+            row, values = values, _exact_step_small(graph, values, cost)
+            yield values, row
     else:
         for cost in graph.cost_rows(samples):
-            values, waited, best = _exact_step(graph, values, cost)
-            yield values, (waited, best)
+            values, row = _exact_step(graph, values, cost)
+            yield values, row
 
 
 def _finish(graph: _Graph, values: np.ndarray | list[float], end: int, sample: np.ndarray) -> tuple[float, int, int]:
-    """The last sample, for the states at ``end`` only: (value, final state, its predecessor).
-
-    Same rules and ties as ``_exact_step``; ties between final states go to the lowest."""
-    cost = graph.costs(sample.reshape(1, 2))[0].tolist()
-    result = (math.inf, graph.s, graph.s)
-    for st in graph.at(end):
+    """The last sample, for the states at ``end`` only: (value, final state, its predecessor)."""
+    states = graph.states_at(end)
+    cost = graph.costs(sample.reshape(1, 2), [graph.column_list[st] for st in states])[0].tolist()
+    result = (math.inf, end, end)
+    for st, c in zip(states, cost):
         previous, value = st, float(values[st])
-        if st < graph.d:
-            for before in graph.at(int(graph.dir_left[st])):
-                if float(values[before]) < value:
-                    previous, value = before, float(values[before])
-        value += cost[int(graph.column[st])]
+        u = graph.left_list[st]
+        if u != graph.m:
+            low, arg = _best_state(graph, values, u)
+            if low < value:
+                previous, value = arg, low
+        value += c
         if value < result[0]:
             result = (value, st, previous)
     return result
 
 
-def _walk_back(graph: _Graph, final: int, previous: int, rows: Sequence[Row]) -> list[int]:
+def _walk_back(graph: _Graph, final: int, previous: int, rows: Sequence[object]) -> list[int]:
     """The node indices of the walk that ends in state ``final`` after state ``previous``;
-    ``rows`` are the back-pointers of the samples in between, oldest first."""
+    ``rows`` are those of the samples in between, oldest first."""
     states = [final, previous]
-    state = previous
-    dir_left = graph.dir_left
-    for waited, best in reversed(rows):
-        if state < graph.d and not waited[state]:
-            state = int(best[dir_left[state]])
-        states.append(state)
-    node = graph.node
-    return [int(node[st]) for st in reversed(states)]
+    state, m = previous, graph.m
+    if graph.small:
+        for values in reversed(rows):
+            state = _previous_small(graph, values, state)
+            states.append(state)
+    else:
+        left = graph.left_list
+        for waited, best in reversed(rows):
+            if state >= m and not (waited[state >> 3] >> (state & 7)) & 1:
+                u = left[state]
+                state = int(best[u]) * m + u
+            states.append(state)
+    return [st % m for st in reversed(states)]
 
 
 def _exact(graph: _Graph, samples: np.ndarray, start: int, end: int) -> tuple[float, list[int]]:
@@ -430,24 +449,29 @@ def _exact(graph: _Graph, samples: np.ndarray, start: int, end: int) -> tuple[fl
 
 
 def _paper_small(graph: _Graph, samples: np.ndarray, start: int) -> tuple[list[float], list[list[int]]]:
-    """Alg. 1–2 as printed, on lists: per node j one walk (its value, its state)."""
-    values = [math.inf] * graph.m
+    """Alg. 1–2 as printed, on lists: per node j one walk (its value and its state)."""
+    m = graph.m
+    values = [math.inf] * m
     values[start] = 0.0
-    state = list(range(graph.d, graph.s))
-    column = graph.column.tolist()
+    state = list(range(m))
+    out: list[list[tuple[int, int]]] = [[] for _ in range(m)]
+    for st in range(m, graph.k * m):
+        if graph.left_list[st] != m:
+            out[graph.left_list[st]].append((st % m, st))
+    out = [sorted(moves) for moves in out]
     rows = []
     for cost in graph.costs(samples).tolist():
-        new = [math.inf] * graph.m
+        new = [math.inf] * m
         new_state = list(state)
-        source = list(range(graph.m))
-        for j in range(graph.m):
+        source = list(range(m))
+        for j in range(m):
             if values[j] == math.inf:
                 continue
-            candidate = values[j] + cost[column[state[j]]]
+            candidate = values[j] + cost[graph.column_list[state[j]]]
             if candidate < new[j]:
                 new[j], new_state[j], source[j] = candidate, state[j], j
-            for k, st in graph.out_lists[j]:
-                candidate = values[j] + cost[column[st]]
+            for k, st in out[j]:
+                candidate = values[j] + cost[graph.column_list[st]]
                 if candidate < new[k]:
                     new[k], new_state[k], source[k] = candidate, st, j
         values, state = new, new_state
@@ -456,26 +480,28 @@ def _paper_small(graph: _Graph, samples: np.ndarray, start: int) -> tuple[list[f
 
 
 def _paper_numpy(graph: _Graph, samples: np.ndarray, start: int) -> tuple[np.ndarray, list[np.ndarray]]:
-    """``_paper_small`` vectorized over directed edges, with the same ties."""
-    m, d, s = graph.m, graph.d, graph.s
-    values = np.full(m, np.inf)
+    """``_paper_small`` vectorized over the states, with the same ties. Slot 0 of the grid
+    holds each node's waiting candidate, the other slots the moves into the node."""
+    k, m = graph.k, graph.m
+    values = np.full(m + 1, np.inf)
     values[start] = 0.0
-    state = graph.rest.copy()
-    own = np.arange(m) * s
-    dir_left, dir_node, dir_column = graph.dir_left, graph.dir_node, graph.column[:d]
+    state = graph.own.copy()
+    slot_of = np.arange(k).repeat(m)
+    source = np.where(graph.left == m, m, graph.left).ravel()
+    source[:m] = graph.own
+    key_base = source * k + slot_of
     rows = []
     for cost in graph.cost_rows(samples):
-        wait = values + cost[graph.column[state]]
-        move = values[dir_left] + cost[dir_column]
-        best = wait.copy()
-        np.minimum.at(best, dir_node, move)
-        key = np.where(wait == best, own + state, np.iinfo(np.int64).max)
-        ties = np.flatnonzero(move == best[dir_node])
-        np.minimum.at(key, dir_node[ties], dir_left[ties] * s + ties)
-        source, state = np.divmod(key, s)
-        values = best
-        rows.append(source.astype(graph.state_dtype))
-    return values, rows
+        candidates = values[graph.left_flat] + cost[graph.column_flat]
+        candidates[:m] = values[:m] + cost[graph.column_flat[state]]
+        grid = candidates.reshape(k, m)
+        best = np.minimum.reduce(grid, axis=0)
+        key = np.where(grid == best, key_base.reshape(k, m), np.iinfo(np.int64).max).min(axis=0)
+        src, slot = np.divmod(key, k)
+        state = np.where(slot == 0, state, slot * m + graph.own)
+        values[:m] = best
+        rows.append(src.astype(graph.node_dtype))
+    return values[:m], rows
 
 
 def _paper(graph: _Graph, samples: np.ndarray, start: int, end: int) -> tuple[float, list[int]]:
@@ -529,13 +555,18 @@ def _no_walk(ts: TransitionSystem, start: int, end: int, n: int) -> SketchError:
     )
 
 
-def _match(graph: _Graph, samples: np.ndarray, start: int, end: int, method: str) -> Match:
+def _match(ts: TransitionSystem, samples: np.ndarray, start: int, end: int, method: str) -> Match:
     if method not in METHODS:
         raise SketchError("sketch", "method", f"unknown method {method!r}: use 'exact' or 'paper'")
-    value, walk = METHODS[method](graph, samples, start, end)
+    value, walk = METHODS[method](_Graph(ts, start), samples, start, end)
     if not walk:
-        raise _no_walk(graph.ts, start, end, len(samples))
-    ids = graph.ts.ids
+        raise _no_walk(ts, start, end, len(samples))
+    return _make_match(ts, walk, value, samples, start, end, method)
+
+
+def _make_match(ts: TransitionSystem, walk: list[int], value: float, samples: np.ndarray,
+                start: int, end: int, method: str) -> Match:
+    ids = ts.ids
     path = tuple(ids[i] for i in walk)
     nodes = tuple(q for i, q in enumerate(path) if i == 0 or q != path[i - 1])
     return Match(path, nodes, value, tuple(map(tuple, samples.tolist())), ids[start], ids[end], method)
@@ -558,7 +589,7 @@ def best_matching_path(roadmap: Roadmap | TransitionSystem, samples: Sequence[Se
     """
     ts = _as_ts(roadmap)
     array = _as_points(samples, "samples")
-    return _match(_Graph(ts), array, _node_index(ts, start, "start"), _node_index(ts, end, "end"), method)
+    return _match(ts, array, _node_index(ts, start, "start"), _node_index(ts, end, "end"), method)
 
 
 def match_sketch(roadmap: Roadmap | TransitionSystem, points: Sequence[Sequence[float]] | np.ndarray, *,
@@ -573,7 +604,7 @@ def match_sketch(roadmap: Roadmap | TransitionSystem, points: Sequence[Sequence[
     kept = resample(raw, default_distance(ts) if distance is None else distance, angle_deg)
     start, end = nearest_node(ts, raw[0]), nearest_node(ts, raw[-1])
     samples = np.vstack([ts.pos[start], kept, ts.pos[end]])
-    return _match(_Graph(ts), samples, start, end, method)
+    return _match(ts, samples, start, end, method)
 
 
 class SketchMatcher:
@@ -602,13 +633,13 @@ class SketchMatcher:
         self.distance = default_distance(self.ts) if distance is None else distance
         self.angle_deg = angle_deg
         _check_settings(self.distance, angle_deg)
-        self._graph = _Graph(self.ts)
+        self._graph: _Graph | None = None
         self._rule: _Resampler | None = None
         self._start = 0
         self._values: np.ndarray | list[float] = []
-        self._rows: list[Row] = []
+        self._rows: list[object] = []
         self._latest: np.ndarray | None = None
-        self._pending: tuple[np.ndarray | list[float], Row] | None = None
+        self._pending: tuple[np.ndarray | list[float], object] | None = None
         self._count = 0
         self._cached: Match | SketchError | None = None
 
@@ -622,9 +653,10 @@ class SketchMatcher:
         p = np.asarray(point, dtype=float).reshape(-1)
         if p.shape != (2,) or not np.isfinite(p).all():
             raise SketchError("sketch", f"points[{self._count}]", f"expected a finite [x, y] point, got {point!r}")
-        if self._rule is None:
+        if self._graph is None or self._rule is None:
             self._rule = _Resampler(p, float(self.distance), float(self.angle_deg))
             self._start = nearest_node(self.ts, p)
+            self._graph = _Graph(self.ts, self._start)
             self._values = _start_values(self._graph, self._start)
             kept = True
         else:
@@ -657,7 +689,7 @@ class SketchMatcher:
             return None
 
     def _compute(self) -> Match | SketchError:
-        if self._count < 2 or self._rule is None or self._latest is None:
+        if self._count < 2 or self._graph is None or self._rule is None or self._latest is None:
             return SketchError(
                 "sketch", "points", f"a sketch needs at least 2 points, got {self._count}: drag from one node to another"
             )
@@ -672,8 +704,4 @@ class SketchMatcher:
         value, final, previous = _finish(graph, values, end, ts.pos[end])
         if not math.isfinite(value):
             return _no_walk(ts, self._start, end, len(samples))
-        walk = _walk_back(graph, final, previous, rows)
-        ids = ts.ids
-        path = tuple(ids[i] for i in walk)
-        nodes = tuple(q for i, q in enumerate(path) if i == 0 or q != path[i - 1])
-        return Match(path, nodes, value, tuple(map(tuple, samples.tolist())), ids[self._start], ids[end], "exact")
+        return _make_match(ts, _walk_back(graph, final, previous, rows), value, samples, self._start, end, "exact")

@@ -141,6 +141,24 @@ def test_numpy_and_plain_python_dynamic_programs_agree_exactly(instance):
     assert small == big
 
 
+@settings(max_examples=150, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(8, 10), st.integers(2, 5))
+def test_exact_with_a_high_degree_node(seed, leaves, n):
+    """A hub of degree ≥ 8 (more than one byte of slots) on the numpy path, against the oracle."""
+    rng = np.random.default_rng(seed)
+    angles = np.sort(rng.uniform(0, 2 * np.pi, leaves))
+    positions = [(0.0, 0.0)] + [(math.cos(a) * 3, math.sin(a) * 3) for a in angles]
+    rm = make_roadmap(positions, [(0, i) for i in range(1, leaves + 1)] + [(1, 2)])
+    start, end = (int(x) for x in rng.integers(0, leaves + 1, size=2))
+    samples = np.vstack([positions[start], rng.uniform(-3, 3, size=(n - 2, 2)), positions[end]])
+    oracle = brute_force(rm, samples, f"q{start}", f"q{end}")
+    if math.isinf(oracle):
+        return
+    match = best_matching_path(rm, samples, f"q{start}", f"q{end}")
+    assert match.cwpd == pytest.approx(oracle, rel=1e-9, abs=1e-9)
+    assert cwpd(rm, samples, match.path) == pytest.approx(match.cwpd, rel=1e-9, abs=1e-12)
+
+
 def test_paper_table_is_not_exact_on_a_known_case():
     """algorithms.md §5: walks that reach a node through different edges cannot be merged."""
     rng = np.random.default_rng(5)
