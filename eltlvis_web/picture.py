@@ -313,12 +313,20 @@ def caption_lines(formula: str, plan: Plan | None, run: Run | None, sketches: Se
             f"plan: cost {c.total:.2f} m = prefix {c.prefix:.2f} + {weight}suffix {c.suffix:.2f};"
             f" prefix {_route(plan.prefix)}, then repeat {_route(plan.suffix)}"
         )
+    reports = {r.index: r for r in plan.sketches} if plan is not None else {}
     for i, (_, match) in enumerate(sketches):
-        if match is not None:
-            lines.append(f"sketch {i + 1}: best matching path {_route(match.nodes)} (CWPD {match.cwpd:.2f},"
-                         f" {len(match.samples)} samples)")
-        else:
+        if match is None:
             lines.append(f"sketch {i + 1}: does not match the roadmap")
+            continue
+        text = f"sketch {i + 1}: best matching path {_route(match.nodes)} (CWPD {match.cwpd:.2f}, {len(match.samples)} samples)"
+        report = reports.get(i)
+        if report is not None:
+            text += f"; {report.status} by the plan"
+            if report.status == "adjusted":
+                text += f" to {_route(report.used)} (CWPD {report.cwpd_used:.2f})"
+            if report.reason:
+                text += f": {report.reason}"
+        lines.append(text)
     if run is not None:
         outcome = "finished" if run.finished else "did not finish"
         lines.append(f"robot: {outcome}, reached {_route(run.reached)}; {run.collisions} collision(s),"
