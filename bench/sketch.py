@@ -8,12 +8,12 @@ hand for this script (``pip install leuvenmapmatching``); it is not a project de
 
 Roadmaps: the bundled lab (the report's 6 nodes), and jittered square grids of 100 and 10,000
 nodes (the largest has 49,600 DP states). Strokes: a random walk on the roadmap, sampled evenly
-along its polyline with Gaussian noise of 0.15 edge lengths. Times are medians, TS prebuilt.
+along its polyline with Gaussian noise of 0.15 edge lengths. Times: the best of repeated runs
+(``best_matching_path`` on a prebuilt TransitionSystem), the incremental ones medians.
 """
 
 from __future__ import annotations
 
-import statistics
 import time
 from pathlib import Path
 
@@ -67,13 +67,14 @@ def instance(ts: TransitionSystem, n: int, rng: np.random.Generator) -> tuple[np
     return samples, ts.ids[walk[0]], ts.ids[walk[-1]]
 
 
-def median_time(work, budget: float = 0.6, most: int = 200) -> float:
+def best_time(work, budget: float = 0.6, most: int = 500) -> float:
+    """The fastest of repeated runs (the machine is shared: the minimum is the code's own time)."""
     times: list[float] = []
     while len(times) < most and (len(times) < 3 or sum(times) < budget):
         began = time.perf_counter()
         work()
         times.append(time.perf_counter() - began)
-    return statistics.median(times)
+    return min(times)
 
 
 def leuven_matcher(ts: TransitionSystem):
@@ -83,12 +84,14 @@ def leuven_matcher(ts: TransitionSystem):
         from leuvenmapmatching.matcher.distance import DistanceMatcher
     except ImportError:
         return None
-    graph = {
-        ts.ids[i]: (tuple(ts.pos[i][::-1]), [ts.ids[j] for j in ts.neighbors(i).tolist()])
-        for i in range(ts.num_states)
-    }
+    graph = {i: (tuple(ts.pos[i][::-1]), ts.neighbors(i).tolist()) for i in range(ts.num_states)}
+    try:
+        import rtree  # noqa: F401  (leuvenmapmatching's optional spatial index)
+        indexed = True
+    except ImportError:
+        indexed = False
     edge = float(np.median(ts.edge_w))
-    world = InMemMap("bench", graph=graph, use_latlon=False, index_edges=True)
+    world = InMemMap("bench", graph=graph, use_latlon=False, index_edges=True, use_rtree=indexed)
     return DistanceMatcher(world, max_dist=1.5 * edge, obs_noise=0.3 * edge, min_prob_norm=0.001,
                            max_lattice_width=10, non_emitting_states=False)
 
@@ -114,8 +117,8 @@ def speed_table(rng: np.random.Generator) -> None:
             samples, start, end = instance(ts, n, rng)
             exact = best_matching_path(ts, samples, start, end)
             paper = best_matching_path(ts, samples, start, end, method="paper")
-            t_exact = median_time(lambda: best_matching_path(ts, samples, start, end))
-            t_paper = median_time(lambda: best_matching_path(ts, samples, start, end, method="paper"))
+            t_exact = best_time(lambda: best_matching_path(ts, samples, start, end))
+            t_paper = best_time(lambda: best_matching_path(ts, samples, start, end, method="paper"))
             states = 2 * len(ts.edge_u) + ts.num_states
             print(f"| {name} | {ts.num_states:,} | {states:,} | {n:,} | {t_exact * 1e3:,.3f} | {t_paper * 1e3:,.3f} | "
                   f"{paper.cwpd / exact.cwpd:.4f} | {leuven_row(peer, samples)} |")

@@ -36,8 +36,9 @@ from planner.ts import TransitionSystem
 
 DEFAULT_ANGLE_DEG = 30.0
 SMALL_STATES = 48
-"""Graphs with at most this many DP states run the dynamic program in plain Python: at the
-report's size (6 nodes) numpy's per-call overhead costs more than the arithmetic."""
+"""Graphs whose state grid (slots × nodes) has at most this many cells run the dynamic program
+in plain Python: at the report's size (6 nodes) numpy's per-call overhead costs more than the
+arithmetic."""
 CHUNK_CELLS = 1 << 14
 """Segment distances are computed for about this many (sample, segment) pairs at a time: a
 block that stays in the CPU cache (bigger blocks were several times slower per sample)."""
@@ -246,6 +247,7 @@ def cwpd(roadmap: Roadmap | TransitionSystem, samples: Sequence[Sequence[float]]
 # The dynamic program's states, in a (slot, node) layout
 
 
+# The lowest set bit of each byte: the first minimal slot, from the slots' tie bits.
 _LOWEST_BIT = np.array([(b & -b).bit_length() - 1 if b else 0 for b in range(256)], dtype=np.uint8)
 
 
@@ -325,10 +327,10 @@ class _Graph:
 # arithmetic with the same ties, so they return the same walk.
 
 
-def _start_values(graph: _Graph, start: int) -> np.ndarray | list[float]:
-    """Before any move only the resting state at ``start`` is reached, at cost 0 (sample 0)."""
+def _start_values(graph: _Graph) -> np.ndarray | list[float]:
+    """Before any move only the resting state at the start is reached, at cost 0 (sample 0)."""
     values = np.full(graph.k * graph.m, np.inf)
-    values[start] = 0.0
+    values[graph.start] = 0.0
     return values.tolist() if graph.small else values
 
 
@@ -432,9 +434,9 @@ def _walk_back(graph: _Graph, final: int, previous: int, rows: Sequence[object])
     return [st % m for st in reversed(states)]
 
 
-def _exact(graph: _Graph, samples: np.ndarray, start: int, end: int) -> tuple[float, list[int]]:
+def _exact(graph: _Graph, samples: np.ndarray, end: int) -> tuple[float, list[int]]:
     """The BMP by the exact DP: (its CWPD, its node indices), or (inf, []) if there is none."""
-    values = _start_values(graph, start)
+    values = _start_values(graph)
     rows = []
     for values, row in _steps(graph, values, samples[1:-1]):
         rows.append(row)
@@ -448,11 +450,11 @@ def _exact(graph: _Graph, samples: np.ndarray, start: int, end: int) -> tuple[fl
 # The report's table (Alg. 1–2): one walk per node
 
 
-def _paper_small(graph: _Graph, samples: np.ndarray, start: int) -> tuple[list[float], list[list[int]]]:
+def _paper_small(graph: _Graph, samples: np.ndarray) -> tuple[list[float], list[list[int]]]:
     """Alg. 1–2 as printed, on lists: per node j one walk (its value and its state)."""
     m = graph.m
     values = [math.inf] * m
-    values[start] = 0.0
+    values[graph.start] = 0.0
     state = list(range(m))
     out: list[list[tuple[int, int]]] = [[] for _ in range(m)]
     for st in range(m, graph.k * m):
@@ -479,12 +481,12 @@ def _paper_small(graph: _Graph, samples: np.ndarray, start: int) -> tuple[list[f
     return values, rows
 
 
-def _paper_numpy(graph: _Graph, samples: np.ndarray, start: int) -> tuple[np.ndarray, list[np.ndarray]]:
+def _paper_numpy(graph: _Graph, samples: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
     """``_paper_small`` vectorized over the states, with the same ties. Slot 0 of the grid
     holds each node's waiting candidate, the other slots the moves into the node."""
     k, m = graph.k, graph.m
     values = np.full(m + 1, np.inf)
-    values[start] = 0.0
+    values[graph.start] = 0.0
     state = graph.own.copy()
     slot_of = np.arange(k).repeat(m)
     source = np.where(graph.left == m, m, graph.left).ravel()
@@ -504,12 +506,12 @@ def _paper_numpy(graph: _Graph, samples: np.ndarray, start: int) -> tuple[np.nda
     return values[:m], rows
 
 
-def _paper(graph: _Graph, samples: np.ndarray, start: int, end: int) -> tuple[float, list[int]]:
+def _paper(graph: _Graph, samples: np.ndarray, end: int) -> tuple[float, list[int]]:
     """The report's table method, with erratum 1 fixed (a move from q_j to q_k extends the walk
     that ends at q_j) and U-turns allowed (algorithms.md §5). Candidates for a node are
     compared in the order of Alg. 2's loop over j with a strict ``<``: ties go to the lowest j.
     Not exact: walks that reach a node through different edges are merged."""
-    values, rows = (_paper_small if graph.small else _paper_numpy)(graph, samples[1:], start)
+    values, rows = (_paper_small if graph.small else _paper_numpy)(graph, samples[1:])
     if not math.isfinite(values[end]):
         return math.inf, []
     walk = [end]
@@ -558,7 +560,7 @@ def _no_walk(ts: TransitionSystem, start: int, end: int, n: int) -> SketchError:
 def _match(ts: TransitionSystem, samples: np.ndarray, start: int, end: int, method: str) -> Match:
     if method not in METHODS:
         raise SketchError("sketch", "method", f"unknown method {method!r}: use 'exact' or 'paper'")
-    value, walk = METHODS[method](_Graph(ts, start), samples, start, end)
+    value, walk = METHODS[method](_Graph(ts, start), samples, end)
     if not walk:
         raise _no_walk(ts, start, end, len(samples))
     return _make_match(ts, walk, value, samples, start, end, method)
@@ -657,7 +659,7 @@ class SketchMatcher:
             self._rule = _Resampler(p, float(self.distance), float(self.angle_deg))
             self._start = nearest_node(self.ts, p)
             self._graph = _Graph(self.ts, self._start)
-            self._values = _start_values(self._graph, self._start)
+            self._values = _start_values(self._graph)
             kept = True
         else:
             kept = self._rule.offer(p)
