@@ -41,6 +41,7 @@ from typing import Literal, Sequence
 import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
+from scipy.spatial import cKDTree
 
 from planner.buchi import translate
 from planner.buchi.automaton import BuchiAutomaton
@@ -137,21 +138,30 @@ class _Reader:
 
 
 class Segments:
-    """The walk states of a TS for CWPD dynamic programs: state e < 2E is "at a node, came along
-    directed edge e" (the E edges, then reversed), state 2E + v "resting at v" (not moved yet).
-    Each state's CWPD segment runs from the node left last to the current node."""
+    """The walk states of a TS for CWPD dynamic programs, on the nodes ``nodes`` (default: all)
+    and the edges between them. Nodes are numbered locally (local node k is ``nodes[k]``); state
+    e < 2E is "at a node, came along directed edge e" (the E edges, then reversed), state 2E + k
+    "resting at k" (not moved yet). A state's CWPD segment runs from the node left last to the
+    current node."""
 
-    def __init__(self, ts: TransitionSystem) -> None:
-        eu, ev, nodes = ts.edge_u.astype(np.int64), ts.edge_v.astype(np.int64), np.arange(ts.num_states)
+    def __init__(self, ts: TransitionSystem, nodes: np.ndarray | None = None) -> None:
+        self.nodes = np.arange(ts.num_states) if nodes is None else np.asarray(nodes, dtype=np.int64)
+        m = len(self.nodes)
+        local = np.full(ts.num_states, -1)
+        local[self.nodes] = np.arange(m)
+        inside = (local[ts.edge_u] >= 0) & (local[ts.edge_v] >= 0)
+        eu, ev = local[ts.edge_u[inside]], local[ts.edge_v[inside]]
         self.ts = ts
+        self.local = local
         self.moves = 2 * len(eu)
-        self.node = np.concatenate([ev, eu, nodes])
-        self.left = np.concatenate([eu, ev, nodes])
+        self.node = np.concatenate([ev, eu, np.arange(m)])
+        self.left = np.concatenate([eu, ev, np.arange(m)])
         self.order = np.argsort(self.node, kind="stable")
-        """The states sorted by current node; node v's are ``order[first[v]:first[v + 1]]``."""
-        self.first = np.searchsorted(self.node[self.order], np.arange(ts.num_states + 1))
-        self.a = ts.pos[self.left]
-        self.delta = ts.pos[self.node] - self.a
+        """The states sorted by current node; node k's are ``order[first[k]:first[k + 1]]``."""
+        self.first = np.searchsorted(self.node[self.order], np.arange(m + 1))
+        pos = ts.pos[self.nodes]
+        self.a = pos[self.left]
+        self.delta = pos[self.node] - self.a
         length2 = (self.delta**2).sum(axis=1)
         self.inv = np.divide(1.0, length2, out=np.zeros_like(length2), where=length2 > 0)
 
@@ -162,18 +172,32 @@ class Segments:
         return np.hypot(*(rel - t[:, None] * self.delta).T)
 
 
+def _min_plus(values: np.ndarray, penalty: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """``min_b values[:, b] + penalty[b][:, b2]`` for every row and b2, and the first b that gives it."""
+    best = values[:, :1] + penalty[0]
+    arg = np.zeros(best.shape, dtype=np.int64)
+    for b in range(1, len(penalty)):
+        candidate = values[:, b : b + 1] + penalty[b]
+        better = candidate < best
+        np.copyto(best, candidate, where=better)
+        arg[better] = b
+    return best, arg
+
+
 def closest_walk(
     segments: Segments, reader: _Reader, samples: np.ndarray, start: int, end: int, state: int
 ) -> tuple[float, list[int]] | None:
     """The walk of ``len(samples)`` nodes from ``start`` of least CWPD to ``samples`` among those
-    the automaton can read from Büchi state ``state`` and that end in a live product state:
-    (its CWPD, its node indices), or None when there is none. It may end anywhere; among walks
-    of equal CWPD one that ends at ``end`` (the sketch's end node) is preferred.
+    on ``segments``' nodes that the automaton can read from Büchi state ``state`` and that end in
+    a live product state: (its CWPD, its node indices), or None when there is none. It may end
+    anywhere; among walks of equal CWPD one that ends at ``end`` (the sketch's end) is preferred.
 
     The DP state is (walk state of :class:`Segments`, Büchi state); a wait or a move reads the
     label of the node it arrives at, as in the product. Ties: a wait before a move, then the
     lowest state. O(N·E·|S|²) time, O(N·E·|S|) back-pointers."""
     ts, ba, size = segments.ts, reader.ba, reader.size
+    if segments.local[start] < 0:
+        return None
     letter_ids: dict[int, int] = {}
     letter_of_node = np.array([letter_ids.setdefault(x, len(letter_ids)) for x in reader.letters])
     table = np.zeros((len(letter_ids), size, size), dtype=bool)
@@ -181,40 +205,67 @@ def closest_walk(
         for b in range(size):
             table[k, b, list(ba.successors(b, letter))] = True
     node, left, order, first, d = segments.node, segments.left, segments.order, segments.first[:-1], segments.moves
-    allow = table[letter_of_node[node]]
-    live = reader.live.reshape(ts.num_states, size)[node]
+    where = segments.nodes[node]
+    allow = table[letter_of_node[where]] & reader.live.reshape(ts.num_states, size)[where][:, None, :]
+    penalty = [np.where(allow[:, b, :], 0.0, np.inf) for b in range(size)]
+    """penalty[b][st, b2]: 0 when reading the label at st's node takes b to a live b2, else ∞."""
     num = len(node)
     values = np.full((num, size), np.inf)
-    values[d + start, state] = 0.0
+    values[d + segments.local[start], state] = 0.0
     rows = []
     keep = np.arange(num)[:, None] * size
     for sample in samples[1:]:
-        waits = np.where(allow, values[:, :, None], np.inf)
-        new, back = waits.min(axis=1), keep + waits.argmin(axis=1)
+        new, came_b = _min_plus(values, penalty)
+        back = keep + came_b
         ordered = values[order]
         low = np.minimum.reduceat(ordered, first, axis=0)
         pick = np.where(ordered == low[node[order]], np.arange(num)[:, None], num)
         best_state = order[np.minimum.reduceat(pick, first, axis=0)]
-        moves = np.where(allow[:d], low[left[:d]][:, :, None], np.inf)
-        move, move_b = moves.min(axis=1), moves.argmin(axis=1)
+        move, move_b = _min_plus(low[left[:d]], [pen[:d] for pen in penalty])
         better = move < new[:d]
         came = best_state[left[:d, None], move_b] * size + move_b
         new[:d] = np.where(better, move, new[:d])
         back[:d] = np.where(better, came, back[:d])
         new += segments.cost(sample)[:, None]
-        new[~live] = np.inf
         rows.append(back)
         values = new
     value = float(values.min())
     if not math.isfinite(value):
         return None
     ties = np.flatnonzero(values.ravel() <= value)
-    at_end = ties[node[ties // size] == end]
+    at_end = ties[where[ties // size] == end]
     flat = int(at_end[0] if len(at_end) else ties[0])
     states = [flat]
     for back in reversed(rows):
         states.append(int(back.flat[states[-1]]))
-    return value, [int(node[k // size]) for k in reversed(states)]
+    return value, [int(where[k // size]) for k in reversed(states)]
+
+
+def constrained_bmp(
+    ts: TransitionSystem, reader: _Reader, samples: np.ndarray, start: int, end: int, state: int
+) -> tuple[float, list[int]] | None:
+    """:func:`closest_walk` on the whole TS, computed on the nodes near the samples only.
+
+    Exact: on the optimal walk (CWPD V), each sample is within V of its segment, so each node is
+    within V + L of a sample (L: the longest edge). Solve on the nodes within r of a sample
+    (r = 2L first, doubled while no walk fits); a walk of CWPD V found there is feasible, so the
+    optimum lies within V + L; if r < V + L, solve once more with r = V + L."""
+    lengths = np.hypot(*(ts.pos[ts.edge_u] - ts.pos[ts.edge_v]).T)
+    reach = float(lengths.max()) if len(lengths) else 0.0
+    near = cKDTree(samples).query(ts.pos)[0]
+    radius = 2 * reach if reach > 0 else np.inf
+    while True:
+        nodes = np.union1d(np.flatnonzero(near <= radius), [start])
+        found = closest_walk(Segments(ts, nodes), reader, samples, start, end, state)
+        whole = len(nodes) == ts.num_states
+        if found is None:
+            if whole:
+                return None
+            radius *= 2
+        elif whole or found[0] + reach <= radius:
+            return found
+        else:
+            radius = found[0] + reach
 
 
 def aligned_cwpd(ts: TransitionSystem, samples: np.ndarray, nodes: Sequence[int]) -> float:
@@ -265,7 +316,6 @@ def _as_match(ts: TransitionSystem, sketch: Match | Stroke, index: int, distance
 def sketch_macros(
     product: Product,
     reader: _Reader,
-    segments: Segments,
     match: Match,
     index: int,
     method: Literal["closest", "paper"],
@@ -284,7 +334,7 @@ def sketch_macros(
         if not ends:
             kind = method
             if method == "closest":
-                found = closest_walk(segments, reader, samples, walk[0], walk[-1], state)
+                found = constrained_bmp(ts, reader, samples, walk[0], walk[-1], state)
                 if found is None:
                     continue
                 value, used = found
@@ -445,6 +495,29 @@ def _report(
     return SketchReport(status="unused", reason=why, **base)
 
 
+def insert_loops(path: list[int], loop: list[int], macros: Sequence[Macro], n: int) -> tuple[list[int], list[int]]:
+    """Drive the closed sketch loops the run passes: for each sketch the lasso does not use that
+    has a macro transition from a product state x back to x itself, and x on the run, insert
+    x → loop → x at x's first visit in the lasso's loop (so every round drives it), else in its
+    path. The run stays accepting (a cycle inserted at x leaves the rest unchanged); states
+    ``n`` and up are macro vertices."""
+    used = {macros[v - n].sketch for v in path + loop if v >= n}
+    for k, macro in enumerate(macros):
+        x = macro.source
+        if macro.sketch in used or macro.target != x:
+            continue
+        if x in loop:
+            i = loop.index(x) + 1
+            loop = loop[:i] + [n + k, x] + loop[i:]
+        elif x in path[:-1]:
+            i = path.index(x) + 1
+            path = path[:i] + [n + k, x] + path[i:]
+        else:
+            continue
+        used.add(macro.sketch)
+    return path, loop
+
+
 def plan_with_sketches(
     roadmap: Roadmap,
     formula: str | Formula,
@@ -478,9 +551,8 @@ def plan_with_sketches(
     reader = None
     if matches:
         reader = _Reader(product, live_states(product))
-        segments = Segments(ts)
         for i, match in enumerate(matches):
-            macros.extend(sketch_macros(product, reader, segments, match, i, method))
+            macros.extend(sketch_macros(product, reader, match, i, method))
     augmented, accepting = augmented_graph(product, macros)
     sketched = time.perf_counter()
     lasso = cheapest_lasso(augmented, product.init, accepting, suffix_weight=suffix_weight)
@@ -492,6 +564,7 @@ def plan_with_sketches(
     if loop[0] >= n:
         path.append(macros[loop[0] - n].target)
         loop = loop[1:] + loop[:1]
+    path, loop = insert_loops(path, loop, macros, n)
     timing = {
         "translate": (translated - clock) * 1e3,
         "product": (built - translated) * 1e3,

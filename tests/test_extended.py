@@ -17,7 +17,9 @@ from test_product import PROPS, roadmaps
 from eltlvis_web.cli import main
 from planner.buchi import translate
 from planner.errors import NoPlanError, PlannerError, SketchError
-from planner.extended import Segments, _Reader, aligned_cwpd, closest_walk, live_states, plan_with_sketches
+from planner.extended import (
+    Segments, _Reader, aligned_cwpd, closest_walk, constrained_bmp, live_states, plan_with_sketches,
+)
 from planner.ltl.parser import parse
 from planner.ltl.semantics import holds
 from planner.plan import Plan, optimal_plan
@@ -163,6 +165,17 @@ def test_a_cyclic_sketch_is_the_loop_of_a_recurring_mission() -> None:
     assert plan.prefix == [] and plan.suffix == [f"q{i}" for i in range(8)]
 
 
+def test_a_loop_the_run_passes_is_driven_every_round() -> None:
+    # `F q4` only needs the chord; the loop q4 → q5 → … → q0 → q4 (back along the chord) starts
+    # where the run stays, so the run drives it for ever instead of waiting at q4.
+    back = [(x, 0.1) for x in np.linspace(1.9, -1.7, 40)]
+    plan = plan_with_sketches(RING, "F q4", [arc(4, 8) + back], distance=DISTANCE)
+    check_run(RING, "F q4", plan)
+    (report,) = plan.sketches
+    assert report.status == "followed" and report.bmp == ["q4", "q5", "q6", "q7", "q0", "q4"]
+    assert plan.prefix == [] and plan.suffix == ["q0", "q4", "q5", "q6", "q7"]
+
+
 def test_several_sketches_chain_and_a_sketch_elsewhere_is_unused() -> None:
     sketches = [arc(0, 2), arc(2, 4), arc(5, 6)]
     plan = plan_with_sketches(RING, "F q4", sketches, distance=DISTANCE)
@@ -224,6 +237,27 @@ def test_cli_plans_with_sketch_files(tmp_path: Path, capsys: pytest.CaptureFixtu
     assert out["sketches"][0]["used"] == ["q0", "q4"]
 
 
+# --- random roadmaps, formulas and sketches: strategies -----------------------------------------
+
+TEMPLATES = ["G F a & G !b", "F a & G !b", "!b U a", "G F a & G F b & G !c", "F G a & G !c",
+             "G (b -> X c) & G F a", "F a & F b & G !c", "G F a & (!a U b)"]
+
+
+@st.composite
+def connected_roadmaps(draw: st.DrawFn, max_nodes: int = 7) -> Roadmap:
+    """Connected roadmaps on distinct grid points: a random tree plus random chords, lengths as
+    weights, at most one proposition per node."""
+    n = draw(st.integers(2, max_nodes))
+    points = draw(st.lists(st.tuples(st.integers(0, 3), st.integers(0, 3)), min_size=n, max_size=n, unique=True))
+    nodes = [{"id": f"q{i}", "x": float(x), "y": float(y), "props": draw(st.sampled_from([[], *([p] for p in PROPS)]))}
+             for i, (x, y) in enumerate(points)]
+    edges = {(draw(st.integers(0, i - 1)), i) for i in range(1, n)}
+    pairs = [(i, j) for i in range(n) for j in range(i + 1, n)]
+    edges |= set(draw(st.lists(st.sampled_from(pairs), max_size=n)))
+    return Roadmap.model_validate({"nodes": nodes, "edges": [{"u": f"q{i}", "v": f"q{j}"} for i, j in sorted(edges)],
+                                   "start": f"q{draw(st.integers(0, n - 1))}"})
+
+
 # --- the constrained BMP against enumeration ----------------------------------------------------
 
 
@@ -254,50 +288,32 @@ def eq1(ts: TransitionSystem, samples: np.ndarray, walk: list[int]) -> float:
 
 
 @settings(max_examples=150, deadline=None)
-@given(roadmaps(max_nodes=5), formulas(PROPS, max_ops=4), st.integers(2, 5), st.data())
+@given(st.one_of(roadmaps(max_nodes=5), connected_roadmaps(max_nodes=5)), formulas(PROPS, max_ops=4), st.integers(2, 5), st.data())
 def test_closest_walk_is_the_least_cwpd_readable_walk(roadmap, formula, n, data) -> None:
     ts = TransitionSystem.from_roadmap(roadmap)
     product = build_product(ts, translate(formula))
     reader = _Reader(product, live_states(product))
     segments = Segments(ts)
-    coords = st.tuples(st.floats(-0.5, len(ts.ids) - 0.5), st.floats(-0.5, 1.5))
+    coords = st.tuples(st.floats(-0.5, 3.5), st.floats(-0.5, 3.5))
     samples = np.array(data.draw(st.lists(coords, min_size=n, max_size=n)))
     start = data.draw(st.integers(0, ts.num_states - 1))
     samples[0] = ts.pos[start]
     for x in product.states_at(start).tolist():
         state = product.pair(x)[1]
-        found = closest_walk(segments, reader, samples, start, start, state)
-        values = [eq1(ts, samples, w) for w in readable_walks(ts, reader, start, state, n)]
-        if not values:
-            assert found is None
-            continue
-        value, walk = found
-        assert value == pytest.approx(min(values), abs=1e-9)
-        assert walk in list(readable_walks(ts, reader, start, state, n))
-        assert eq1(ts, samples, walk) == pytest.approx(value, abs=1e-9)
+        walks = list(readable_walks(ts, reader, start, state, n))
+        values = [eq1(ts, samples, w) for w in walks]
+        for found in (closest_walk(segments, reader, samples, start, start, state),
+                      constrained_bmp(ts, reader, samples, start, start, state)):
+            if not values:
+                assert found is None
+                continue
+            value, walk = found
+            assert value == pytest.approx(min(values), abs=1e-9)
+            assert walk in walks
+            assert eq1(ts, samples, walk) == pytest.approx(value, abs=1e-9)
 
 
 # --- random roadmaps, formulas and sketches ------------------------------------------------------
-
-
-TEMPLATES = ["G F a & G !b", "F a & G !b", "!b U a", "G F a & G F b & G !c", "F G a & G !c",
-             "G (b -> X c) & G F a", "F a & F b & G !c", "G F a & (!a U b)"]
-
-
-@st.composite
-def connected_roadmaps(draw: st.DrawFn, max_nodes: int = 7) -> Roadmap:
-    """Connected roadmaps on distinct grid points: a random tree plus random chords, lengths as
-    weights, at most one proposition per node."""
-    n = draw(st.integers(2, max_nodes))
-    points = draw(st.lists(st.tuples(st.integers(0, 3), st.integers(0, 3)), min_size=n, max_size=n, unique=True))
-    nodes = [{"id": f"q{i}", "x": float(x), "y": float(y), "props": draw(st.sampled_from([[], *([p] for p in PROPS)]))}
-             for i, (x, y) in enumerate(points)]
-    edges = {(draw(st.integers(0, i - 1)), i) for i in range(1, n)}
-    pairs = [(i, j) for i in range(n) for j in range(i + 1, n)]
-    edges |= set(draw(st.lists(st.sampled_from(pairs), max_size=n)))
-    return Roadmap.model_validate({"nodes": nodes, "edges": [{"u": f"q{i}", "v": f"q{j}"} for i, j in sorted(edges)],
-                                   "start": f"q{draw(st.integers(0, n - 1))}"})
-
 
 @settings(max_examples=300, deadline=None)
 @given(connected_roadmaps(), st.one_of(st.sampled_from(TEMPLATES).map(parse), formulas(PROPS, max_ops=4)),
