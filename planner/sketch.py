@@ -289,6 +289,11 @@ class _Graph:
         self.state_dtype = np.uint8 if k <= 256 else np.uint16
         self.node_dtype = np.uint16 if m < 2**16 else np.uint32
         self.own = np.arange(m)
+        self._row = [np.empty(e + 1) for _ in range(4)]
+        self._cells = np.empty(k * m)
+        self._flags = np.empty(k * m, dtype=bool)
+        self._mins = np.empty(m + 1)
+        self._bits = np.empty(m, dtype=np.uint8)
 
     def states_at(self, v: int) -> range:
         """The used states at node ``v``, slot 0 first."""
@@ -311,10 +316,34 @@ class _Graph:
         return np.sqrt(rx, out=rx)
 
     def cost_rows(self, samples: np.ndarray) -> Iterator[np.ndarray]:
-        """``costs`` row by row, computed in blocks small enough to stay in cache."""
-        rows = max(1, CHUNK_CELLS // (self.e + 1))
+        """``costs`` row by row, computed in blocks small enough to stay in cache. On a big
+        roadmap each row is computed into the same buffers: use it before taking the next."""
+        rows = CHUNK_CELLS // (self.e + 1)
+        if rows <= 1:
+            for sample in samples:
+                yield self._cost_row(float(sample[0]), float(sample[1]))
+            return
         for first in range(0, len(samples), rows):
             yield from self.costs(samples[first : first + rows])
+
+    def _cost_row(self, px: float, py: float) -> np.ndarray:
+        """``costs`` of one sample, in preallocated buffers (the same arithmetic)."""
+        rx, ry, t, tmp = self._row
+        np.subtract(px, self.ax, out=rx)
+        np.subtract(py, self.ay, out=ry)
+        np.multiply(rx, self.dx, out=t)
+        np.multiply(ry, self.dy, out=tmp)
+        t += tmp
+        t *= self.inv
+        np.clip(t, 0.0, 1.0, out=t)
+        np.multiply(t, self.dx, out=tmp)
+        rx -= tmp
+        np.multiply(t, self.dy, out=tmp)
+        ry -= tmp
+        rx *= rx
+        ry *= ry
+        rx += ry
+        return np.sqrt(rx, out=rx)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -337,22 +366,24 @@ def _start_values(graph: _Graph) -> np.ndarray | list[float]:
 def _exact_step(graph: _Graph, values: np.ndarray, cost: np.ndarray) -> tuple[np.ndarray, tuple[bytes, np.ndarray]]:
     """One sample on the numpy layout: new values and back-pointers (``waited`` bits per
     state, ``best`` slot per node)."""
-    grid = values.reshape(graph.k, graph.m)
-    mins = np.empty(graph.m + 1)
+    k, m = graph.k, graph.m
+    grid = values.reshape(k, m)
+    mins = graph._mins
     mins[-1] = np.inf
     np.minimum.reduce(grid, axis=0, out=mins[:-1])
-    ties = (grid == mins[:-1]).view(np.uint8)
-    if graph.k <= 8:
-        bits = ties[0].copy()
-        for slot in range(1, graph.k):
+    ties = np.equal(grid, mins[:-1], out=graph._flags.reshape(k, m)).view(np.uint8)
+    if k <= 8:
+        bits = graph._bits
+        bits[:] = ties[0]
+        for slot in range(1, k):
             bits |= ties[slot] << slot
         best = np.take(_LOWEST_BIT, bits)
     else:
         best = ties.argmax(axis=0).astype(graph.state_dtype)
-    moves = np.take(mins, graph.left_flat)
-    waited = np.packbits(values <= moves, bitorder="little").tobytes()
-    new = np.minimum(values, moves, out=moves)
-    new += np.take(cost, graph.column_flat)
+    new = np.take(mins, graph.left_flat)
+    waited = np.packbits(np.less_equal(values, new, out=graph._flags), bitorder="little").tobytes()
+    np.minimum(values, new, out=new)
+    new += np.take(cost, graph.column_flat, out=graph._cells)
     return new, (waited, best)
 
 

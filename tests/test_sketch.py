@@ -127,18 +127,21 @@ def test_exact_equals_exhaustive_enumeration_and_paper_is_never_better(instance)
 @settings(max_examples=300, deadline=None)
 @given(small_instances())
 def test_numpy_and_plain_python_dynamic_programs_agree_exactly(instance):
+    """The plain-Python DP, the numpy DP on cost blocks and on one buffered row at a time."""
     rm, samples, start, end = instance
     try:
         small = {m: best_matching_path(rm, samples, start, end, method=m) for m in ("exact", "paper")}
     except SketchError:
         return
-    saved = sketch.SMALL_STATES
+    saved = sketch.SMALL_STATES, sketch.CHUNK_CELLS
     try:
         sketch.SMALL_STATES = -1
-        big = {m: best_matching_path(rm, samples, start, end, method=m) for m in ("exact", "paper")}
+        blocks = {m: best_matching_path(rm, samples, start, end, method=m) for m in ("exact", "paper")}
+        sketch.CHUNK_CELLS = 1
+        rows = {m: best_matching_path(rm, samples, start, end, method=m) for m in ("exact", "paper")}
     finally:
-        sketch.SMALL_STATES = saved
-    assert small == big
+        sketch.SMALL_STATES, sketch.CHUNK_CELLS = saved
+    assert small == blocks == rows
 
 
 @settings(max_examples=150, deadline=None)
@@ -389,3 +392,9 @@ def test_cli_match_errors(tmp_path, capsys):
     assert code == 2 and err.startswith("error: sketch: ") and "draw a longer stroke" in err
     assert main(["match", str(tmp_path / "r.json"), str(tmp_path / "missing.json")]) == 2
     assert "no such file" in capsys.readouterr().err
+
+
+def test_docstring_examples():
+    import doctest
+
+    assert doctest.testmod(sketch).failed == 0
