@@ -7,7 +7,7 @@ matched to the walk of the same length that follows it best (the BMP, algorithms
 - ``cwpd(ts, samples, walk)``: the Component-Wise Path Distance of a given walk (Eq. 1).
 - ``best_matching_path(ts, samples, start, end)``: the walk of minimal CWPD. The default,
   ``method="exact"``, is a dynamic program over the states (current node, last node left),
-  i.e. one state per directed edge plus one resting state per node; ``method="paper"`` keeps
+  i.e. one state per directed edge plus "resting at q_start"; ``method="paper"`` keeps
   one walk per node as the report's Alg. 1–2 do (not exact; kept to show the difference).
 - ``match_sketch(ts, points)``: nearest end nodes, resampling and matching in one call.
 - ``SketchMatcher``: the same, one raw point at a time, for live feedback while drawing.
@@ -263,7 +263,7 @@ class _Graph:
         m, e = ts.num_states, len(ts.edge_u)
         degree = np.diff(ts.indptr)
         k = 1 + int(degree.max(initial=0))
-        self.ts, self.m, self.e, self.k, self.start = ts, m, e, k, start
+        self.m, self.e, self.k, self.start = m, e, k, start
         rows = np.repeat(np.arange(m), degree)
         slots = np.arange(len(ts.indices)) - ts.indptr[rows] + 1
         edge_key = np.minimum(ts.edge_u, ts.edge_v) * m + np.maximum(ts.edge_u, ts.edge_v)
