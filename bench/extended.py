@@ -7,9 +7,14 @@ every 0.1 m, matched at the default spacing of half an edge):
 
 1. from the start down to row 20 and west to a (a detour the plan can take);
 2. from a down column 10 to row 89, then east to c;
-3. from c straight up column 50 to row 10, through the wall (the specification forbids it);
+3. a shortcut through the wall 4 columns from its west end, rows 70 → 30 (the specification
+   forbids it: the constrained BMP goes round the end of the wall);
 4. a loop round a 10×10 square from b back to b (cyclic);
 5. far from everything, bottom right (the plan does not need it).
+
+The row "5, wall middle" replaces sketch 3 by one from c straight up column 50 to row 10,
+through the middle of the wall: the worst case, as the closest allowed walk is 30 columns away
+and the constrained BMP's dynamic program must cover the whole grid.
 
 For each case: product size, macro transitions, time per phase (translate, product, sketches =
 matching excluded: liveness, macro transitions and constrained BMPs; search), the whole call
@@ -50,13 +55,14 @@ def stroke(corners: list[tuple[int, int]], step: float = 0.1) -> list[tuple[floa
     return [tuple(p) for p in np.array(out).tolist()]
 
 
-def sketches(n: int) -> list[list[tuple[float, float]]]:
+def sketches(n: int, wall_middle: bool = False) -> list[list[tuple[float, float]]]:
     k = max(1, n // 10)
     start, a, b, c = (k, n // 2), (k, k), (k, n - 1 - k), (n - 1 - k, n // 2)
+    west = n // 5 + 4
     return [
         stroke([start, (2 * k, n // 2), (2 * k, k), a]),
         stroke([a, (n - 1 - k, k), c]),
-        stroke([c, (k, n // 2)]),
+        stroke([c, (k, n // 2)]) if wall_middle else stroke([(n // 2 + 2 * k, west), (n // 2 - 2 * k, west)]),
         stroke([b, (b[0] + k, b[1]), (b[0] + k, b[1] - k), (b[0], b[1] - k), b]),
         stroke([(n - 1, n - 1), (n - 1 - k, n - 1)]),
     ]
@@ -80,13 +86,13 @@ def main() -> None:
     args = parser.parse_args()
     n = args.size
     roadmap = bench_plan.grid(n)
-    drawn = sketches(n)
+    runs = [("0", []), ("1", sketches(n)[:1]), ("5", sketches(n)), ("5, wall middle", sketches(n, wall_middle=True))]
     print("| case | sketches | product states | product edges (with macros) | translate ms | product ms | "
           "sketches ms | search ms | plan ms (all, matching included) | cost | statuses |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     for case, formula in CASES.items():
-        for count in (0, 1, 5):
-            wall, plan = measure(roadmap, formula, drawn[:count], args.repeat)
+        for count, strokes in runs:
+            wall, plan = measure(roadmap, formula, strokes, args.repeat if count != "5, wall middle" else 1)
             t = plan.timing_ms
             statuses = ", ".join(r.status for r in plan.sketches) or "–"
             print(f"| {case} | {count} | {plan.product.states:,} | {plan.product.edges:,} | {t['translate']:,.1f} | "

@@ -185,12 +185,15 @@ def _min_plus(values: np.ndarray, penalty: Sequence[np.ndarray]) -> tuple[np.nda
 
 
 def closest_walk(
-    segments: Segments, reader: _Reader, samples: np.ndarray, start: int, end: int, state: int
+    segments: Segments, reader: _Reader, samples: np.ndarray, start: int, end: int, state: int,
+    *, relaxed: bool = False,
 ) -> tuple[float, list[int]] | None:
     """The walk of ``len(samples)`` nodes from ``start`` of least CWPD to ``samples`` among those
     on ``segments``' nodes that the automaton can read from Büchi state ``state`` and that end in
     a live product state: (its CWPD, its node indices), or None when there is none. It may end
     anywhere; among walks of equal CWPD one that ends at ``end`` (the sketch's end) is preferred.
+    ``relaxed``: among the walks that only pass nodes where some product state is live (a
+    superset, so its CWPD is a lower bound for every ``state``; ``state`` is then ignored).
 
     The DP state is (walk state of :class:`Segments`, Büchi state); a wait or a move reads the
     label of the node it arrives at, as in the product. Ties: a wait before a move, then the
@@ -198,15 +201,20 @@ def closest_walk(
     ts, ba, size = segments.ts, reader.ba, reader.size
     if segments.local[start] < 0:
         return None
-    letter_ids: dict[int, int] = {}
-    letter_of_node = np.array([letter_ids.setdefault(x, len(letter_ids)) for x in reader.letters])
-    table = np.zeros((len(letter_ids), size, size), dtype=bool)
-    for letter, k in letter_ids.items():
-        for b in range(size):
-            table[k, b, list(ba.successors(b, letter))] = True
+    live_at = reader.live.reshape(ts.num_states, size)
+    if relaxed:
+        size, state, live_at = 1, 0, live_at.any(axis=1)[:, None]
+        letter_of_node, table = np.zeros(ts.num_states, dtype=np.int64), np.ones((1, 1, 1), dtype=bool)
+    else:
+        letter_ids: dict[int, int] = {}
+        letter_of_node = np.array([letter_ids.setdefault(x, len(letter_ids)) for x in reader.letters])
+        table = np.zeros((len(letter_ids), size, size), dtype=bool)
+        for letter, k in letter_ids.items():
+            for b in range(size):
+                table[k, b, list(ba.successors(b, letter))] = True
     node, left, order, first, d = segments.node, segments.left, segments.order, segments.first[:-1], segments.moves
     where = segments.nodes[node]
-    allow = table[letter_of_node[where]] & reader.live.reshape(ts.num_states, size)[where][:, None, :]
+    allow = table[letter_of_node[where]] & live_at[where][:, None, :]
     penalty = [np.where(allow[:, b, :], 0.0, np.inf) for b in range(size)]
     """penalty[b][st, b2]: 0 when reading the label at st's node takes b to a live b2, else ∞."""
     num = len(node)
@@ -242,30 +250,42 @@ def closest_walk(
 
 
 def constrained_bmp(
-    ts: TransitionSystem, reader: _Reader, samples: np.ndarray, start: int, end: int, state: int
-) -> tuple[float, list[int]] | None:
-    """:func:`closest_walk` on the whole TS, computed on the nodes near the samples only.
+    ts: TransitionSystem, reader: _Reader, samples: np.ndarray, start: int, end: int, states: Sequence[int]
+) -> dict[int, tuple[float, list[int]] | None]:
+    """:func:`closest_walk` on the whole TS for each Büchi state in ``states``, exactly, but
+    computed on the nodes near the samples, and once for all states where possible.
 
-    Exact: on the optimal walk (CWPD V), each sample is within V of its segment, so each node is
-    within V + L of a sample (L: the longest edge). Solve on the nodes within r of a sample
-    (r = 2L first, doubled while no walk fits); a walk of CWPD V found there is feasible, so the
-    optimum lies within V + L; if r < V + L, solve once more with r = V + L."""
+    The relaxed walk (``relaxed=True``) is solved first: where the automaton can read it from a
+    state and it ends live there, it is that state's optimum (its CWPD is a lower bound), so a
+    safety constraint such as ``G !o`` costs one small DP instead of one per state.
+
+    Nodes: on the optimal walk (CWPD V), each sample is within V of its segment, so each node is
+    within V + L of a sample (L: the longest edge). Each DP runs on the nodes within r of a
+    sample (r = 2L first, doubled while no walk fits); a walk of CWPD V found there is feasible,
+    so the optimum lies within V + L; if r < V + L, it runs once more with r = V + L."""
     lengths = np.hypot(*(ts.pos[ts.edge_u] - ts.pos[ts.edge_v]).T)
     reach = float(lengths.max()) if len(lengths) else 0.0
     near = cKDTree(samples).query(ts.pos)[0]
-    radius = 2 * reach if reach > 0 else np.inf
-    while True:
-        nodes = np.union1d(np.flatnonzero(near <= radius), [start])
-        found = closest_walk(Segments(ts, nodes), reader, samples, start, end, state)
-        whole = len(nodes) == ts.num_states
-        if found is None:
-            if whole:
-                return None
-            radius *= 2
-        elif whole or found[0] + reach <= radius:
-            return found
-        else:
-            radius = found[0] + reach
+
+    def solve(state: int, relaxed: bool) -> tuple[float, list[int]] | None:
+        radius = 2 * reach if reach > 0 else np.inf
+        while True:
+            nodes = np.union1d(np.flatnonzero(near <= radius), [start])
+            found = closest_walk(Segments(ts, nodes), reader, samples, start, end, state, relaxed=relaxed)
+            whole = len(nodes) == ts.num_states
+            if found is None:
+                if whole:
+                    return None
+                radius *= 2
+            elif whole or found[0] + reach <= radius:
+                return found
+            else:
+                radius = found[0] + reach
+
+    bound = solve(0, True)
+    if bound is None:
+        return {state: None for state in states}
+    return {state: bound if reader.ends(state, bound[1])[0] else solve(state, False) for state in states}
 
 
 def aligned_cwpd(ts: TransitionSystem, samples: np.ndarray, nodes: Sequence[int]) -> float:
@@ -326,15 +346,18 @@ def sketch_macros(
     samples = np.asarray(match.samples, dtype=float)
     positive = ts.weights[ts.weights > 0]
     w_min = float(positive.min()) if len(positive) else 1.0
+    starts = [(x, product.pair(x)[1]) for x in product.states_at(walk[0]).tolist()]
+    drawn = {x: reader.ends(state, walk)[0] for x, state in starts}
+    blocked = [state for x, state in starts if not drawn[x]]
+    closest = constrained_bmp(ts, reader, samples, walk[0], walk[-1], blocked) if method == "closest" and blocked else {}
     macros = []
-    for x in product.states_at(walk[0]).tolist():
-        state = product.pair(x)[1]
-        ends, _ = reader.ends(state, walk)
+    for x, state in starts:
+        ends = drawn[x]
         kind, used, value = "drawn", walk, match.cwpd
         if not ends:
             kind = method
             if method == "closest":
-                found = constrained_bmp(ts, reader, samples, walk[0], walk[-1], state)
+                found = closest[state]
                 if found is None:
                     continue
                 value, used = found

@@ -298,12 +298,15 @@ def test_closest_walk_is_the_least_cwpd_readable_walk(roadmap, formula, n, data)
     samples = np.array(data.draw(st.lists(coords, min_size=n, max_size=n)))
     start = data.draw(st.integers(0, ts.num_states - 1))
     samples[0] = ts.pos[start]
-    for x in product.states_at(start).tolist():
-        state = product.pair(x)[1]
+    states = [product.pair(x)[1] for x in product.states_at(start).tolist()]
+    near = constrained_bmp(ts, reader, samples, start, start, states)
+    bound = closest_walk(segments, reader, samples, start, start, 0, relaxed=True)
+    for state in states:
         walks = list(readable_walks(ts, reader, start, state, n))
         values = [eq1(ts, samples, w) for w in walks]
-        for found in (closest_walk(segments, reader, samples, start, start, state),
-                      constrained_bmp(ts, reader, samples, start, start, state)):
+        if values:
+            assert bound is not None and bound[0] <= min(values) + 1e-9
+        for found in (closest_walk(segments, reader, samples, start, start, state), near[state]):
             if not values:
                 assert found is None
                 continue
