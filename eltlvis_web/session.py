@@ -44,6 +44,7 @@ from pydantic import Field
 from planner import ltlvis
 from planner.atomic import write_bytes_atomic
 from planner.errors import NoPlanError, PlannerError, RoadmapError, SketchError, SpecError
+from planner.extended import plan_with_sketches
 from planner.fileformat import FileModel
 from planner.ltl import parse
 from planner.maps import OccupancyMap, load_map, load_map_bytes, open_roadmap, save_roadmap
@@ -858,7 +859,12 @@ class Session:
             raise SpecError(
                 "specification", "", self.formula_error or "there is none yet: sketch a path, build a graph in LTL mode or type a formula"
             )
-        made = optimal_plan(self._state.roadmap, formula)
+        st = self._state
+        matches = [sk.match for sk in st.sketches if sk.match is not None]
+        if matches:
+            made = plan_with_sketches(st.roadmap, formula, matches, distance=st.distance, angle_deg=st.angle_deg)
+        else:
+            made = optimal_plan(st.roadmap, formula)
         self._set(plan=made, run=None)
         return made
 
