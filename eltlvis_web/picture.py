@@ -29,7 +29,7 @@ import io
 import math
 from functools import lru_cache
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
@@ -65,7 +65,8 @@ INK: RGB = (30, 30, 30)
 PAPER: RGB = (255, 255, 255)
 
 Point = tuple[float, float]
-SketchPiece = tuple[Sequence[Sequence[float]], "Match | None"]
+SketchPiece = tuple[Sequence[Sequence[float]], Match | None]
+"""A sketch as (raw stroke points in metres, its best matching path or ``None``)."""
 
 
 class _Frame:
@@ -451,7 +452,7 @@ def draw_picture(
 def picture_frame(
     *, occupancy_map: OccupancyMap | None = None, roadmap: Roadmap | None = None, spec: SpecGraph | None = None,
     sketches: Sequence[SketchPiece] = (),
-) -> Any:
+) -> Callable[[float, float], tuple[float, float]]:
     """A function (x, y) metres → (column, row) pixel of the picture :func:`draw_picture` makes
     of these pieces (for checking where things are drawn)."""
     frame, _ = _layout(occupancy_map, roadmap if roadmap is not None else Roadmap(), spec, sketches)
