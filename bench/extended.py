@@ -16,9 +16,10 @@ The row "5, wall middle" replaces sketch 3 by one from c straight up column 50 t
 through the middle of the wall: the worst case, as the closest allowed walk is 30 columns away
 and the constrained BMP's dynamic program must cover the whole grid.
 
-For each case: product size, macro transitions, time per phase (translate, product, sketches =
-matching excluded: liveness, macro transitions and constrained BMPs; search), the whole call
-(matching included), the plan's real cost and each sketch's status. The report gives no timings
+For each case: product size (edges with the macro transitions), time per phase (translate,
+product, sketches = live states, macro transitions and constrained BMPs; search; other = the
+transition system and matching the strokes), the whole call, the plan's real cost and each
+sketch's status. The report gives no timings
 for its extended planner; the plain planner's figures (docs/plan.md) are the 0-sketch rows.
 
 Run: ``.venv/bin/python bench/extended.py [--size 100] [--repeat 3]``; prints a Markdown table.
@@ -88,15 +89,16 @@ def main() -> None:
     roadmap = bench_plan.grid(n)
     runs = [("0", []), ("1", sketches(n)[:1]), ("5", sketches(n)), ("5, wall middle", sketches(n, wall_middle=True))]
     print("| case | sketches | product states | product edges (with macros) | translate ms | product ms | "
-          "sketches ms | search ms | plan ms (all, matching included) | cost | statuses |")
-    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+          "sketches ms | search ms | other ms (TS, matching) | plan ms (all) | cost | statuses |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     for case, formula in CASES.items():
         for count, strokes in runs:
             wall, plan = measure(roadmap, formula, strokes, args.repeat if count != "5, wall middle" else 1)
             t = plan.timing_ms
             statuses = ", ".join(r.status for r in plan.sketches) or "–"
             print(f"| {case} | {count} | {plan.product.states:,} | {plan.product.edges:,} | {t['translate']:,.1f} | "
-                  f"{t['product']:,.1f} | {t.get('sketches', 0.0):,.1f} | {t['search']:,.1f} | {wall * 1e3:,.1f} | "
+                  f"{t['product']:,.1f} | {t['sketches']:,.1f} | {t['search']:,.1f} | "
+                  f"{wall * 1e3 - sum(t.values()):,.1f} | {wall * 1e3:,.1f} | "
                   f"{plan.cost.total:g} | {statuses} |", flush=True)
 
 

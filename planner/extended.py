@@ -15,7 +15,9 @@ A macro transition costs α·(1 + c(walk)/w_min), α = 10⁻⁶·w_min with w_mi
 weight: the search minimises the cost of the run outside the sketches' walks first, then the
 cost of those walks (docs/extended.md). It passes through a vertex of its own, accepting when a
 Büchi run along the walk visits an accepting state strictly inside it, so a loop drawn for
-``G F`` counts as visiting what it passes. The plan reports its real cost.
+``G F`` counts as visiting what it passes. After the search, a closed sketch loop that starts
+and ends at a product state of the run is driven there (:func:`insert_loops`). The plan reports
+its real cost, and per sketch what it did with it and why.
 
 >>> from planner.roadmap import Roadmap
 >>> ring = Roadmap.model_validate({"nodes": [{"id": f"q{i}", "x": x, "y": y} for i, (x, y) in
@@ -449,7 +451,7 @@ def conflict_reason(
         return ""
     node = walk[fail]
     culprit = ""
-    before = {b for s in states for b in reader.ends(s, walk[:fail])[0]} if fail > 1 else set(states)
+    before = {b for s in states for b in reader.ends(s, walk[:fail])[0]}
     for p in sorted(ts.labels[node] & set(reader.ba.aps)):
         letter = reader.letters[node] & ~(1 << reader.ba.aps.index(p))
         if any(reader.live_somewhere[b2] for b in before for b2 in reader.ba.successors(b, letter)):
