@@ -93,8 +93,9 @@ def plan_table(sessions: dict[str, Session]) -> None:
         st = session.state
         matches = [s.match for s in st.sketches if s.match is not None]
         planners = [
-            ("session (optimal_plan)", lambda: optimal_plan(st.roadmap, session.formula)),
-            ("extended (plan_with_sketches)", lambda: plan_with_sketches(st.roadmap, session.formula, matches)),
+            ("with the sketches (plan_with_sketches, the session's)",
+             lambda: plan_with_sketches(st.roadmap, session.formula, matches)),
+            ("sketches ignored (optimal_plan)", lambda: optimal_plan(st.roadmap, session.formula)),
         ]
         for label, work in planners:
             clear_caches()
@@ -115,8 +116,8 @@ def mission_table(sessions: dict[str, Session]) -> None:
     for name, session in sessions.items():
         st = session.state
         loops = next(a.get("loops", 1) for a in session.script().actions if a["do"] == "simulate")
-        matches = [s.match for s in st.sketches if s.match is not None]
-        plans = [("session", st.plan), ("extended", plan_with_sketches(st.roadmap, session.formula, matches))]
+        plans = [("the session's (with the sketches)", st.plan),
+                 ("sketches ignored", optimal_plan(st.roadmap, session.formula))]
         seeds = range(TRIALS) if name in LAB else range(3)
         for label, plan in plans:
             runs, walls = [], []
