@@ -67,7 +67,7 @@ def instance(ts: TransitionSystem, n: int, rng: np.random.Generator) -> tuple[np
     return samples, ts.ids[walk[0]], ts.ids[walk[-1]]
 
 
-def best_time(work, budget: float = 0.6, most: int = 500) -> float:
+def best_time(work, budget: float = 2.0, most: int = 500) -> float:
     """The fastest of repeated runs (the machine is shared: the minimum is the code's own time)."""
     times: list[float] = []
     while len(times) < most and (len(times) < 3 or sum(times) < budget):
