@@ -247,10 +247,6 @@ def cwpd(roadmap: Roadmap | TransitionSystem, samples: Sequence[Sequence[float]]
 # The dynamic program's states, in a (slot, node) layout
 
 
-# The lowest set bit of each byte: the first minimal slot, from the slots' tie bits.
-_LOWEST_BIT = np.array([(b & -b).bit_length() - 1 if b else 0 for b in range(256)], dtype=np.uint8)
-
-
 class _Graph:
     """The DP states of a TS as a K×M grid (K = 1 + the largest degree). Column v holds the
     states whose current node is v: slot 0 "resting at v" (the walk has not moved yet), slot
@@ -286,14 +282,12 @@ class _Graph:
         self.column_flat = self.column.ravel()
         self.left_list = self.left_flat.tolist()
         self.column_list = self.column_flat.tolist()
-        self.state_dtype = np.uint8 if k <= 256 else np.uint16
         self.node_dtype = np.uint16 if m < 2**16 else np.uint32
         self.own = np.arange(m)
         self._row = [np.empty(e + 1) for _ in range(4)]
         self._cells = np.empty(k * m)
         self._flags = np.empty(k * m, dtype=bool)
         self._mins = np.empty(m + 1)
-        self._bits = np.empty(m, dtype=np.uint8)
 
     def states_at(self, v: int) -> range:
         """The used states at node ``v``, slot 0 first."""
@@ -363,28 +357,20 @@ def _start_values(graph: _Graph) -> np.ndarray | list[float]:
     return values.tolist() if graph.small else values
 
 
-def _exact_step(graph: _Graph, values: np.ndarray, cost: np.ndarray) -> tuple[np.ndarray, tuple[bytes, np.ndarray]]:
-    """One sample on the numpy layout: new values and back-pointers (``waited`` bits per
-    state, ``best`` slot per node)."""
+def _exact_step(graph: _Graph, values: np.ndarray, cost: np.ndarray) -> tuple[np.ndarray, tuple[bytes, bytes]]:
+    """One sample on the numpy layout: new values and back-pointers: ``waited`` bits per state,
+    and ``ties`` bits per state (set where the state has its node's least value)."""
     k, m = graph.k, graph.m
     grid = values.reshape(k, m)
     mins = graph._mins
     mins[-1] = np.inf
     np.minimum.reduce(grid, axis=0, out=mins[:-1])
-    ties = np.equal(grid, mins[:-1], out=graph._flags.reshape(k, m)).view(np.uint8)
-    if k <= 8:
-        bits = graph._bits
-        bits[:] = ties[0]
-        for slot in range(1, k):
-            bits |= ties[slot] << slot
-        best = np.take(_LOWEST_BIT, bits)
-    else:
-        best = ties.argmax(axis=0).astype(graph.state_dtype)
-    new = np.take(mins, graph.left_flat)
+    ties = np.packbits(np.equal(grid, mins[:-1], out=graph._flags.reshape(k, m)), bitorder="little").tobytes()
+    new = np.take(mins, graph.left_flat, mode="clip")
     waited = np.packbits(np.less_equal(values, new, out=graph._flags), bitorder="little").tobytes()
     np.minimum(values, new, out=new)
-    new += np.take(cost, graph.column_flat, out=graph._cells)
-    return new, (waited, best)
+    new += np.take(cost, graph.column_flat, out=graph._cells, mode="clip")
+    return new, (waited, ties)
 
 
 def _exact_step_small(graph: _Graph, values: list[float], cost: list[float]) -> list[float]:
@@ -457,10 +443,11 @@ def _walk_back(graph: _Graph, final: int, previous: int, rows: Sequence[object])
             states.append(state)
     else:
         left = graph.left_list
-        for waited, best in reversed(rows):
+        for waited, ties in reversed(rows):
             if state >= m and not (waited[state >> 3] >> (state & 7)) & 1:
-                u = left[state]
-                state = int(best[u]) * m + u
+                state = left[state]
+                while not (ties[state >> 3] >> (state & 7)) & 1:
+                    state += m
             states.append(state)
     return [st % m for st in reversed(states)]
 
@@ -525,7 +512,8 @@ def _paper_numpy(graph: _Graph, samples: np.ndarray) -> tuple[np.ndarray, list[n
     key_base = source * k + slot_of
     rows = []
     for cost in graph.cost_rows(samples):
-        candidates = values[graph.left_flat] + cost[graph.column_flat]
+        candidates = np.take(values, graph.left_flat, mode="clip")
+        candidates += np.take(cost, graph.column_flat, mode="clip")
         candidates[:m] = values[:m] + cost[graph.column_flat[state]]
         grid = candidates.reshape(k, m)
         best = np.minimum.reduce(grid, axis=0)
