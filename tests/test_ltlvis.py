@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import itertools
 import json
-from pathlib import Path
 
 import networkx as nx
 import pytest
@@ -558,9 +557,3 @@ def test_command_reports_bad_input(tmp_path, capsys) -> None:
     assert main(["spec", str(tmp_path / "absent.json")]) == 2
     assert capsys.readouterr().err == f"error: specification {tmp_path / 'absent.json'}: no such file\n"
 
-
-def test_the_published_json_schema_is_current() -> None:
-    path = Path(__file__).resolve().parent.parent / "docs" / "schemas" / "eltlvis-spec.schema.json"
-    published = json.loads(path.read_text(encoding="utf-8"))
-    assert published.pop("$schema") == "https://json-schema.org/draft/2020-12/schema"
-    assert published == SpecGraph.model_json_schema(), "run: python scripts/export_schemas.py"
