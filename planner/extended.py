@@ -11,9 +11,16 @@ length from q_u of least CWPD among the walks the automaton can read from s and 
 (a dynamic program over sample, node, last node left and Büchi state); for ``method="paper"``,
 the report's fallback: the cheapest walk from (q_u, s) to a live state at q_v.
 
+A sketch drawn as "go there, then go round" (π returns at its end to a node it passed before,
+q_v … q_v) also gives its *closed loop* π[k:], from where π first leaves q_v, as macro
+transitions from every (q_v, s) that can read it (:func:`loop_start`; no constrained walk for
+it: where it conflicts, it is left out), so the run may drive π once and then the loop every
+round.
+
 A macro transition costs α·(1 + c(walk)/w_min), α = 10⁻⁶·w_min with w_min the smallest edge
-weight: the search minimises the cost of the run outside the sketches' walks first, then the
-cost of those walks (docs/extended.md). It passes through a vertex of its own, accepting when a
+weight, and an adjusted one α·(1 + (c(π) + c(walk))/w_min): the search minimises the cost of
+the run outside the sketches' walks first, then the cost of those walks, an adjusted walk
+counting as π and itself, so that π wins where both are possible (docs/extended.md). It passes through a vertex of its own, accepting when a
 Büchi run along the walk visits an accepting state strictly inside it, so a loop drawn for
 ``G F`` counts as visiting what it passes. After the search, a closed sketch loop that starts
 and ends at a product state of the run is driven there (:func:`insert_loops`). The plan reports
@@ -46,14 +53,13 @@ from scipy.sparse.csgraph import connected_components, dijkstra
 from scipy.spatial import cKDTree
 
 from planner.buchi import translate
-from planner.buchi.automaton import BuchiAutomaton
 from planner.errors import NoPlanError, PlannerError, SketchError
 from planner.ltl.formula import Formula
 from planner.ltl.parser import parse
 from planner.plan import Plan, SketchReport, Size, cheapest_lasso, explain_no_plan, plan_from_run
 from planner.product import Product, build_product
 from planner.roadmap import Roadmap
-from planner.sketch import DEFAULT_ANGLE_DEG, Match, match_sketch
+from planner.sketch import DEFAULT_ANGLE_DEG, Match, cwpd, match_sketch
 from planner.ts import TransitionSystem
 
 ALPHA = 1e-6
@@ -68,8 +74,9 @@ class Macro:
     both ends included, waits as repeats), standing for sketch ``sketch``."""
 
     sketch: int
-    kind: Literal["drawn", "closest", "paper"]
-    """``drawn``: the sketch's BMP; ``closest``: the constrained BMP; ``paper``: the report's fallback."""
+    kind: Literal["drawn", "closest", "paper", "loop"]
+    """``drawn``: the sketch's BMP; ``closest``: the constrained BMP; ``paper``: the report's
+    fallback; ``loop``: the closed loop at the BMP's end (:func:`loop_start`)."""
     source: int
     target: int
     walk: tuple[int, ...]
@@ -335,6 +342,27 @@ def _as_match(ts: TransitionSystem, sketch: Match | Stroke, index: int, distance
         raise SketchError(f"sketch {index}", ": ".join(p for p in (error.what, error.where) if p), error.why) from None
 
 
+def loop_start(path: Sequence[object]) -> int | None:
+    """Where the closed loop at the end of a walk (one node per sample) starts: the last sample
+    of the walk's first visit to its end node, when the walk leaves that node and comes back to
+    it; None when it does not, or when the whole walk is a loop (it starts at its end node).
+
+    >>> loop_start(["q0", "q1", "q1", "q4", "q2", "q3", "q1", "q1"])
+    2
+    >>> loop_start(["q0", "q1", "q2", "q1", "q3", "q1"])
+    1
+    >>> loop_start(["q0", "q1", "q2"]), loop_start(["q1", "q4", "q1"]), loop_start(["q0", "q1", "q1"])
+    (None, None, None)
+    """
+    end = path[-1]
+    if path[0] == end:
+        return None
+    k = path.index(end)
+    while k + 1 < len(path) and path[k + 1] == end:
+        k += 1
+    return k if k < len(path) - 1 else None
+
+
 def sketch_macros(
     product: Product,
     reader: _Reader,
@@ -342,7 +370,8 @@ def sketch_macros(
     index: int,
     method: Literal["closest", "paper"],
 ) -> list[Macro]:
-    """The macro transitions of one sketch, from every product state at its start node."""
+    """The macro transitions of one sketch, from every product state at its start node, and
+    those of its closed loop (:func:`loop_start`) from every product state at its end node."""
     ts = product.ts
     walk = [ts.index[q] for q in match.path]
     samples = np.asarray(match.samples, dtype=float)
@@ -369,11 +398,24 @@ def sketch_macros(
                     continue
                 value, used = aligned_cwpd(ts, samples, _collapse(fallback)), fallback
             ends, _ = reader.ends(state, used)
-        weight = ALPHA * (w_min + sum(ts.weight(a, b) for a, b in zip(used, used[1:])))
+        penalty = 0.0 if kind == "drawn" else _length(ts, walk)
+        weight = ALPHA * (w_min + penalty + _length(ts, used))
         for b, accepting in sorted(ends.items()):
             target = product.index(used[-1], b)
             macros.append(Macro(index, kind, x, target, tuple(used), accepting, weight, value))
+    k = loop_start(walk)
+    if k is not None:
+        loop = walk[k:]
+        value = cwpd(ts, samples[k:], match.path[k:])
+        weight = ALPHA * (w_min + _length(ts, loop))
+        for x in product.states_at(walk[-1]).tolist():
+            for b, accepting in sorted(reader.ends(product.pair(x)[1], loop)[0].items()):
+                macros.append(Macro(index, "loop", x, product.index(walk[-1], b), tuple(loop), accepting, weight, value))
     return macros
+
+
+def _length(ts: TransitionSystem, walk: Sequence[int]) -> float:
+    return sum(ts.weight(a, b) for a, b in zip(walk, walk[1:]))
 
 
 def _cheapest_walk(product: Product, reader: _Reader, source: int, end: int) -> list[int] | None:
@@ -490,24 +532,52 @@ def _run(product: Product, macros: Sequence[Macro], states: Sequence[int]) -> li
     return nodes
 
 
+def _times(count: int, every_round: bool) -> str:
+    if every_round:
+        return "every round"
+    return {1: "once", 2: "twice"}.get(count, f"{count} times")
+
+
+def _how_driven(ts: TransitionSystem, mine: Sequence[tuple[Macro, bool]]) -> str:
+    """How the run drives a sketch that has a closed loop, in the order of first use, e.g.
+    "driven once, then its loop q1 q4 q2 q3 q1 every round"; "" when it never drives the loop.
+    ``mine`` are the sketch's macros the run drives, with whether each is in the lasso's loop."""
+    loops = [every for m, every in mine if m.kind == "loop"]
+    if not loops:
+        return ""
+    loop = next(m for m, _ in mine if m.kind == "loop")
+    text = f"its loop {' '.join(ts.ids[q] for q in _collapse(loop.walk))} {_times(len(loops), any(loops))}"
+    leads = [every for m, every in mine if m.kind != "loop"]
+    if not leads:
+        return text
+    lead = f"driven {_times(len(leads), any(leads))}"
+    return f"{text}, then {lead}" if mine[0][0].kind == "loop" else f"{lead}, then {text}"
+
+
 def _report(
     product: Product, reader: _Reader, formula: Formula, match: Match, index: int,
-    macros: Sequence[Macro], used: list[tuple[int, list[int]]], run_nodes: set[int],
+    macros: Sequence[Macro], used: list[tuple[int, list[int], bool]], run_nodes: set[int],
 ) -> SketchReport:
-    """The per-sketch report of contracts.md; ``used`` are (macro index, run before it) in run order."""
+    """The per-sketch report of contracts.md; ``used`` are (macro index, run before it, whether
+    it is in the lasso's loop) in run order."""
     ts = product.ts
     walk = [ts.index[q] for q in match.path]
     base = dict(index=index, samples=[tuple(p) for p in match.samples], bmp=list(match.nodes), cwpd_drawn=match.cwpd)
-    mine = [(macros[k], history) for k, history in used if macros[k].sketch == index]
-    adjusted = [(m, h) for m, h in mine if m.kind != "drawn"]
+    mine = [(macros[k], history, every) for k, history, every in used if macros[k].sketch == index]
+    how = _how_driven(ts, [(m, every) for m, _, every in mine])
+    adjusted = [(m, h) for m, h, _ in mine if m.kind in ("closest", "paper")]
+    u, v = match.start, match.end
     if adjusted:
         macro, history = adjusted[0]
         reason = conflict_reason(product, reader, formula, [product.pair(macro.source)[1]], walk, history)
         return SketchReport(status="adjusted", used=[ts.ids[q] for q in _collapse(macro.walk)],
-                            cwpd_used=macro.cwpd, reason=reason, **base)
+                            cwpd_used=macro.cwpd, reason=reason + (f"; {how}" if how else ""), **base)
+    if any(m.kind == "drawn" for m, _, _ in mine):
+        return SketchReport(status="followed", used=list(match.nodes), cwpd_used=match.cwpd, reason=how, **base)
     if mine:
-        return SketchReport(status="followed", used=list(match.nodes), cwpd_used=match.cwpd, **base)
-    u, v = match.start, match.end
+        loop = mine[0][0]
+        return SketchReport(status="followed", used=[ts.ids[q] for q in _collapse(loop.walk)], cwpd_used=loop.cwpd,
+                            reason=f"only {how}: the plan does not need the lead-in from {u} to {v}", **base)
     if walk[0] not in run_nodes:
         why = f"the plan does not pass {u}, where the sketch starts"
     else:
@@ -599,7 +669,7 @@ def plan_with_sketches(
     plan = plan_from_run(product, _run(product, macros, path)[:-1], _run(product, macros, loop),
                          formula=tree, suffix_weight=suffix_weight, timing_ms=timing)
     states = path + loop[1:]
-    used = [(v - n, _run(product, macros, states[:i])) for i, v in enumerate(states) if v >= n]
+    used = [(v - n, _run(product, macros, states[:i]), i >= len(path)) for i, v in enumerate(states) if v >= n]
     run_nodes = {ts.index[q] for q in plan.prefix + plan.suffix}
     reports = [_report(product, reader, tree, m, i, macros, used, run_nodes) for i, m in enumerate(matches)]
     size = Size(states=n, edges=product.num_edges + len(macros))

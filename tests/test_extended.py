@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import assume, event, given, settings
 from hypothesis import strategies as st
 from ltl_strategies import formulas
 from test_product import PROPS, roadmaps
@@ -18,14 +18,14 @@ from eltlvis_web.cli import main
 from planner.buchi import translate
 from planner.errors import NoPlanError, PlannerError, SketchError
 from planner.extended import (
-    Segments, _Reader, aligned_cwpd, closest_walk, constrained_bmp, live_states, plan_with_sketches,
+    Segments, _Reader, aligned_cwpd, closest_walk, constrained_bmp, live_states, loop_start, plan_with_sketches,
 )
 from planner.ltl.parser import parse
 from planner.ltl.semantics import holds
 from planner.plan import Plan, optimal_plan
 from planner.product import build_product
 from planner.roadmap import Roadmap
-from planner.sketch import Match, Sketch, match_sketch
+from planner.sketch import Match, Sketch, cwpd, match_sketch
 from planner.ts import TransitionSystem
 
 # --- the ring: q0..q7 on a circle of radius 2, and a chord q0 - q4 (4 m; the ring's half is 6.1 m)
@@ -174,6 +174,126 @@ def test_a_loop_the_run_passes_is_driven_every_round() -> None:
     (report,) = plan.sketches
     assert report.status == "followed" and report.bmp == ["q4", "q5", "q6", "q7", "q0", "q4"]
     assert plan.prefix == [] and plan.suffix == ["q0", "q4", "q5", "q6", "q7"]
+
+
+# --- "go there, then go round": the report's experiment 2 on the lab roadmap --------------------
+
+ROOT = Path(__file__).resolve().parent.parent
+LAB = Roadmap.load(ROOT / "maps" / "lab" / "lab.roadmap.json")
+EXPERIMENT2 = "q0 && G F (q1 && F q2)"
+BOX = ["q1", "q4", "q2", "q3", "q1"]
+
+
+def experiment2_stroke() -> list[list[float]]:
+    """The stroke of examples/lab-experiment2.json: q0 up to q1, then round the box back to q1."""
+    session = json.loads((ROOT / "examples" / "lab-experiment2.json").read_text())
+    (action,) = [a for a in session["actions"] if a["do"] == "sketch"]
+    return action["points"]
+
+
+def through(roadmap: Roadmap, nodes: list[str], step: float = 0.05) -> list[tuple[float, float]]:
+    """A stroke through the places of ``nodes``, 3 cm beside the roadmap's edges."""
+    pts = [np.array([roadmap.node(q).x + 0.03, roadmap.node(q).y + 0.03]) for q in nodes]
+    out = [pts[0]]
+    for a, b in zip(pts, pts[1:]):
+        k = max(1, int(np.ceil(np.linalg.norm(b - a) / step)))
+        out.extend(a + (b - a) * t for t in np.linspace(0, 1, k + 1)[1:])
+    return [tuple(p) for p in np.array(out).tolist()]
+
+
+def every_round(plan: Plan, walk: list[str]) -> bool:
+    """Whether the lasso's loop, repeated, drives the places of ``walk`` one after the other."""
+    run = collapse(plan.suffix * (len(walk) + 2))
+    want = collapse(walk)
+    return any(run[i : i + len(want)] == want for i in range(len(run)))
+
+
+def test_experiment2_drives_the_sketch_once_then_its_loop_every_round() -> None:
+    ts = TransitionSystem.from_roadmap(LAB)
+    match = match_sketch(ts, experiment2_stroke(), distance=0.2)
+    assert list(match.nodes) == ["q0", *BOX]
+    plan = plan_with_sketches(LAB, EXPERIMENT2, [match])
+    check_run(LAB, EXPERIMENT2, plan)
+    run = plan.prefix + plan.suffix * 3
+    assert collapse(run)[: len(match.nodes)] == list(match.nodes)  # the sketch, once, from the start
+    assert plan.prefix == ["q0"] and plan.suffix == BOX[:-1]  # then only its closed part
+    assert plan.cost.suffix == pytest.approx(ts.walk_cost(BOX))  # the real cost, not the search's
+    assert plan.cost.prefix == pytest.approx(ts.walk_cost(["q0", "q1"]))
+    (report,) = plan.sketches
+    assert report.status == "followed" and report.used == report.bmp == list(match.nodes)
+    assert report.cwpd_used == report.cwpd_drawn
+    assert report.reason == "driven once, then its loop q1 q4 q2 q3 q1 every round"
+    # Without the closed loop the run went back to q0 every round (6.03 m); now it does not.
+    assert plan.cost.total < ts.walk_cost(["q0", *BOX, "q0"])
+    for weight in (0.25, 4.0):
+        weighted = plan_with_sketches(LAB, EXPERIMENT2, [match], suffix_weight=weight)
+        assert (weighted.prefix, weighted.suffix) == (plan.prefix, plan.suffix)
+
+
+def test_the_closed_loop_alone_when_the_run_does_not_need_the_lead_in() -> None:
+    # The robot starts at q1, on the loop: the lead-in from q0 is of no use, the loop is driven.
+    formula = "G F (q1 && F q2)"
+    lab = LAB.replace(start="q1")
+    plan = plan_with_sketches(lab, formula, [experiment2_stroke()], distance=0.2)
+    check_run(lab, formula, plan)
+    assert plan.prefix == [] and every_round(plan, BOX) and len(plan.suffix) == len(BOX) - 1
+    (report,) = plan.sketches
+    assert report.status == "followed" and report.used == BOX
+    assert report.reason == "only its loop q1 q4 q2 q3 q1 every round: the plan does not need the lead-in from q0 to q1"
+    match = match_sketch(TransitionSystem.from_roadmap(lab), experiment2_stroke(), distance=0.2)
+    k = loop_start(match.path)
+    assert report.cwpd_used == pytest.approx(cwpd(lab, match.samples[k:], match.path[k:]))
+
+
+def test_a_sketch_with_several_returns_loops_over_all_it_drew_after_reaching_its_end() -> None:
+    # q1 round the box one way, back to q1, round it the other way, back to q1: the loop is the
+    # figure of eight from the first arrival at q1, not only its last lap.
+    drawn = ["q0", "q1", "q4", "q2", "q3", "q1", "q3", "q2", "q4", "q1"]
+    plan = plan_with_sketches(LAB, EXPERIMENT2, [through(LAB, drawn)], distance=0.2)
+    check_run(LAB, EXPERIMENT2, plan)
+    (report,) = plan.sketches
+    assert report.status == "followed" and report.bmp == drawn
+    assert plan.prefix == ["q0"] and every_round(plan, drawn[1:]) and len(plan.suffix) == len(drawn) - 2
+    assert report.reason == f"driven once, then its loop {' '.join(drawn[1:])} every round"
+
+
+def test_a_closed_loop_that_conflicts_is_left_out() -> None:
+    # G !q3: the loop through q3 is not allowed; the sketch is adjusted, no loop is claimed.
+    formula = EXPERIMENT2 + " && G !q3"
+    plan = plan_with_sketches(LAB, formula, [experiment2_stroke()], distance=0.2)
+    check_run(LAB, formula, plan)
+    (report,) = plan.sketches
+    assert report.status == "adjusted" and report.reason == "q3 must be avoided: G !q3"
+    assert "q3" not in plan.prefix + plan.suffix and driven(plan, report.used)
+
+
+def test_the_drawn_walk_wins_over_an_adjusted_one_that_costs_as_little_outside() -> None:
+    # `!a U b` with b at the start: the automaton may read b now (then π is allowed) or guess
+    # that b comes later (then π, which passes a, is not, and the closest walk goes back to s1
+    # for b). Both cost nothing outside the sketch; the adjusted walk is shorter than π, but an
+    # adjusted walk counts as π plus itself, so π is driven.
+    lollipop = Roadmap.model_validate({
+        "nodes": [{"id": "s1", "x": 3, "y": 0, "props": ["b"]}, {"id": "r0", "x": 2, "y": 0},
+                  {"id": "r1", "x": 0, "y": 2}, {"id": "r2", "x": -2, "y": 0, "props": ["a"]},
+                  {"id": "r3", "x": 0, "y": -2, "props": ["a"]}],
+        "edges": [{"u": u, "v": v} for u, v in [("s1", "r0"), ("r0", "r1"), ("r1", "r2"), ("r2", "r3"), ("r3", "r0")]],
+        "start": "s1"})
+    drawn = ["s1", "r0", "r1", "r2", "r3", "r0"]
+    samples = tuple((lollipop.node(q).x, lollipop.node(q).y) for q in drawn)
+    match = Match(tuple(drawn), tuple(drawn), 0.0, samples, "s1", "r0", "exact")
+    formula = "G F a & (!a U b)"
+    plan = plan_with_sketches(lollipop, formula, [match])
+    check_run(lollipop, formula, plan)
+    assert (plan.prefix, plan.suffix) == (["s1"], ["r0", "r1", "r2", "r3"])
+    assert plan.sketches[0].status == "followed"
+
+
+def test_loop_start() -> None:
+    assert loop_start(["q0", "q0", "q1", "q1", "q4", "q1"]) == 3
+    assert loop_start(["q0", "q1", "q0", "q1"]) == 1
+    assert loop_start(["q0", "q1", "q0"]) is None  # a loop already: its own macro
+    assert loop_start(["q0", "q1", "q2", "q1", "q3"]) is None  # the return is not at the end
+    assert loop_start(["q0"]) is None
 
 
 def test_several_sketches_chain_and_a_sketch_elsewhere_is_unused() -> None:
@@ -326,8 +446,11 @@ def test_with_any_sketches_the_plan_satisfies_the_formula(roadmap, formula, data
     coords = st.tuples(st.floats(-0.5, 3.5), st.floats(-0.5, 3.5))
     at_node = st.sampled_from([tuple(p) for p in ts.pos.tolist()])
     home = tuple(ts.pos[ts.init].tolist())
-    stroke = st.tuples(st.one_of(st.just(home), at_node), st.lists(st.one_of(at_node, coords), min_size=1, max_size=5))
-    strokes = [[first, *rest] for first, rest in data.draw(st.lists(stroke, max_size=3))]
+    stroke = st.tuples(st.one_of(st.just(home), at_node), st.lists(st.one_of(at_node, coords), min_size=1, max_size=5),
+                       st.one_of(st.none(), st.integers(0, 4)))
+    # some strokes come back at their end to a place they passed ("go there, then go round")
+    strokes = [[first, *rest] + ([] if back is None else [rest[back % len(rest)]])
+               for first, rest, back in data.draw(st.lists(stroke, max_size=3))]
     matches = []
     for stroke in strokes:
         try:
@@ -345,12 +468,88 @@ def test_with_any_sketches_the_plan_satisfies_the_formula(roadmap, formula, data
     assert [r.index for r in plan.sketches] == list(range(len(matches)))
     for report, match in zip(plan.sketches, matches):
         assert report.bmp == list(match.nodes) and report.cwpd_drawn == match.cwpd
-        if report.status == "followed":
+        k = loop_start(match.path)
+        closed = None if k is None else collapse(list(match.path[k:]))
+        if report.status == "followed" and report.reason.startswith("only its loop"):
+            assert report.used == closed and driven(plan, closed)
+        elif report.status == "followed":
             assert report.used == report.bmp and driven(plan, report.used)
         elif report.status == "adjusted":
             assert report.reason and driven(plan, report.used)
         else:
             assert report.used == [] and report.reason
+        if "its loop" in report.reason:
+            event(f"{report.status}, {report.reason.split(':')[0].split(', then')[0]}")
+        if "every round" in report.reason:
+            assert every_round(plan, closed)
     if all(r.status == "unused" for r in plan.sketches):
         assert plan.cost.total == pytest.approx(plain.cost.total)
     assume(matches)
+
+
+# --- random "go there, then go round" sketches: an oracle for the run --------------------------
+
+STUTTER_FREE = ["G F a", "G F a & G F b", "G F (a & F b)", "G F a & G !c", "G (a -> F b)", "F a",
+                "F a & G !b", "!b U a", "F a & F b & G !c", "G F a & (!a U b)", "F G a"]
+
+
+@st.composite
+def lollipops(draw: st.DrawFn) -> tuple[Roadmap, list[str], list[str]]:
+    """A roadmap with a stem from the start to v on a ring of m nodes (random chords, at most one
+    proposition per node), the stem as the lead-in and a closed walk from v round part of the
+    ring and back along a chord (or round it all): (roadmap, lead-in, loop)."""
+    m, stem = draw(st.integers(3, 6)), draw(st.integers(1, 3))
+    ring = [(f"r{i}", 2 * math.cos(2 * math.pi * i / m), 2 * math.sin(2 * math.pi * i / m)) for i in range(m)]
+    line = [(f"s{j}", 2.0 + j, 0.0) for j in range(stem, 0, -1)]
+    nodes = [{"id": q, "x": x, "y": y, "props": draw(st.sampled_from([[], *([p] for p in PROPS)]))} for q, x, y in line + ring]
+    edges = {(line[j][0], line[j + 1][0]) for j in range(stem - 1)} | {(line[-1][0], "r0")}
+    edges |= {(f"r{i}", f"r{(i + 1) % m}") for i in range(m)}
+    chords = [(f"r{i}", f"r{j}") for i in range(m) for j in range(i + 2, m) if (i, j) != (0, m - 1)]
+    edges |= set(draw(st.lists(st.sampled_from(chords), max_size=2))) if chords else set()
+    turn = draw(st.sampled_from([1, -1]))
+    k = draw(st.integers(2, m - 1))
+    loop = ["r0"] + [f"r{(turn * i) % m}" for i in range(1, k + 1)] + ["r0"]
+    if k < m - 1:
+        edges.add(tuple(sorted((loop[-2], "r0"))))
+    roadmap = Roadmap.model_validate({"nodes": nodes, "edges": [{"u": u, "v": v} for u, v in sorted(edges)],
+                                      "start": line[0][0]})
+    return roadmap, [q for q, _, _ in line] + ["r0"], loop
+
+
+@settings(max_examples=300, deadline=None)
+@given(lollipops(), st.sampled_from(STUTTER_FREE).map(parse))
+def test_a_lead_in_then_loop_sketch_is_driven_once_then_looped_when_the_mission_needs_it(drawing, formula) -> None:
+    """A sketch whose BMP π is the lead-in from the start to v, then the closed loop back to v
+    (given as its match, one sample per node, so that the matcher's ties play no part). On
+    formulas blind to waits, the runs that cost nothing outside the sketch are: stay at the
+    start; π and stay at v; π, its loop k more times and stay; π and then its loop for ever.
+    The plan must take the cheapest of those the formula allows."""
+    roadmap, lead, loop = drawing
+    drawn = lead + loop[1:]
+    samples = tuple((roadmap.node(q).x, roadmap.node(q).y) for q in drawn)
+    match = Match(tuple(drawn), tuple(drawn), 0.0, samples, drawn[0], drawn[-1], "exact")
+    try:
+        plan = plan_with_sketches(roadmap, formula, [match])
+    except NoPlanError:
+        return
+    check_run(roadmap, str(formula), plan)
+
+    def allows(prefix: list[str], suffix: list[str]) -> bool:
+        return holds(formula, labels(roadmap, prefix), labels(roadmap, suffix))
+
+    v = lead[-1]
+    stay = allows([], [lead[0]])
+    once = allows(drawn[:-1], [v])
+    once_more = allows(drawn + loop[1:-1], [v])
+    forever = allows(lead[:-1], loop[:-1])
+    (report,) = plan.sketches
+    run = collapse(plan.prefix + plan.suffix * (len(drawn) + 2))
+    if once and not stay:
+        event("the sketch once, then stay")
+        assert collapse(plan.prefix + plan.suffix) == drawn and plan.suffix == [v]
+        assert report.status == "followed" and report.reason == ""
+    elif forever and not (stay or once or once_more):
+        event("the sketch once, then its loop every round")
+        assert run[: len(drawn)] == drawn and every_round(plan, loop) and len(plan.suffix) == len(loop) - 1
+        assert report.status == "followed"
+        assert report.reason == f"driven once, then its loop {' '.join(loop)} every round"
