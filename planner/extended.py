@@ -11,20 +11,21 @@ length from q_u of least CWPD among the walks the automaton can read from s and 
 (a dynamic program over sample, node, last node left and Büchi state); for ``method="paper"``,
 the report's fallback: the cheapest walk from (q_u, s) to a live state at q_v.
 
-A sketch drawn as "go there, then go round" (π returns at its end to a node it passed before,
-q_v … q_v) also gives its *closed loop* π[k:], from where π first leaves q_v, as macro
-transitions from every (q_v, s) that can read it (:func:`loop_start`; no constrained walk for
-it: where it conflicts, it is left out), so the run may drive π once and then the loop every
-round.
+A sketch drawn as "go there, then go round" (π returns at its end, round a cycle, to a node
+it passed before, q_v … q_v) also gives its *closed loop* π[k:], from where π first leaves q_v,
+as macro transitions from every (q_v, s) that can read it (:func:`loop_start`; no constrained
+walk for it: where it conflicts, it is left out), so the run may drive π once and then the loop
+every round.
 
 A macro transition costs α·(1 + c(walk)/w_min), α = 10⁻⁶·w_min with w_min the smallest edge
 weight, and an adjusted one α·(1 + (c(π) + c(walk))/w_min): the search minimises the cost of
 the run outside the sketches' walks first, then the cost of those walks, an adjusted walk
-counting as π and itself, so that π wins where both are possible (docs/extended.md). It passes through a vertex of its own, accepting when a
-Büchi run along the walk visits an accepting state strictly inside it, so a loop drawn for
-``G F`` counts as visiting what it passes. After the search, a closed sketch loop that starts
-and ends at a product state of the run is driven there (:func:`insert_loops`). The plan reports
-its real cost, and per sketch what it did with it and why.
+counting as π and itself, so that π wins where both are possible (docs/extended.md). It
+passes through a vertex of its own, accepting when a Büchi run along the walk visits an
+accepting state strictly inside it, so a loop drawn for ``G F`` counts as visiting what it
+passes. After the search, a closed sketch loop that starts and ends at a product state of the
+run is driven there (:func:`insert_loops`). The plan reports its real cost, and per sketch
+what it did with it and why.
 
 >>> from planner.roadmap import Roadmap
 >>> ring = Roadmap.model_validate({"nodes": [{"id": f"q{i}", "x": x, "y": y} for i, (x, y) in
@@ -345,13 +346,15 @@ def _as_match(ts: TransitionSystem, sketch: Match | Stroke, index: int, distance
 def loop_start(path: Sequence[object]) -> int | None:
     """Where the closed loop at the end of a walk (one node per sample) starts: the last sample
     of the walk's first visit to its end node, when the walk leaves that node and comes back to
-    it; None when it does not, or when the whole walk is a loop (it starts at its end node).
+    it going round (the loop's edges hold a cycle: not only there and back, like a stroke whose
+    end overshoots a node and returns to it). None otherwise, and when the whole walk is a loop
+    (it starts at its end node).
 
     >>> loop_start(["q0", "q1", "q1", "q4", "q2", "q3", "q1", "q1"])
     2
-    >>> loop_start(["q0", "q1", "q2", "q1", "q3", "q1"])
+    >>> loop_start(["q0", "q1", "q2", "q3", "q1", "q4", "q5", "q1"])
     1
-    >>> loop_start(["q0", "q1", "q2"]), loop_start(["q1", "q4", "q1"]), loop_start(["q0", "q1", "q1"])
+    >>> loop_start(["q0", "q1", "q2"]), loop_start(["q1", "q4", "q1"]), loop_start(["q0", "q1", "q2", "q1"])
     (None, None, None)
     """
     end = path[-1]
@@ -360,7 +363,9 @@ def loop_start(path: Sequence[object]) -> int | None:
     k = path.index(end)
     while k + 1 < len(path) and path[k + 1] == end:
         k += 1
-    return k if k < len(path) - 1 else None
+    closed = _collapse(path[k:])
+    edges = {frozenset(e) for e in zip(closed, closed[1:])}
+    return k if k < len(path) - 1 and len(edges) >= len(set(closed)) else None
 
 
 def sketch_macros(

@@ -289,8 +289,11 @@ def test_the_drawn_walk_wins_over_an_adjusted_one_that_costs_as_little_outside()
 
 
 def test_loop_start() -> None:
-    assert loop_start(["q0", "q0", "q1", "q1", "q4", "q1"]) == 3
-    assert loop_start(["q0", "q1", "q0", "q1"]) == 1
+    assert loop_start(["q0", "q0", "q1", "q1", "q4", "q2", "q1"]) == 3
+    assert loop_start(["q0", "q1", "q4", "q2", "q4", "q1", "q3", "q2", "q1"]) == 1  # first arrival
+    assert loop_start(["q0", "q1", "q4", "q2", "q3", "q1", "q3", "q2", "q4", "q1"]) == 1  # both ways round
+    assert loop_start(["q0", "q1", "q0", "q1"]) is None  # there and back: no cycle
+    assert loop_start(["q0", "q1", "q2", "q3", "q2", "q1"]) is None
     assert loop_start(["q0", "q1", "q0"]) is None  # a loop already: its own macro
     assert loop_start(["q0", "q1", "q2", "q1", "q3"]) is None  # the return is not at the end
     assert loop_start(["q0"]) is None
@@ -517,8 +520,8 @@ def lollipops(draw: st.DrawFn) -> tuple[Roadmap, list[str], list[str]]:
 
 
 @settings(max_examples=300, deadline=None)
-@given(lollipops(), st.sampled_from(STUTTER_FREE).map(parse))
-def test_a_lead_in_then_loop_sketch_is_driven_once_then_looped_when_the_mission_needs_it(drawing, formula) -> None:
+@given(lollipops(), st.sampled_from(STUTTER_FREE).map(parse), st.sampled_from(["closest", "paper"]))
+def test_a_lead_in_then_loop_sketch_is_driven_once_then_looped_when_the_mission_needs_it(drawing, formula, method) -> None:
     """A sketch whose BMP π is the lead-in from the start to v, then the closed loop back to v
     (given as its match, one sample per node, so that the matcher's ties play no part). On
     formulas blind to waits, the runs that cost nothing outside the sketch are: stay at the
@@ -529,7 +532,7 @@ def test_a_lead_in_then_loop_sketch_is_driven_once_then_looped_when_the_mission_
     samples = tuple((roadmap.node(q).x, roadmap.node(q).y) for q in drawn)
     match = Match(tuple(drawn), tuple(drawn), 0.0, samples, drawn[0], drawn[-1], "exact")
     try:
-        plan = plan_with_sketches(roadmap, formula, [match])
+        plan = plan_with_sketches(roadmap, formula, [match], method=method)
     except NoPlanError:
         return
     check_run(roadmap, str(formula), plan)
