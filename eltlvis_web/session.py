@@ -32,6 +32,7 @@ import dataclasses
 import functools
 import inspect
 import math
+import numbers
 import threading
 from collections import deque
 from contextlib import contextmanager
@@ -52,6 +53,7 @@ from planner.maps.autoroadmap import auto_roadmap
 from planner.plan import Plan, optimal_plan
 from planner.roadmap import Edge, Node, Roadmap, check_identifier
 from planner.sketch import Match, SketchMatcher, match_sketch
+from planner.ts import TransitionSystem
 from robot_sim import simulate as simulate_run
 
 MODES = ("roadmap", "sketch", "ltl")
@@ -204,6 +206,7 @@ class Session:
         self.stroke_match: Any = None
         """The live best matching path of ``stroke`` so far, or ``None``."""
         self._matcher: Any = None
+        self._ts: tuple[Roadmap, TransitionSystem] | None = None
         self.start_map = str(map_path) if map_path is not None else None
         if map_path is not None:
             with self._lock:
@@ -378,12 +381,23 @@ class Session:
             if st.selected is not None and st.selected not in st.roadmap.ids:
                 st = dataclasses.replace(st, selected=None)
             if ("sketches" not in changes) and st.sketches:
-                st = dataclasses.replace(st, sketches=tuple(_rematch(s, st) for s in st.sketches))
+                graph = self._graph(st.roadmap)
+                st = dataclasses.replace(st, sketches=tuple(_rematch(s, graph, st) for s in st.sketches))
         if st.spec_auto and st.sketches is not self._state.sketches:
             st = dataclasses.replace(st, spec=_default_spec(st))
         if any(getattr(st, k) is not getattr(self._state, k) for k in PLAN_INPUTS) and "plan" not in changes:
             st = dataclasses.replace(st, plan=None, run=None)
         self._state = st
+
+    def _graph(self, roadmap: Roadmap) -> Roadmap | TransitionSystem:
+        """What sketches are matched on: the roadmap's transition system, built once per roadmap
+        (every sketch is matched again after each roadmap edit). An empty roadmap is passed as
+        it is, so the matcher says why it cannot be matched."""
+        if not roadmap.nodes:
+            return roadmap
+        if self._ts is None or self._ts[0] is not roadmap:
+            self._ts = (roadmap, TransitionSystem.from_roadmap(roadmap))
+        return self._ts[1]
 
     # ------------------------------------------------------------------ map and modes
 
@@ -470,7 +484,7 @@ class Session:
     # ------------------------------------------------------------------ roadmap editing
 
     def _check_inside(self, x: float, y: float, what: str) -> None:
-        if not (math.isfinite(x) and math.isfinite(y)):
+        if not (_finite(x) and _finite(y)):
             raise RoadmapError(what, f"({x}, {y})", "coordinates must be finite numbers")
         if self.map is None:
             return
@@ -501,7 +515,7 @@ class Session:
             raise RoadmapError("node", repr(node_id), str(exc)) from None
         if node_id in rm.ids:
             raise RoadmapError("node", repr(node_id), "a node with this id exists already")
-        self._set(roadmap=rm.replace(nodes=rm.nodes + (Node(id=node_id, x=x, y=y),)))
+        self._set(roadmap=_edit(rm, nodes=rm.nodes + (Node(id=node_id, x=x, y=y),)))
         return node_id
 
     @action
@@ -512,7 +526,7 @@ class Session:
         old = rm.node(id)
         nodes = tuple(n.model_copy(update={"x": float(x), "y": float(y)}) if n.id == id else n for n in rm.nodes)
         if old.x != x or old.y != y:
-            self._set(roadmap=rm.replace(nodes=nodes))
+            self._set(roadmap=_edit(rm, nodes=nodes))
 
     @action
     def remove_node(self, id: str) -> None:
@@ -520,7 +534,8 @@ class Session:
         rm = self._state.roadmap
         rm.node(id)
         self._set(
-            roadmap=rm.replace(
+            roadmap=_edit(
+                rm,
                 nodes=tuple(n for n in rm.nodes if n.id != id),
                 edges=tuple(e for e in rm.edges if id not in (e.u, e.v)),
                 start=None if rm.start == id else rm.start,
@@ -543,7 +558,8 @@ class Session:
             raise RoadmapError("rename", repr(new_id), _pydantic_why(exc)) from None
         swap = {id: new_id}
         self._set(
-            roadmap=rm.replace(
+            roadmap=_edit(
+                rm,
                 nodes=tuple(renamed if n.id == id else n for n in rm.nodes),
                 edges=tuple(Edge(u=swap.get(e.u, e.u), v=swap.get(e.v, e.v), weight=e.weight) for e in rm.edges),
                 start=swap.get(rm.start, rm.start),
@@ -560,14 +576,14 @@ class Session:
             changed = Node(id=id, x=node.x, y=node.y, props=tuple(props))
         except ValueError as exc:
             raise RoadmapError("propositions", f"node {id!r}", _pydantic_why(exc)) from None
-        self._set(roadmap=rm.replace(nodes=tuple(changed if n.id == id else n for n in rm.nodes)))
+        self._set(roadmap=_edit(rm, nodes=tuple(changed if n.id == id else n for n in rm.nodes)))
 
     @action
     def set_start(self, id: str) -> None:
         """Make ``id`` the robot's start node."""
         rm = self._state.roadmap
         rm.node(id)
-        self._set(roadmap=rm.replace(start=id))
+        self._set(roadmap=_edit(rm, start=id))
 
     @action
     def add_edge(self, u: str, v: str, weight: float | None = None) -> None:
@@ -578,7 +594,11 @@ class Session:
             raise RoadmapError("edge", f"{u}-{v}", "an edge joins two different nodes")
         if any({e.u, e.v} == {u, v} for e in rm.edges):
             raise RoadmapError("edge", f"{u}-{v}", "these nodes are joined already")
-        self._set(roadmap=rm.replace(edges=rm.edges + (Edge(u=u, v=v, weight=weight),)))
+        try:
+            edge = Edge(u=u, v=v, weight=weight)
+        except ValueError as exc:
+            raise RoadmapError("edge", f"{u}-{v}", _pydantic_why(exc)) from None
+        self._set(roadmap=_edit(rm, edges=rm.edges + (edge,)))
 
     @action
     def remove_edge(self, u: str, v: str) -> None:
@@ -587,7 +607,7 @@ class Session:
         kept = tuple(e for e in rm.edges if {e.u, e.v} != {u, v})
         if len(kept) == len(rm.edges):
             raise RoadmapError("edge", f"{u}-{v}", "no such edge")
-        self._set(roadmap=rm.replace(edges=kept))
+        self._set(roadmap=_edit(rm, edges=kept))
 
     @action
     def toggle_edge(self, u: str, v: str) -> None:
@@ -675,7 +695,7 @@ class Session:
     # ------------------------------------------------------------------ sketches
 
     def _match(self, points: tuple[Point, ...], st: State) -> Match:
-        return match_sketch(st.roadmap, list(points), distance=st.distance, angle_deg=st.angle_deg)
+        return match_sketch(self._graph(st.roadmap), list(points), distance=st.distance, angle_deg=st.angle_deg)
 
     def begin_stroke(self, x: float, y: float) -> None:
         """Start drawing a stroke at (x, y): the live best matching path follows each point."""
@@ -685,7 +705,7 @@ class Session:
             self.stroke_match = None
             self._matcher = None
             if st.roadmap.nodes:
-                self._matcher = SketchMatcher(st.roadmap, distance=st.distance, angle_deg=st.angle_deg)
+                self._matcher = SketchMatcher(self._graph(st.roadmap), distance=st.distance, angle_deg=st.angle_deg)
                 self._matcher.extend(self.stroke[0])
             self._touch("stroke")
 
@@ -958,6 +978,11 @@ def _spec_formula(st: State) -> tuple[str, str]:
         return "", str(exc)
 
 
+def _finite(value: Any) -> bool:
+    """``value`` is a finite real number (a bool or a string is not)."""
+    return isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
+
+
 def _nearest(items: list[tuple[str, float, float]], x: float, y: float, radius: float) -> str | None:
     best, best_d = None, radius
     for name, nx_, ny_ in items:
@@ -980,9 +1005,29 @@ def _pydantic_why(exc: Exception) -> str:
     return str(exc)
 
 
-def _rematch(sketch: Sketch, st: State) -> Sketch:
+def _edit(roadmap: Roadmap, **changes: Any) -> Roadmap:
+    """``roadmap`` with some fields changed, without validating again what did not change.
+
+    ``Roadmap.replace`` dumps and validates every node and edge (about 10 ms on a 1,000-node
+    roadmap, on every click). The intents check what they change before calling this: new
+    nodes and edges are built validated (``Node(...)``, ``Edge(...)``), ids are checked to be
+    new, edge ends to exist and differ, edges to be new, coordinates to be finite. As the
+    validator does, a roadmap without a start starts at its first node.
+
+    >>> rm = _edit(Roadmap(), nodes=(Node(id="a", x=0, y=0),))
+    >>> rm.start, rm == Roadmap.model_validate(rm.model_dump())
+    ('a', True)
+    """
+    fields = {name: getattr(roadmap, name) for name in Roadmap.model_fields}
+    fields.update(changes)
+    if fields["start"] is None and fields["nodes"]:
+        fields["start"] = fields["nodes"][0].id
+    return Roadmap.model_construct(**fields)
+
+
+def _rematch(sketch: Sketch, graph: Roadmap | TransitionSystem, st: State) -> Sketch:
     try:
-        match = match_sketch(st.roadmap, list(sketch.points), distance=st.distance, angle_deg=st.angle_deg)
+        match = match_sketch(graph, list(sketch.points), distance=st.distance, angle_deg=st.angle_deg)
     except PlannerError as exc:
         return Sketch(points=sketch.points, match=None, error=str(exc))
     return Sketch(points=sketch.points, match=match)

@@ -339,6 +339,31 @@ def test_undo_walks_back_through_every_edit_and_redo_forward(room: Path, intents
     assert {k: s.document()[k] for k in ("roadmap", "spec", "formula")} == {k: history[-1][k] for k in ("roadmap", "spec", "formula")}
 
 
+ROADMAP_INTENTS = st.one_of(
+    INTENTS,
+    st.tuples(st.just("add_edge"), st.tuples(IDS, IDS, st.sampled_from([None, 0.5, 0.0, -1.0, float("nan")]))),
+    st.tuples(st.just("add_node"), st.tuples(COORD, COORD, st.sampled_from([None, "q1", "room", "G", "3x"]))),
+    st.tuples(st.just("set_node_props"), st.tuples(IDS, st.sampled_from([[], ["kitchen"], ["q1", "q1"], ["F"], ["a b"]]))),
+    st.tuples(st.just("move_node"), st.tuples(IDS, st.sampled_from([float("inf"), "1", True]), COORD)),
+)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(intents=st.lists(ROADMAP_INTENTS, max_size=25))
+def test_edited_roadmaps_are_what_the_full_validator_makes_of_them(room: Path, intents: list[tuple[str, tuple]]) -> None:
+    """Roadmap edits skip revalidating what they did not change: the oracle is the file validator."""
+    s = Session(room, autosave=False)
+    for name, args in intents:
+        before = s.state
+        try:
+            getattr(s, name)(*args)
+        except PlannerError:
+            assert s.state is before
+        rm = s.state.roadmap
+        assert Roadmap.model_validate(rm.model_dump(mode="json")) == rm
+        assert Roadmap.loads(rm.dumps()).model_dump() == rm.model_dump()
+
+
 def test_undo_keeps_at_least_fifty_steps(room: Path) -> None:
     s = Session(room, autosave=False)
     s.add_node(1.0, 1.0)
