@@ -225,9 +225,9 @@ class App:
                 colors[index[q]] = S.NEIGHBOUR
             colors[index[st.selected]] = S.SELECTED
             focus = neighbours | {st.selected}
-        self.view.discs("/roadmap/nodes", xy, colors, r, S.LEVEL["nodes"])
+        self.view.dots("/roadmap/nodes", xy, S.srgb(colors), r, S.LEVEL["nodes"])
         pairs = [(index[e.u], index[e.v]) for e in rm.edges]
-        self.view.segments("/roadmap/edges", segments(xy, pairs, S.LEVEL["edges"]), S.EDGE, r * 0.3)
+        self.view.band("/roadmap/edges", segments(xy, pairs, S.LEVEL["edges"]), S.EDGE, r * 0.3)
         shown = ids if len(ids) <= LABELS_UP_TO else [q for q in ids if q in focus]
         self.view.texts("nodes", {
             q: (q + (" ▸" if q == rm.start else ""), (float(xy[index[q], 0] + 0.8 * r), float(xy[index[q], 1] + 0.8 * r)))
@@ -389,8 +389,6 @@ class App:
     def _bind_mesh(self, name: str, handle: Any) -> None:
         if name == "/map":
             handle.on_drag(self._on_map_drag)
-        elif name == "/roadmap/nodes":
-            handle.on_drag(self._on_node_drag)
         elif name == "/spec/nodes":
             handle.on_drag(self._on_spec_drag)
 
@@ -422,21 +420,21 @@ class App:
             self.act(event.client, s.end_stroke)
 
     async def _on_map_drag(self, event: Any) -> None:
-        if self.session.state.mode == "sketch":
-            self._stroke(event, (float(event.start_position[0]), float(event.start_position[1])))
-
-    async def _on_node_drag(self, event: Any) -> None:
+        """A drag on the map: in Sketch mode a stroke (from the node it starts on, if any); in
+        Roadmap mode, when it starts on a node, that node follows the pointer and moves on release.
+        Roadmap nodes are not a clickable mesh (see ``scene``): the session hit-tests them."""
         s = self.session
         mode = s.state.mode
-        ids = s.state.roadmap.ids
         if event.phase == "start":
-            if event.instance_index is None or event.instance_index >= len(ids):
-                return
-            node = s.state.roadmap.node(ids[event.instance_index])
+            x, y = float(event.start_position[0]), float(event.start_position[1])
+            hit = s.node_at(x, y)
             if mode == "sketch":
-                self._stroke(event, (node.x, node.y))
-            elif mode == "roadmap":
-                self._drags[event.client_id] = ("node", node.id)
+                if hit is not None:
+                    node = s.state.roadmap.node(hit)
+                    x, y = node.x, node.y
+                self._stroke(event, (x, y))
+            elif mode == "roadmap" and hit is not None:
+                self._drags[event.client_id] = ("node", hit)
             return
         drag = self._drags.get(event.client_id)
         if drag is None:
@@ -450,7 +448,7 @@ class App:
                 self.draw_roadmap(moving=(drag[1], *point))
         elif event.phase == "end":
             self._drags.pop(event.client_id, None)
-            if point is not None and drag[1] in ids:
+            if point is not None and drag[1] in s.state.roadmap.ids:
                 self.act(event.client, s.move_node, drag[1], *point)
             self.draw_roadmap()
 

@@ -3,13 +3,20 @@
 The map lies on the ground plane z = 0 in map metres (x right, y up, north up) and everything
 else is drawn just above it: roadmap edges, sketch strokes with their samples p^0 and best
 matching paths, the LTLvis graph, the plan and the robot. Each part is one or a few scene nodes
-that are updated in place, never one node per item where viser can batch (viser-notes.md):
-roadmap nodes are one batched mesh with spare capacity (unused instances have scale 0, so the
-mesh and its click callbacks survive), edges one line-segments node, labels one node each but
-diffed so an edit touches only the labels that changed.
+that are updated in place, never one node per item where viser can batch (viser-notes.md),
+labels one node each but diffed so an edit touches only the labels that changed.
 
-The pure helpers (:func:`disc`, :func:`segments`, :func:`polyline`, :func:`plan_walks`) build
-arrays and are tested without a server.
+What can be large is drawn without instancing: under software WebGL (SwiftShader) every
+instance of a batched mesh or of a line segment costs about 0.05 ms per frame, so 1,024 roadmap
+nodes as instanced discs and their 1,984 edges as line segments took 90 + 85 ms of each frame
+(measured in docs/interface.md). Roadmap nodes are therefore one point cloud (round points,
+one colour each; clicks and drags on them are hit-tested by the session in metres) and roadmap
+edges one flat mesh of quads (:func:`band`), a few milliseconds each. The small overlays
+(LTLvis graph, robot) stay batched discs with spare capacity, so the graph's drag callbacks
+survive edits.
+
+The pure helpers (:func:`disc`, :func:`band`, :func:`segments`, :func:`polyline`,
+:func:`plan_walks`) build arrays and are tested without a server.
 
 >>> v, f = disc(8)
 >>> v.shape, f.shape
@@ -32,7 +39,7 @@ from planner.roadmap import Roadmap
 NODE = (40, 70, 160)
 SELECTED = (30, 170, 60)
 NEIGHBOUR = (220, 50, 50)
-EDGE = (60, 60, 60)
+EDGE = (150, 150, 150)
 STROKE = (40, 190, 90)
 SAMPLE = (30, 90, 230)
 BMP = (255, 150, 0)
@@ -74,6 +81,39 @@ def ring(inner: float = 0.7, sides: int = 24) -> tuple[np.ndarray, np.ndarray]:
         j = (i + 1) % sides
         faces += [(i, j, sides + i), (j, sides + j, sides + i)]
     return vertices, np.array(faces, dtype=np.uint32)
+
+
+def srgb(colors: np.ndarray | Sequence[int]) -> np.ndarray:
+    """RGB 0-255 colours encoded to sRGB: what a point cloud is given so that it looks like a lit
+    disc of the same colour (point clouds draw their colour as it is; lit meshes come out about
+    the sRGB encoding of theirs).
+
+    >>> srgb((40, 70, 160)).tolist()
+    [110, 143, 208]
+    """
+    c = np.asarray(colors, dtype=np.float64) / 255.0
+    encoded = np.where(c <= 0.0031308, 12.92 * c, 1.055 * c ** (1 / 2.4) - 0.055)
+    return np.round(255 * encoded).astype(np.uint8)
+
+
+def band(segs: np.ndarray, width: float) -> tuple[np.ndarray, np.ndarray]:
+    """Segments (N, 2, 3) as one flat mesh of quads ``width`` wide: (vertices (4N, 3), faces (2N, 3)).
+
+    >>> v, f = band(np.array([[[0, 0, 0], [2, 0, 0]]]), 0.2)
+    >>> v.astype(float).round(2).tolist(), f.tolist()
+    ([[0.0, 0.1, 0.0], [0.0, -0.1, 0.0], [2.0, -0.1, 0.0], [2.0, 0.1, 0.0]], [[0, 1, 2], [0, 2, 3]])
+    """
+    segs = np.asarray(segs, dtype=np.float32).reshape(-1, 2, 3)
+    a, b = segs[:, 0], segs[:, 1]
+    d = b[:, :2] - a[:, :2]
+    length = np.hypot(d[:, 0], d[:, 1])
+    length[length == 0] = 1.0
+    side = np.zeros_like(a)
+    side[:, 0], side[:, 1] = -d[:, 1] / length * width / 2, d[:, 0] / length * width / 2
+    vertices = np.stack([a + side, a - side, b - side, b + side], axis=1).reshape(-1, 3)
+    first = np.arange(len(segs), dtype=np.uint32)[:, None] * 4
+    faces = np.concatenate([first + [0, 1, 2], first + [0, 2, 3]], axis=1).reshape(-1, 3)
+    return vertices.astype(np.float32), faces.astype(np.uint32)
 
 
 def segments(points: np.ndarray, pairs: Sequence[tuple[int, int]], z: float) -> np.ndarray:
@@ -124,6 +164,14 @@ def ops_text(label: Sequence[str | None], color: str) -> str:
 
 
 @dataclass
+class Band:
+    """A flat mesh of quads drawn for line segments; ``count`` segments are shown."""
+
+    handle: Any
+    count: int = 0
+
+
+@dataclass
 class Instances:
     """A batched disc mesh with spare capacity; instance i is item i, the rest have scale 0."""
 
@@ -147,6 +195,7 @@ class SceneView:
         self.meshes: dict[str, Instances] = {}
         self.labels: dict[str, dict[str, tuple[Any, str, tuple[float, float]]]] = {"nodes": {}, "spec": {}, "ops": {}}
         self.lines: dict[str, Any] = {}
+        self.bands: dict[str, Band] = {}
         self.points: dict[str, Any] = {}
         self.radius = 0.05
 
@@ -235,15 +284,51 @@ class SceneView:
                 name, segs, color, shaft_radius=size * 0.25, head_radius=size * 0.8, head_length=size * 2.0
             )
 
-    def dots(self, name: str, xy: np.ndarray, color: tuple[int, int, int], size: float, z: float) -> None:
-        """Show round dots at ``xy`` (N, 2) as one point cloud ``name``."""
-        old = self.points.pop(name, None)
-        if old is not None:
-            old.remove()
-        if len(xy):
-            pts = np.zeros((len(xy), 3), dtype=np.float32)
-            pts[:, :2], pts[:, 2] = xy, z
-            self.points[name] = self.scene.add_point_cloud(name, pts, color, point_size=size, point_shape="circle")
+    def band(self, name: str, segs: np.ndarray, color: tuple[int, int, int], width: float) -> None:
+        """Show line segments (N, 2, 3) as the one flat mesh ``name`` (see :func:`band`)."""
+        shown = self.bands.get(name)
+        if len(segs) == 0:
+            if shown is not None:
+                shown.handle.visible = False
+                shown.count = 0
+            return
+        vertices, faces = band(segs, width)
+        if shown is None:
+            handle = self.scene.add_mesh_simple(
+                name, vertices, faces, color=color, material="toon3", side="double",
+                cast_shadow=False, receive_shadow=False,
+            )
+            self.bands[name] = Band(handle, len(segs))
+            return
+        with self.server.atomic():
+            shown.handle.vertices = vertices
+            shown.handle.faces = faces
+            shown.handle.visible = True
+        shown.count = len(segs)
+
+    def dots(self, name: str, xy: np.ndarray, colors: tuple[int, int, int] | np.ndarray, size: float, z: float) -> None:
+        """Show round dots of radius ``size`` (viser's ``point_size`` is a dot's radius) at ``xy``
+        (N, 2) as one point cloud ``name``, in one colour or one per dot (N, 3); updated in place,
+        hidden when N = 0."""
+        handle = self.points.get(name)
+        if len(xy) == 0:
+            if handle is not None:
+                handle.visible = False
+            return
+        pts = np.zeros((len(xy), 3), dtype=np.float32)
+        pts[:, :2], pts[:, 2] = xy, z
+        cols = np.asarray(colors, dtype=np.uint8)
+        cols = np.ascontiguousarray(np.broadcast_to(cols.reshape(-1, 3), (len(xy), 3)))
+        if handle is None:
+            self.points[name] = self.scene.add_point_cloud(
+                name, pts, cols, point_size=size, point_shape="circle", point_shading="flat", precision="float32",
+            )
+            return
+        with self.server.atomic():
+            handle.points = pts
+            handle.colors = cols
+            handle.point_size = size
+            handle.visible = True
 
     def texts(self, group: str, items: dict[str, tuple[str, tuple[float, float]]], z: float) -> None:
         """Show one label per item ``{key: (text, (x, y))}``: add, update or remove only what changed."""
@@ -267,12 +352,11 @@ class SceneView:
             shown[key] = (handle, text, xy)
 
     def clear(self, *names: str) -> None:
-        """Hide the named line nodes and remove the named point clouds / arrows."""
+        """Hide the named line nodes and point clouds."""
         for name in names:
-            if name in self.points:
-                self.points.pop(name).remove()
-            if name in self.lines:
-                self.lines[name].visible = False
+            for shown in (self.points, self.lines):
+                if name in shown:
+                    shown[name].visible = False
 
     # ------------------------------------------------------------------ robot
 

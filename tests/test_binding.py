@@ -26,6 +26,7 @@ from PIL import Image
 from websockets.sync.client import connect
 
 from eltlvis_web.app import App, ground
+from eltlvis_web.scene import SELECTED, srgb
 from eltlvis_web.session import Session
 from planner.maps import roadmap_path
 from planner.roadmap import Roadmap
@@ -114,8 +115,15 @@ def served(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[App, Brow
 
 
 def positions(app: App, name: str) -> np.ndarray:
+    """Where the batched discs ``name`` are drawn (the LTLvis graph's nodes, the robot)."""
     inst = app.view.meshes[name]
     return np.asarray(inst.handle.batched_positions)[: inst.count, :2]
+
+
+def roadmap_nodes(app: App) -> tuple[np.ndarray, np.ndarray]:
+    """Where the roadmap nodes are drawn (the point cloud the browser is sent) and their colours."""
+    cloud = app.view.points["/roadmap/nodes"]
+    return np.asarray(cloud.points)[:, :2], np.asarray(cloud.colors)
 
 
 def test_the_camera_looks_straight_down_on_the_whole_map(served: tuple[App, Browserless, Path]) -> None:
@@ -141,25 +149,32 @@ def test_click_in_roadmap_mode_adds_a_node_where_clicked_and_draws_it(served: tu
     wait_for(lambda: len(s.state.roadmap.nodes) == n + 1)
     new = s.state.roadmap.nodes[-1]
     assert (new.x, new.y) == pytest.approx((1.2, 2.2))
-    assert positions(app, "/roadmap/nodes")[-1] == pytest.approx((1.2, 2.2))
+    assert roadmap_nodes(app)[0][-1] == pytest.approx((1.2, 2.2))
     assert app.view.labels["nodes"][new.id][1] == new.id
     client.click(1.2, 2.2)  # select it: green
     wait_for(lambda: s.state.selected == new.id)
-    assert tuple(np.asarray(app.view.meshes["/roadmap/nodes"].handle.batched_colors)[n]) == (30, 170, 60)
+    assert tuple(roadmap_nodes(app)[1][n]) == tuple(srgb(SELECTED))
     q2 = s.state.roadmap.node("q2")
     client.click(q2.x, q2.y)  # another node: the edge appears
     wait_for(lambda: any({e.u, e.v} == {new.id, "q2"} for e in s.state.roadmap.edges))
-    assert len(app.view.lines["/roadmap/edges"].points) == len(s.state.roadmap.edges)
+    band = app.view.bands["/roadmap/edges"]
+    assert band.count == len(s.state.roadmap.edges) and len(band.handle.faces) == 2 * band.count
 
 
-def test_dragging_a_node_moves_it(served: tuple[App, Browserless, Path]) -> None:
+def test_dragging_a_node_moves_it_and_a_drag_on_empty_map_moves_nothing(served: tuple[App, Browserless, Path]) -> None:
     app, client, _ = served
     s = app.session
     index = s.state.roadmap.ids.index("q5")
     q5 = s.state.roadmap.node("q5")
-    client.drag("/roadmap/nodes", [(q5.x, q5.y), (q5.x + 0.05, q5.y - 0.05), (q5.x + 0.1, q5.y - 0.1)], instance=index)
+    client.drag("/map", [(q5.x + 0.02, q5.y), (q5.x + 0.05, q5.y - 0.05), (q5.x + 0.1, q5.y - 0.1)])
     wait_for(lambda: s.state.roadmap.node("q5").x == pytest.approx(q5.x + 0.1))
-    assert positions(app, "/roadmap/nodes")[index] == pytest.approx((q5.x + 0.1, q5.y - 0.1), abs=1e-5)
+    assert roadmap_nodes(app)[0][index] == pytest.approx((q5.x + 0.1, q5.y - 0.1), abs=1e-5)
+    before = s.state.roadmap
+    client.drag("/map", [(1.0, 2.3), (1.1, 2.3), (1.2, 2.3)])  # open floor, no node there
+    client.click(1.0, 2.3)  # handled after the drag: a new node
+    wait_for(lambda: len(s.state.roadmap.nodes) == len(before.nodes) + 1)
+    assert s.state.roadmap.nodes[:-1] == before.nodes
+    s.undo()
 
 
 def test_leaving_roadmap_mode_saves_and_a_sketch_drag_makes_a_stroke_and_bmp(served: tuple[App, Browserless, Path]) -> None:
