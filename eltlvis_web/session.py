@@ -873,16 +873,23 @@ class Session:
 
     @action
     def plan(self) -> Plan:
-        """Compute the cheapest run that satisfies the specification, following the sketches."""
+        """Compute the cheapest run that satisfies the specification, following the sketches.
+
+        Only the sketches that match the roadmap take part; the plan's sketch reports are
+        numbered as the session's sketches (``Plan.sketches[k].index`` is the position in
+        ``state.sketches``, so the panel's "Sketch k" is the k-th sketch in the list)."""
         formula = self.formula
         if not formula:
             raise SpecError(
                 "specification", "", self.formula_error or "there is none yet: sketch a path, build a graph in LTL mode or type a formula"
             )
         st = self._state
-        matches = [sk.match for sk in st.sketches if sk.match is not None]
-        if matches:
-            made = plan_with_sketches(st.roadmap, formula, matches, distance=st.distance, angle_deg=st.angle_deg)
+        matched = [i for i, sk in enumerate(st.sketches) if sk.match is not None]
+        if matched:
+            made = plan_with_sketches(st.roadmap, formula, [st.sketches[i].match for i in matched],
+                                      distance=st.distance, angle_deg=st.angle_deg)
+            reports = [r.model_copy(update={"index": matched[r.index]}) for r in made.sketches]
+            made = made.model_copy(update={"sketches": reports})
         else:
             made = optimal_plan(st.roadmap, formula)
         self._set(plan=made, run=None)

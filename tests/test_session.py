@@ -524,6 +524,26 @@ def test_plan_and_robot_run_on_the_lab(lab: Path) -> None:
     assert again.document()["plan"] == s.document()["plan"]
 
 
+def test_plan_reports_number_sketches_as_the_session_lists_them(lab: Path) -> None:
+    s = Session(lab, autosave=False)
+    s.set_mode("roadmap")
+    s.add_node(1.8, 0.3, "x")
+    s.add_node(1.8, 1.0, "y")
+    s.add_edge("x", "y")
+    s.set_mode("sketch")
+    s.sketch([[1.8, 0.3 + 0.1 * k] for k in range(8)])  # sketch 0: x → y
+    s.sketch(stroke_through(s, "q0", "q1", "q3"))
+    s.sketch(stroke_through(s, "q3", "q2", "q5"))
+    s.remove_edge("x", "y")  # sketch 0 no longer matches: it stays in the list, out of the plan
+    assert s.state.sketches[0].match is None and s.state.sketches[0].error
+    plan = s.plan()
+    assert sorted(r.index for r in plan.sketches) == [1, 2]
+    for report in plan.sketches:
+        assert tuple(report.bmp) == s.state.sketches[report.index].match.nodes
+    again = Session.replay(s.script(), autosave=False).state.plan
+    assert again is not None and again.model_dump(exclude={"timing_ms"}) == plan.model_dump(exclude={"timing_ms"})
+
+
 def test_auto_roadmap_replaces_the_roadmap(lab: Path) -> None:
     s = Session(lab, autosave=False)
     s.set_mode("roadmap")
