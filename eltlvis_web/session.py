@@ -55,6 +55,7 @@ from planner.roadmap import Edge, Node, Roadmap, check_identifier
 from planner.sketch import Match, SketchMatcher, match_sketch
 from planner.ts import TransitionSystem
 from robot_sim import simulate as simulate_run
+from robot_sim.world import map_segments
 
 MODES = ("roadmap", "sketch", "ltl")
 UNDO_LIMIT = 100
@@ -197,6 +198,8 @@ class Session:
         self.workdir = Path(workdir) if workdir is not None else None
         self.map: OccupancyMap | None = None
         """The :class:`planner.maps.OccupancyMap` shown, or ``None`` for a bare roadmap."""
+        self._walls: list[tuple[float, float, float, float]] | None = None
+        """The map's wall segments for the robot simulation, traced on the first run on the map."""
         self.saved_roadmap: Roadmap | None = None
         """The roadmap as last loaded or saved beside the map (to know whether it changed)."""
         self.notices: deque[str] = deque(maxlen=20)
@@ -346,7 +349,8 @@ class Session:
 
     def _commit(self, before: State) -> None:
         changed = {f.name for f in dataclasses.fields(State) if getattr(before, f.name) is not getattr(self._state, f.name)}
-        changed = {name for name in changed if getattr(before, name) != getattr(self._state, name)}
+        # A new robot run is a change (a Run holds numpy arrays, which have no single equality).
+        changed = {name for name in changed if name == "run" or getattr(before, name) != getattr(self._state, name)}
         edited = changed - NOT_UNDO_STEPS
         changed |= self._extra
         if edited and "no-undo" not in self._extra:
@@ -405,6 +409,7 @@ class Session:
         occupancy = load_map(path)
         roadmap, warnings = open_roadmap(occupancy)
         self.map = occupancy
+        self._walls = None
         self.saved_roadmap = roadmap
         self._state = State(
             map_path=path, roadmap=roadmap, mode="sketch" if roadmap.nodes else "roadmap"
@@ -647,10 +652,13 @@ class Session:
         st = self._state
         if st.mode == "ltl":
             hit = self.spec_node_at(x, y)
-            if hit is None:
-                self.add_spec_node(x, y)
+            edge = self.spec_edge_at(x, y) if hit is None else None
+            if hit is not None:
+                self.select_spec_node(hit)
+            elif edge is not None:
+                self.select_spec_edge(*edge)
             else:
-                self.select_spec("node", hit)
+                self.add_spec_node(x, y)
             return
         hit = self.node_at(x, y)
         if st.mode == "sketch":
@@ -897,12 +905,15 @@ class Session:
 
     @action
     def simulate(self, loops: int = 1, seed: int = 0) -> Any:
-        """Drive the plan with the simulated TurtleBot (prefix, then the suffix ``loops`` times)."""
+        """Drive the plan with the simulated TurtleBot (prefix, then the suffix ``loops`` times).
+        The map's walls are traced on the first run on a map and kept for the next runs."""
         if self._state.plan is None:
             raise SessionError("run robot", "", "there is no plan yet: press Plan first")
         if not (isinstance(loops, int) and 1 <= loops <= 100):
             raise SessionError("run robot", f"loops={loops!r}", "the suffix is driven 1 to 100 times")
-        run = simulate_run(self._state.roadmap, self._state.plan, occupancy_map=self.map, loops=loops, seed=seed)
+        if self.map is not None and self._walls is None:
+            self._walls = map_segments(self.map)
+        run = simulate_run(self._state.roadmap, self._state.plan, loops=loops, seed=seed, segments=self._walls)
         self._set(run=run)
         return run
 

@@ -223,9 +223,11 @@ def simulate(
     loops: int = 1,
     seed: int = 0,
     dt: float = 1 / 60,
+    segments: list[tuple[float, float, float, float]] | None = None,
 ) -> Run:
-    """Drive ``plan`` (prefix, then the suffix ``loops`` times) on the map and return the run."""
-    sim = Simulation(roadmap, plan, occupancy_map=occupancy_map, loops=loops, seed=seed)
+    """Drive ``plan`` (prefix, then the suffix ``loops`` times) on the map and return the run
+    (``segments``: the map's walls traced once, as for :class:`Simulation`)."""
+    sim = Simulation(roadmap, plan, occupancy_map=occupancy_map, loops=loops, seed=seed, segments=segments)
     while not sim.done:
         sim.step(dt)
     return sim.result()

@@ -13,10 +13,13 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from PIL import Image
 
-from eltlvis_web.session import UNDO_LIMIT, Session, SessionError, SessionScript
+from eltlvis_web import session as session_module
+from eltlvis_web.session import UNDO_LIMIT, Session, SessionError, SessionScript, edge_anchor
 from planner.errors import FormulaSyntaxError, MapError, PlannerError, RoadmapError, SpecError
 from planner.maps import roadmap_path
 from planner.roadmap import Roadmap
+from robot_sim import simulate
+from robot_sim.world import map_segments
 
 W, H, RES = 80, 120, 0.025  # a 2 m x 3 m room
 
@@ -400,6 +403,10 @@ def test_spec_graph_intents_and_live_formula(room: Path) -> None:
     assert s.state.spec_selected == ("node", "n1")
     s.drag(0.5, 0.5, 1.5, 1.5)  # node -> node: an edge with the default label
     assert s.formula == "q0 & F q2"
+    s.click(0.5, 0.5)  # a click on a graph node selects it
+    assert s.state.spec_selected == ("node", "n0")
+    s.click(*edge_anchor(s.state.spec, "n0", "n1", s.node_radius))  # on an edge's operator label: the edge
+    assert s.state.spec_selected == ("edge", ("n0", "n1")) and len(s.state.spec.nodes) == 2
     s.add_spec_node(1.5, 0.5, color="red")
     s.add_spec_edge("n1", "n2")
     assert s.formula == "q0 & F (q2 & G !q1)"
@@ -542,6 +549,29 @@ def test_plan_reports_number_sketches_as_the_session_lists_them(lab: Path) -> No
         assert tuple(report.bmp) == s.state.sketches[report.index].match.nodes
     again = Session.replay(s.script(), autosave=False).state.plan
     assert again is not None and again.model_dump(exclude={"timing_ms"}) == plan.model_dump(exclude={"timing_ms"})
+
+
+def test_robot_runs_trace_the_walls_once_per_map(lab: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    traced: list[object] = []
+
+    def counting(occupancy: object) -> object:
+        traced.append(occupancy)
+        return map_segments(occupancy)
+
+    monkeypatch.setattr(session_module, "map_segments", counting)
+    s = Session(lab, autosave=False)
+    s.set_formula("q0 & G F q4 & G F q3")
+    s.plan()
+    runs = [s.simulate(loops=1, seed=seed) for seed in (0, 1)]
+    assert len(traced) == 1
+    for seed, run in enumerate(runs):  # oracle: the simulator tracing the map itself
+        alone = simulate(s.state.roadmap, s.state.plan, occupancy_map=s.map, loops=1, seed=seed)
+        assert np.array_equal(run.trajectory, alone.trajectory) and run.collisions == alone.collisions
+    s.load_map(str(lab))
+    s.set_formula("G F q5")
+    s.plan()
+    s.simulate()
+    assert len(traced) == 2  # a newly loaded map is traced again
 
 
 def test_auto_roadmap_replaces_the_roadmap(lab: Path) -> None:
