@@ -323,12 +323,16 @@ def test_an_unused_sketch_that_conflicts_says_so() -> None:
 
 
 def test_the_reason_names_the_conjunct_and_uses_the_run_so_far() -> None:
-    # q2 may be entered only after q7 was visited: from q0 the sketch q0..q4 breaks `!q2 U q7`.
-    formula = "(!q2 U q7) & F q4"
+    # q2 may be entered only after q6 was visited: from q0 the sketch q0..q4 breaks `!q2 U q6`.
+    # (q6, two edges the other way, is far enough that visiting it first and then driving the
+    # sketch as drawn costs more outside the sketch than the adjusted walk, however the stroke
+    # is sampled; with q7, next to q0, that depends on the number of samples.)
+    formula = "(!q2 U q6) & F q4"
     plan = plan_with_sketches(RING, formula, [arc(0, 4)], distance=DISTANCE)
     check_run(RING, formula, plan)
     (report,) = plan.sketches
-    assert report.status == "adjusted" and report.reason == "q2 must be avoided: !q2 U q7"
+    assert report.status == "adjusted" and report.reason == "q2 must be avoided: !q2 U q6"
+    assert "q2" not in report.used and driven(plan, report.used)
 
 
 def test_sketches_as_matches_and_bad_input() -> None:
