@@ -315,14 +315,18 @@ class App:
         self.view.texts("ops", labels, S.LEVEL["spec_edges"] + 0.001)
 
     def draw_plan(self) -> None:
-        """The plan: prefix (orange) then suffix loop (magenta), with arrows showing direction."""
+        """The plan: prefix (orange) then suffix loop (magenta), with arrows showing direction; a
+        suffix that stays at one node (the robot waits there forever) is a magenta ring round it."""
         st = self.session.state
         plan, r = st.plan, self.radius
+        prefix, suffix = plan_walks(st.roadmap, plan.prefix, plan.suffix) if plan is not None else ([], [])
+        wait = np.array(suffix if len(suffix) == 1 else [], dtype=np.float32).reshape(-1, 2)
+        self.view.discs("/plan/wait", wait, np.array([S.SUFFIX] * len(wait), dtype=np.uint8).reshape(-1, 3),
+                        2.2 * r, S.LEVEL["plan"], shape="ring")
         if plan is None:
             self.view.clear("/plan/prefix", "/plan/suffix")
             self.view.arrows("/plan/arrows", np.zeros((0, 2, 3)), S.SUFFIX, r)
             return
-        prefix, suffix = plan_walks(st.roadmap, plan.prefix, plan.suffix)
         z = S.LEVEL["plan"]
         heads = []
         for walk, name, color in ((prefix, "/plan/prefix", S.PREFIX), (suffix, "/plan/suffix", S.SUFFIX)):

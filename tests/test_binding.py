@@ -26,7 +26,7 @@ from PIL import Image
 from websockets.sync.client import connect
 
 from eltlvis_web.app import App, ground
-from eltlvis_web.scene import SELECTED, srgb
+from eltlvis_web.scene import SELECTED, SUFFIX, srgb
 from eltlvis_web.session import Session
 from planner.maps import roadmap_path
 from planner.roadmap import Roadmap
@@ -213,6 +213,10 @@ def test_plan_and_run_robot_buttons(served: tuple[App, Browserless, Path]) -> No
     wait_for(lambda: s.state.plan is not None)
     assert wait_for(lambda: "Cost" in app.panel.plan_text.content)
     assert app.view.lines["/plan/prefix"].visible  # q0 → q1 → q3, then wait at q3 forever
+    assert s.state.plan.suffix == ["q3"]
+    q3 = s.state.roadmap.node("q3")
+    assert positions(app, "/plan/wait") == pytest.approx(np.array([[q3.x, q3.y]]))  # the wait is a ring at q3
+    assert tuple(np.asarray(app.view.meshes["/plan/wait"].handle.batched_colors)[0]) == SUFFIX
     client.gui(app.panel.loops, 1)
     wait_for(lambda: app.panel.loops.value == 1)
     client.gui(app.panel.run, True)
