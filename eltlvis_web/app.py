@@ -322,7 +322,7 @@ class App:
         prefix, suffix = plan_walks(st.roadmap, plan.prefix, plan.suffix) if plan is not None else ([], [])
         wait = np.array(suffix if len(suffix) == 1 else [], dtype=np.float32).reshape(-1, 2)
         self.view.discs("/plan/wait", wait, np.array([S.SUFFIX] * len(wait), dtype=np.uint8).reshape(-1, 3),
-                        2.2 * r, S.LEVEL["plan"], shape="ring")
+                        3.6 * r, S.LEVEL["plan"], shape="ring")  # outside the LTLvis discs and start ring
         if plan is None:
             self.view.clear("/plan/prefix", "/plan/suffix")
             self.view.arrows("/plan/arrows", np.zeros((0, 2, 3)), S.SUFFIX, r)
