@@ -17,7 +17,7 @@ matched to the walk of the same length that follows it best (the BMP, algorithms
 ...     {"id": "c", "x": 1, "y": 1}], "edges": [{"u": "a", "v": "b"}, {"u": "b", "v": "c"}]})
 >>> m = match_sketch(rm, [(0, 0.1), (0.5, 0.1), (0.9, 0.1), (0.9, 0.5), (1.0, 0.9)], distance=0.3)
 >>> m.nodes, round(m.cwpd, 3)
-(('a', 'b', 'c'), 0.4)
+(('a', 'b', 'c'), 0.3)
 """
 
 from __future__ import annotations
@@ -28,6 +28,7 @@ from typing import ClassVar, Iterator, Literal, Sequence
 
 import numpy as np
 from pydantic import FiniteFloat
+from scipy.spatial import cKDTree
 
 from planner.errors import SketchError
 from planner.fileformat import FileModel
@@ -35,10 +36,19 @@ from planner.roadmap import Roadmap
 from planner.ts import TransitionSystem
 
 DEFAULT_ANGLE_DEG = 30.0
+SINGLE_NODE_DISTANCE = 0.25
+"""d_m (metres) on a roadmap whose nodes are all at one place: nothing to measure it by."""
 SMALL_STATES = 48
 """Graphs whose state grid (slots × nodes) has at most this many cells run the dynamic program
 in plain Python: at the report's size (6 nodes) numpy's per-call overhead costs more than the
 arithmetic."""
+COST_STEP = 2.0**-30
+"""The DP rounds each sample's distance to a multiple of this (about a nanometre, in metres):
+sums of such distances below 2**23 m are exact, so equal CWPDs compare equal whatever order
+they are added in and the lexicographic order (CWPD, moves) is well defined; and the last-bit
+noise of the projection (a sample on a segment costing 2e-16) does not split a tie."""
+_ROUNDER = COST_STEP * 2.0**52
+"""Adding and subtracting it rounds a distance below 2**22 m to a multiple of ``COST_STEP``."""
 CHUNK_CELLS = 1 << 14
 """Segment distances are computed for about this many (sample, segment) pairs at a time: a
 block that stays in the CPU cache (bigger blocks were several times slower per sample)."""
@@ -138,16 +148,24 @@ def _node_index(ts: TransitionSystem, node: str, what: str) -> int:
 def default_distance(roadmap: Roadmap | TransitionSystem) -> float:
     """d_m's default: half the median length of the roadmap's edges (algorithms.md §4).
 
+    A roadmap without edges (nodes placed, edges not drawn yet) still gets a stroke to draw:
+    half the median distance from a node to the nearest other one, or ``SINGLE_NODE_DISTANCE``
+    if all nodes are at one place. (Matching then says that no roadmap path joins the ends.)
+
     >>> from planner.roadmap import Roadmap
     >>> default_distance(Roadmap.model_validate({"nodes": [{"id": "a", "x": 0, "y": 0},
     ...     {"id": "b", "x": 3, "y": 4}], "edges": [{"u": "a", "v": "b"}]}))
     2.5
+    >>> default_distance(Roadmap.model_validate({"nodes": [{"id": "a", "x": 0, "y": 0},
+    ...     {"id": "b", "x": 3, "y": 4}, {"id": "c", "x": 9, "y": 4}]}))
+    2.5
     """
     ts = _as_ts(roadmap)
-    if len(ts.edge_u) == 0:
-        raise SketchError("roadmap", "edges", "the roadmap has no edges for a sketch to follow; add edges in Roadmap mode")
     lengths = np.hypot(*(ts.pos[ts.edge_u] - ts.pos[ts.edge_v]).T)
-    return float(np.median(lengths)) / 2
+    if not (lengths > 0).any() and ts.num_states > 1:
+        lengths = cKDTree(ts.pos).query(ts.pos, k=2)[0][:, 1]
+    lengths = lengths[lengths > 0]
+    return float(np.median(lengths)) / 2 if len(lengths) else SINGLE_NODE_DISTANCE
 
 
 class _Resampler:
@@ -253,7 +271,8 @@ class _Graph:
     k ≥ 1 "at v, came from the k-th neighbour of v" (neighbours in increasing order), and unused
     slots (value ∞ for ever). A state's number is ``slot * M + node``. Each state has a segment
     column: the roadmap's edges 0…E-1, and E for the start node as a point: only the resting
-    state at ``start`` is ever reached, so resting and unused slots all use column E."""
+    state at ``start`` is ever reached, so resting and unused slots all use column E. The numpy
+    DP keeps slots 1…K-1 in arrays and the one resting state that matters as a number."""
 
     def __init__(self, ts: TransitionSystem, start: int) -> None:
         m, e = ts.num_states, len(ts.edge_u)
@@ -275,7 +294,10 @@ class _Graph:
         length2 = (delta**2).sum(axis=1)
         self.ax, self.ay = a[:, 0].copy(), a[:, 1].copy()
         self.dx, self.dy = delta[:, 0].copy(), delta[:, 1].copy()
-        self.inv = np.divide(1.0, length2, out=np.zeros_like(length2), where=length2 > 0)
+        self.length2 = np.where(length2 > 0, length2, 1.0)
+        """Squared segment lengths, 1 for a point (its ``dx = dy = 0`` make the projection 0).
+        Dividing by it (not multiplying by its inverse) makes a sample at either end of a
+        segment cost exactly 0, so waiting at a node and going out and back tie exactly."""
         self.degree = degree.tolist()
         self.small = k * m <= SMALL_STATES
         self.left_flat = self.left.ravel()
@@ -284,30 +306,46 @@ class _Graph:
         self.column_list = self.column_flat.tolist()
         self.node_dtype = np.uint16 if m < 2**16 else np.uint32
         self.own = np.arange(m)
-        self._row = [np.empty(e + 1) for _ in range(4)]
-        self._cells = np.empty(k * m)
-        self._flags = np.empty(k * m, dtype=bool)
-        self._mins = np.empty(m + 1)
+        if self.small:
+            self.moving = [(st, self.left_list[st], self.column_list[st])
+                           for st in range(m, k * m) if self.left_list[st] != m]
+            """The states of the walks that have moved: (state, last node left, segment column)."""
+            self.columns = [slice(v, (self.degree[v] + 1) * m, m) for v in range(m)]
+            """The used states at each node, as a slice of the grid."""
+        else:
+            self.moving_left = self.left_flat[m:]
+            self.moving_column = self.column_flat[m:]
+            cells = (k - 1) * m
+            self._row = [np.empty(e + 1) for _ in range(4)]
+            self._cells = np.empty(cells)
+            self._flags = [np.empty(cells, dtype=bool) for _ in range(3)]
+            self._mins = np.empty(m + 1)
+            self._fewest = np.empty(m + 1, dtype=np.int32)
+            self._counts = np.empty(cells, dtype=np.int32)
 
     def states_at(self, v: int) -> range:
         """The used states at node ``v``, slot 0 first."""
         return range(v, (self.degree[v] + 1) * self.m, self.m)
 
     def costs(self, samples: np.ndarray, columns: slice | list[int] = slice(None)) -> np.ndarray:
-        """dist(p, segment) for every sample (rows) and segment column (all, or ``columns``)."""
+        """dist(p, segment) for every sample (rows) and segment column (all, or ``columns``),
+        rounded to ``COST_STEP``."""
         ax, ay, dx, dy = self.ax[columns], self.ay[columns], self.dx[columns], self.dy[columns]
         rx = samples[:, 0:1] - ax
         ry = samples[:, 1:2] - ay
         t = rx * dx
         t += ry * dy
-        t *= self.inv[columns]
+        t /= self.length2[columns]
         np.clip(t, 0.0, 1.0, out=t)
         rx -= t * dx
         ry -= t * dy
         rx *= rx
         ry *= ry
         rx += ry
-        return np.sqrt(rx, out=rx)
+        np.sqrt(rx, out=rx)
+        rx += _ROUNDER
+        rx -= _ROUNDER
+        return rx
 
     def cost_rows(self, samples: np.ndarray) -> Iterator[np.ndarray]:
         """``costs`` row by row, computed in blocks small enough to stay in cache. On a big
@@ -328,7 +366,7 @@ class _Graph:
         np.multiply(rx, self.dx, out=t)
         np.multiply(ry, self.dy, out=tmp)
         t += tmp
-        t *= self.inv
+        t /= self.length2
         np.clip(t, 0.0, 1.0, out=t)
         np.multiply(t, self.dx, out=tmp)
         rx -= tmp
@@ -337,73 +375,127 @@ class _Graph:
         rx *= rx
         ry *= ry
         rx += ry
-        return np.sqrt(rx, out=rx)
+        np.sqrt(rx, out=rx)
+        rx += _ROUNDER
+        rx -= _ROUNDER
+        return rx
 
 
 # ---------------------------------------------------------------------------------------------
 # The exact dynamic program over (node, last node left), algorithms.md §5
 #
-# A state at (slot k ≥ 1, node v) coming from u either waits (keeps its value) or is entered
-# from the best state at u: the one of least value, ties to the lowest slot; waiting wins ties.
-# A resting state can only wait. Then every state pays the distance from the sample to its
-# segment. The plain-Python version (small graphs) and the numpy version do the same
-# arithmetic with the same ties, so they return the same walk.
+# It minimises (CWPD, moves) lexicographically: among walks of equal CWPD the one with fewer
+# moves wins, so a stroke that rests on a node is matched by waiting there, not by an
+# out-and-back of the same CWPD. Each state carries a value (the CWPD so far) and a move count.
+# A state at (slot k ≥ 1, node v) coming from u either waits (keeps its pair) or is entered
+# from the best state at u (the least pair, ties to the lowest slot) with one more move;
+# waiting wins ties. A resting state can only wait. Then every state pays the distance from
+# the sample to its segment. The plain-Python version (small graphs: a list of (value, moves)
+# pairs) and the numpy version (two arrays) do the same arithmetic with the same ties, so they
+# return the same walk.
+
+MOVES_OFF = np.int32(1 << 30)
+"""Added to the move count of the states without their node's least value, so that the least
+count among the states of least value is one reduction (counts stay far below 2**30)."""
+UNREACHED = (math.inf, 0)
+"""The pair of a state no walk has reached."""
+_Pairs = list[tuple[float, int]] | tuple[np.ndarray, np.ndarray, float]
+"""The DP's (value, moves) per state. Small graphs: a list of pairs over the grid. Numpy: the
+values and moves of slots 1…K-1 (state ``s`` at index ``s - M``), and the value of resting at
+the start (which has no moves)."""
 
 
-def _start_values(graph: _Graph) -> np.ndarray | list[float]:
+def _start_values(graph: _Graph) -> _Pairs:
     """Before any move only the resting state at the start is reached, at cost 0 (sample 0)."""
-    values = np.full(graph.k * graph.m, np.inf)
-    values[graph.start] = 0.0
-    return values.tolist() if graph.small else values
+    if graph.small:
+        values = [UNREACHED] * (graph.k * graph.m)
+        values[graph.start] = (0.0, 0)
+        return values
+    cells = (graph.k - 1) * graph.m
+    return np.full(cells, np.inf), np.zeros(cells, dtype=np.int32), 0.0
 
 
-def _exact_step(graph: _Graph, values: np.ndarray, cost: np.ndarray) -> tuple[np.ndarray, tuple[bytes, bytes]]:
-    """One sample on the numpy layout: new values and back-pointers: ``waited`` bits per state,
-    and ``ties`` bits per state (set where the state has its node's least value)."""
-    k, m = graph.k, graph.m
-    grid = values.reshape(k, m)
-    mins = graph._mins
-    mins[-1] = np.inf
-    np.minimum.reduce(grid, axis=0, out=mins[:-1])
-    ties = np.packbits(np.equal(grid, mins[:-1], out=graph._flags.reshape(k, m)), bitorder="little").tobytes()
-    new = np.take(mins, graph.left_flat, mode="clip")
-    waited = np.packbits(np.less_equal(values, new, out=graph._flags), bitorder="little").tobytes()
+def _exact_step(graph: _Graph, pairs: tuple[np.ndarray, np.ndarray, float],
+                cost: np.ndarray) -> tuple[tuple[np.ndarray, np.ndarray, float], tuple[bytes, bytes, bool]]:
+    """One sample on the numpy layout: the new pairs and back-pointers: ``waited`` bits per
+    state, ``ties`` bits per state (set where the state has its node's least pair), and
+    whether resting at the start was the least pair there."""
+    values, moves, rest = pairs
+    k, m, start = graph.k - 1, graph.m, graph.start
+    flags, equal, fewer = graph._flags
+    mins, fewest, counts = graph._mins, graph._fewest, graph._counts
+    mins[-1], fewest[-1] = np.inf, 0
+    np.minimum.reduce(values.reshape(k, m), axis=0, out=mins[:-1], initial=np.inf)
+    np.not_equal(values.reshape(k, m), mins[:-1], out=flags.reshape(k, m))
+    np.multiply(flags, MOVES_OFF, out=counts)
+    counts += moves
+    np.minimum.reduce(counts.reshape(k, m), axis=0, out=fewest[:-1], initial=MOVES_OFF)
+    ties = np.packbits(np.equal(counts.reshape(k, m), fewest[:-1], out=flags.reshape(k, m)),
+                       bitorder="little").tobytes()
+    rested = bool(rest <= mins[start])
+    if rested:
+        mins[start], fewest[start] = rest, 0
+    fewest += 1
+    new = np.take(mins, graph.moving_left, mode="clip")
+    new_moves = np.take(fewest, graph.moving_left, mode="clip")
+    waited = np.less(values, new, out=flags)
+    np.equal(values, new, out=equal)
+    equal &= np.less_equal(moves, new_moves, out=fewer)
+    waited |= equal
     np.minimum(values, new, out=new)
-    new += np.take(cost, graph.column_flat, out=graph._cells, mode="clip")
-    return new, (waited, ties)
+    np.copyto(new_moves, moves, where=waited)
+    new += np.take(cost, graph.moving_column, out=graph._cells, mode="clip")
+    bits = np.packbits(waited, bitorder="little").tobytes()
+    return (new, new_moves, rest + float(cost[graph.e])), (bits, ties, rested)
 
 
-def _exact_step_small(graph: _Graph, values: list[float], cost: list[float]) -> list[float]:
-    """One sample on plain lists (the back-pointers are recomputed from ``values`` later)."""
-    m = graph.m
-    mins = [min(values[v::m]) for v in range(m)]
-    mins.append(math.inf)
-    return [
-        (x if x <= mins[u] else mins[u]) + cost[c]
-        for x, u, c in zip(values, graph.left_list, graph.column_list)
-    ]
+def _exact_step_small(graph: _Graph, values: list[tuple[float, int]], cost: list[float]) -> list[tuple[float, int]]:
+    """One sample on a list of pairs (the back-pointers are recomputed from ``values`` later)."""
+    best = [min(values[column]) for column in graph.columns]
+    new = [UNREACHED] * len(values)
+    for st, u, c in graph.moving:
+        pair = values[st]
+        low, moves = best[u]
+        if low < pair[0] or (low == pair[0] and moves + 1 < pair[1]):
+            new[st] = (low + cost[c], moves + 1)
+        else:
+            new[st] = (pair[0] + cost[c], pair[1])
+    low, moves = values[graph.start]
+    new[graph.start] = (low + cost[graph.e], moves)
+    return new
 
 
-def _best_state(graph: _Graph, values: Sequence[float], u: int) -> tuple[float, int]:
-    """(least value, state) among the states at node ``u``; ties to the lowest slot."""
-    column = values[u :: graph.m]
-    column = column.tolist() if isinstance(column, np.ndarray) else column
+def _pair(graph: _Graph, values: _Pairs, state: int) -> tuple[float, int]:
+    if isinstance(values, list):
+        return values[state]
+    if state < graph.m:
+        return (values[2], 0) if state == graph.start else UNREACHED
+    return float(values[0][state - graph.m]), int(values[1][state - graph.m])
+
+
+def _best_state(graph: _Graph, values: _Pairs, u: int) -> tuple[tuple[float, int], int]:
+    """(least pair, state) among the states at node ``u``; ties to the lowest slot."""
+    if isinstance(values, list):
+        column = values[u :: graph.m]
+    else:
+        moving = zip(values[0][u :: graph.m].tolist(), values[1][u :: graph.m].tolist())
+        column = [_pair(graph, values, u), *moving]
     low = min(column)
     return low, column.index(low) * graph.m + u
 
 
-def _previous_small(graph: _Graph, values: list[float], state: int) -> int:
-    """The state before ``state``, from the values of the previous sample."""
+def _previous_small(graph: _Graph, values: list[tuple[float, int]], state: int) -> int:
+    """The state before ``state``, from the pairs of the previous sample."""
     u = graph.left_list[state]
     if u == graph.m:
         return state
-    low, arg = _best_state(graph, values, u)
-    return state if values[state] <= low else arg
+    (low, moves), arg = _best_state(graph, values, u)
+    return state if values[state] <= (low, moves + 1) else arg
 
 
-def _steps(graph: _Graph, values: np.ndarray | list[float], samples: np.ndarray) -> Iterator[tuple[object, object]]:
-    """The exact DP over ``samples``: yield (values, row) after each one. A row is what
-    backtracking needs: the previous values (small graphs) or the back-pointers (numpy)."""
+def _steps(graph: _Graph, values: _Pairs, samples: np.ndarray) -> Iterator[tuple[object, object]]:
+    """The exact DP over ``samples``: yield (pairs, row) after each one. A row is what
+    backtracking needs: the previous pairs (small graphs) or the back-pointers (numpy)."""
     if graph.small:
         for cost in graph.costs(samples).tolist():
             row, values = values, _exact_step_small(graph, values, cost)
@@ -414,21 +506,21 @@ def _steps(graph: _Graph, values: np.ndarray | list[float], samples: np.ndarray)
             yield values, row
 
 
-def _finish(graph: _Graph, values: np.ndarray | list[float], end: int, sample: np.ndarray) -> tuple[float, int, int]:
+def _finish(graph: _Graph, values: _Pairs, end: int, sample: np.ndarray) -> tuple[float, int, int]:
     """The last sample, for the states at ``end`` only: (value, final state, its predecessor)."""
     states = graph.states_at(end)
     cost = graph.costs(sample.reshape(1, 2), [graph.column_list[st] for st in states])[0].tolist()
-    result = (math.inf, end, end)
+    best, result = UNREACHED, (math.inf, end, end)
     for st, c in zip(states, cost):
-        previous, value = st, float(values[st])
+        previous, pair = st, _pair(graph, values, st)
         u = graph.left_list[st]
         if u != graph.m:
-            low, arg = _best_state(graph, values, u)
-            if low < value:
-                previous, value = arg, low
-        value += c
-        if value < result[0]:
-            result = (value, st, previous)
+            (low, moves), arg = _best_state(graph, values, u)
+            if (low, moves + 1) < pair:
+                previous, pair = arg, (low, moves + 1)
+        pair = (pair[0] + c, pair[1])
+        if pair < best:
+            best, result = pair, (pair[0], st, previous)
     return result
 
 
@@ -442,12 +534,18 @@ def _walk_back(graph: _Graph, final: int, previous: int, rows: Sequence[object])
             state = _previous_small(graph, values, state)
             states.append(state)
     else:
-        left = graph.left_list
-        for waited, ties in reversed(rows):
-            if state >= m and not (waited[state >> 3] >> (state & 7)) & 1:
-                state = left[state]
-                while not (ties[state >> 3] >> (state & 7)) & 1:
-                    state += m
+        left, start = graph.left_list, graph.start
+        for waited, ties, rested in reversed(rows):
+            bit = state - m
+            if bit >= 0 and not (waited[bit >> 3] >> (bit & 7)) & 1:
+                u = left[state]
+                if u == start and rested:
+                    state = start
+                else:
+                    bit = u
+                    while not (ties[bit >> 3] >> (bit & 7)) & 1:
+                        bit += m
+                    state = bit + m
             states.append(state)
     return [st % m for st in reversed(states)]
 
@@ -613,30 +711,60 @@ def best_matching_path(roadmap: Roadmap | TransitionSystem, samples: Sequence[Se
     return _match(ts, array, _node_index(ts, start, "start"), _node_index(ts, end, "end"), method)
 
 
+def frame(ts: TransitionSystem, kept: np.ndarray, start: int, end: int, distance: float) -> np.ndarray:
+    """p^0: the positions of q_start and q_end (node indices) around the kept points of a
+    stroke (``resample``'s output), without the leading kept points within ``distance / 2`` of
+    q_start and the trailing ones within ``distance / 2`` of q_end: the node positions stand for
+    them (``docs/sketch.md``, a refinement of algorithms.md §4). A stroke that ends a little past
+    its end node therefore gets no sample beyond the node, which would make an out-and-back the
+    better match.
+
+    >>> from planner.roadmap import Roadmap
+    >>> ts = TransitionSystem.from_roadmap(Roadmap.model_validate({"nodes": [{"id": "a", "x": 0, "y": 0},
+    ...     {"id": "b", "x": 2, "y": 0}], "edges": [{"u": "a", "v": "b"}]}))
+    >>> frame(ts, np.array([(0.1, 0), (0.6, 0), (1.2, 0), (2.2, 0)]), 0, 1, 0.5).tolist()
+    [[0.0, 0.0], [0.6, 0.0], [1.2, 0.0], [2.0, 0.0]]
+    """
+    radius = distance / 2
+    near_start = np.hypot(ts.pos[start, 0] - kept[:, 0], ts.pos[start, 1] - kept[:, 1]) <= radius
+    near_end = np.hypot(ts.pos[end, 0] - kept[:, 0], ts.pos[end, 1] - kept[:, 1]) <= radius
+    first, last = 0, len(kept)
+    while first < last and near_start[first]:
+        first += 1
+    while last > first and near_end[last - 1]:
+        last -= 1
+    return np.vstack([ts.pos[start], kept[first:last], ts.pos[end]])
+
+
 def match_sketch(roadmap: Roadmap | TransitionSystem, points: Sequence[Sequence[float]] | np.ndarray, *,
                  distance: float | None = None, angle_deg: float = DEFAULT_ANGLE_DEG,
                  method: str = "exact") -> Match:
     """Match a raw stroke: q_start / q_end are the nodes nearest its first / last point, p^0 is
-    (q_start, resampled stroke…, q_end) and the result its BMP (report §"Sketch Path").
+    (q_start, resampled stroke…, q_end) without the kept points within d_m/2 of either end node
+    (``frame``), and the result its BMP (report §"Sketch Path").
 
-    ``distance`` (d_m) defaults to half the median edge length, ``angle_deg`` (θ_m) to 30°."""
+    ``distance`` (d_m) defaults to ``default_distance``, ``angle_deg`` (θ_m) to 30°."""
     ts = _as_ts(roadmap)
     raw = _as_points(points, "points")
-    kept = resample(raw, default_distance(ts) if distance is None else distance, angle_deg)
+    distance = default_distance(ts) if distance is None else distance
+    kept = resample(raw, distance, angle_deg)
     start, end = nearest_node(ts, raw[0]), nearest_node(ts, raw[-1])
-    samples = np.vstack([ts.pos[start], kept, ts.pos[end]])
-    return _match(ts, samples, start, end, method)
+    return _match(ts, frame(ts, kept, start, end, distance), start, end, method)
 
 
 class SketchMatcher:
     """``match_sketch`` one raw point at a time, for live feedback while the user draws.
 
-    ``extend(point)`` adds the next raw point of the stroke and advances the exact DP by one
-    sample, O(E). The *current* match is what ``match_sketch`` (exact) returns for the points so
-    far: the best walk from q_start (the node nearest the first point) to the node nearest the
-    latest point, over the samples kept so far plus the latest point. ``best()`` gives it (it
-    raises ``SketchError`` while no walk fits, e.g. before the second point); ``current`` gives
-    it or ``None``.
+    ``extend(point)`` adds the next raw point of the stroke and advances the exact DP by at most
+    one sample, O(E). The *current* match is what ``match_sketch`` (exact) returns for the points
+    so far: the best walk from q_start (the node nearest the first point) to q_end (the node
+    nearest the latest point), over the samples kept so far plus the latest point, framed by
+    ``frame``. ``best()`` gives it (it raises ``SketchError`` while no walk fits, e.g. before the
+    second point); ``current`` gives it or ``None``.
+
+    Leading samples within d_m/2 of q_start are never stepped. For the trailing ones, which
+    depend on q_end, the matcher remembers, for each node within d_m/2 of the last stepped
+    sample, the DP as it was before that node's run of nearby samples began.
 
     >>> from planner.roadmap import Roadmap
     >>> rm = Roadmap.model_validate({"nodes": [{"id": "a", "x": 0, "y": 0}, {"id": "b", "x": 2, "y": 0}],
@@ -654,13 +782,21 @@ class SketchMatcher:
         self.distance = default_distance(self.ts) if distance is None else distance
         self.angle_deg = angle_deg
         _check_settings(self.distance, angle_deg)
+        self._radius = self.distance / 2
         self._graph: _Graph | None = None
         self._rule: _Resampler | None = None
-        self._start = 0
-        self._values: np.ndarray | list[float] = []
+        self._start = self._end = 0
+        self._values: _Pairs = []
+        """The DP after the stepped samples."""
         self._rows: list[object] = []
-        self._latest: np.ndarray | None = None
-        self._pending: tuple[np.ndarray | list[float], object] | None = None
+        self._inner: list[tuple[float, float]] = []
+        """The stepped samples: the kept points after the leading ones near q_start."""
+        self._near: dict[int, tuple[int, _Pairs]] = {}
+        """For each node within d_m/2 of the last stepped sample: how many stepped samples come
+        before its run of samples within d_m/2, and the DP after them."""
+        self._latest: tuple[float, float] | None = None
+        self._pending: tuple[_Pairs, object] | None = None
+        """The DP step of the latest point when it is a sample of its own and not kept."""
         self._count = 0
         self._cached: Match | SketchError | None = None
 
@@ -674,22 +810,27 @@ class SketchMatcher:
         p = np.asarray(point, dtype=float).reshape(-1)
         if p.shape != (2,) or not np.isfinite(p).all():
             raise SketchError("sketch", f"points[{self._count}]", f"expected a finite [x, y] point, got {point!r}")
+        gaps = np.hypot(self.ts.pos[:, 0] - p[0], self.ts.pos[:, 1] - p[1])
         if self._graph is None or self._rule is None:
             self._rule = _Resampler(p, float(self.distance), float(self.angle_deg))
-            self._start = nearest_node(self.ts, p)
+            self._start = int(np.argmin(gaps))
             self._graph = _Graph(self.ts, self._start)
             self._values = _start_values(self._graph)
             kept = True
         else:
             kept = self._rule.offer(p)
-        step = next(_steps(self._graph, self._values, p.reshape(1, 2)))
-        if kept:
-            self._values, row = step
+        self._end = int(np.argmin(gaps))
+        self._pending = None
+        leading = not self._inner and gaps[self._start] <= self._radius
+        if kept and not leading:
+            self._near = {q: self._near.get(q, (len(self._rows), self._values))
+                          for q in np.flatnonzero(gaps <= self._radius).tolist()}
+            self._values, row = next(_steps(self._graph, self._values, p.reshape(1, 2)))
             self._rows.append(row)
-            self._pending = None
-        else:
-            self._pending = step
-        self._latest = p
+            self._inner.append((float(p[0]), float(p[1])))
+        elif not kept and not leading and gaps[self._end] > self._radius:
+            self._pending = next(_steps(self._graph, self._values, p.reshape(1, 2)))
+        self._latest = (float(p[0]), float(p[1]))
         self._count += 1
         self._cached = None
 
@@ -710,18 +851,18 @@ class SketchMatcher:
             return None
 
     def _compute(self) -> Match | SketchError:
-        if self._count < 2 or self._graph is None or self._rule is None or self._latest is None:
+        if self._count < 2 or self._graph is None or self._latest is None:
             return SketchError(
                 "sketch", "points", f"a sketch needs at least 2 points, got {self._count}: drag from one node to another"
             )
-        graph, ts = self._graph, self.ts
-        end = nearest_node(ts, self._latest)
-        values, rows, inner = self._values, self._rows, list(self._rule.kept)
+        graph, ts, end = self._graph, self.ts, self._end
         if self._pending is not None:
             values, row = self._pending
-            rows = rows + [row]
-            inner.append(tuple(self._latest.tolist()))
-        samples = np.vstack([ts.pos[self._start], np.array(inner), ts.pos[end]])
+            rows, inner = self._rows + [row], self._inner + [self._latest]
+        else:
+            count, values = self._near.get(end, (len(self._rows), self._values))
+            rows, inner = self._rows[:count], self._inner[:count]
+        samples = np.vstack([ts.pos[self._start], np.array(inner).reshape(-1, 2), ts.pos[end]])
         value, final, previous = _finish(graph, values, end, ts.pos[end])
         if not math.isfinite(value):
             return _no_walk(ts, self._start, end, len(samples))
