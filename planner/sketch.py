@@ -1,15 +1,17 @@
 """Sketch matching: resampling, CWPD and the Best Matching Path (report §"Sketch Path").
 
 A user drags a stroke ``p^u`` over the map. It is resampled (algorithms.md §4), framed by the
-positions of the roadmap nodes nearest to its ends (``q_start``, ``q_end``) into ``p^0``, and
-matched to the walk of the same length that follows it best (the BMP, algorithms.md §5):
+positions of the roadmap nodes nearest to its ends (``q_start``, ``q_end``) into ``p^0``
+(``frame``: kept points within d_m/2 of an end node give way to it), and matched to the walk
+of the same length that follows it best (the BMP, algorithms.md §5):
 
 - ``cwpd(ts, samples, walk)``: the Component-Wise Path Distance of a given walk (Eq. 1).
-- ``best_matching_path(ts, samples, start, end)``: the walk of minimal CWPD. The default,
-  ``method="exact"``, is a dynamic program over the states (current node, last node left),
-  i.e. one state per directed edge plus "resting at q_start"; ``method="paper"`` keeps
-  one walk per node as the report's Alg. 1–2 do (not exact; kept to show the difference).
-- ``match_sketch(ts, points)``: nearest end nodes, resampling and matching in one call.
+- ``best_matching_path(ts, samples, start, end)``: the walk of minimal CWPD, and among those
+  the one of fewest moves. The default, ``method="exact"``, is a dynamic program over the
+  states (current node, last node left), i.e. one state per directed edge plus "resting at
+  q_start"; ``method="paper"`` keeps one walk per node as the report's Alg. 1–2 do (not
+  exact; kept to show the difference).
+- ``match_sketch(ts, points)``: nearest end nodes, resampling, framing and matching in one call.
 - ``SketchMatcher``: the same, one raw point at a time, for live feedback while drawing.
 
 >>> from planner.roadmap import Roadmap
@@ -44,11 +46,21 @@ in plain Python: at the report's size (6 nodes) numpy's per-call overhead costs 
 arithmetic."""
 COST_STEP = 2.0**-30
 """The DP rounds each sample's distance to a multiple of this (about a nanometre, in metres):
-sums of such distances below 2**23 m are exact, so equal CWPDs compare equal whatever order
-they are added in and the lexicographic order (CWPD, moves) is well defined; and the last-bit
-noise of the projection (a sample on a segment costing 2e-16) does not split a tie."""
+sums of such distances are exact, so equal CWPDs compare equal whatever order they are added
+in and the lexicographic order (CWPD, moves) is well defined; and the last-bit noise of the
+projection (a sample on a segment costing 2e-16) does not split a tie."""
 _ROUNDER = COST_STEP * 2.0**52
 """Adding and subtracting it rounds a distance below 2**22 m to a multiple of ``COST_STEP``."""
+MOVE_BITS = 16
+"""The DP keeps a walk's (CWPD, moves) as one integer key, ``CWPD / COST_STEP * 2**MOVE_BITS +
+moves``: integer order is the lexicographic order, and extending a walk adds the sample's cost
+key (and 1 for a move)."""
+MAX_SAMPLES = 1 << MOVE_BITS
+"""At most this many samples (so a walk has fewer than ``2**MOVE_BITS`` moves)."""
+UNREACHED = 1 << 61
+"""The key of a state no walk reaches; costs are capped at it, so int64 sums do not overflow.
+It stands for a CWPD of 2**15 m (32 km): a walk whose CWPD reaches it is not matched."""
+_KEY_SCALE = 2.0**MOVE_BITS / COST_STEP
 CHUNK_CELLS = 1 << 14
 """Segment distances are computed for about this many (sample, segment) pairs at a time: a
 block that stays in the CPU cache (bigger blocks were several times slower per sample)."""
@@ -213,9 +225,16 @@ def resample(points: Sequence[Sequence[float]] | np.ndarray, distance: float,
     return np.array(rule.kept + [tuple(array[-1])], dtype=float)
 
 
+def _gaps(x: float | np.ndarray, y: float | np.ndarray, px: float | np.ndarray, py: float | np.ndarray) -> np.ndarray:
+    """Distances from (x, y) to (px, py), elementwise: one formula for every "nearest node" and
+    "within d_m/2" test, so that batch and incremental matching decide them alike (and five
+    times faster than ``np.hypot``)."""
+    return np.sqrt((x - px) ** 2 + (y - py) ** 2)
+
+
 def nearest_node(ts: TransitionSystem, point: Sequence[float] | np.ndarray) -> int:
     """The index of the node nearest to ``point`` (the first such node on ties)."""
-    return int(np.argmin(np.hypot(ts.pos[:, 0] - point[0], ts.pos[:, 1] - point[1])))
+    return int(np.argmin(_gaps(ts.pos[:, 0], ts.pos[:, 1], point[0], point[1])))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -317,11 +336,10 @@ class _Graph:
             self.moving_column = self.column_flat[m:]
             cells = (k - 1) * m
             self._row = [np.empty(e + 1) for _ in range(4)]
-            self._cells = np.empty(cells)
-            self._flags = [np.empty(cells, dtype=bool) for _ in range(3)]
-            self._mins = np.empty(m + 1)
-            self._fewest = np.empty(m + 1, dtype=np.int32)
-            self._counts = np.empty(cells, dtype=np.int32)
+            self._keys = np.empty(e + 1, dtype=np.int64)
+            self._cells = np.empty(cells, dtype=np.int64)
+            self._flags = np.empty(cells, dtype=bool)
+            self._mins = np.empty(m + 1, dtype=np.int64)
 
     def states_at(self, v: int) -> range:
         """The used states at node ``v``, slot 0 first."""
@@ -358,6 +376,14 @@ class _Graph:
         for first in range(0, len(samples), rows):
             yield from self.costs(samples[first : first + rows])
 
+    def cost_keys(self, cost: np.ndarray) -> np.ndarray:
+        """A row of ``costs`` as DP keys (``MOVE_BITS``), capped at ``UNREACHED``, in a buffer."""
+        scaled = self._row[3]
+        np.multiply(cost, _KEY_SCALE, out=scaled)
+        np.minimum(scaled, UNREACHED, out=scaled)
+        np.copyto(self._keys, scaled, casting="unsafe")
+        return self._keys
+
     def _cost_row(self, px: float, py: float) -> np.ndarray:
         """``costs`` of one sample, in preallocated buffers (the same arithmetic)."""
         rx, ry, t, tmp = self._row
@@ -386,141 +412,124 @@ class _Graph:
 #
 # It minimises (CWPD, moves) lexicographically: among walks of equal CWPD the one with fewer
 # moves wins, so a stroke that rests on a node is matched by waiting there, not by an
-# out-and-back of the same CWPD. Each state carries a value (the CWPD so far) and a move count.
-# A state at (slot k ≥ 1, node v) coming from u either waits (keeps its pair) or is entered
-# from the best state at u (the least pair, ties to the lowest slot) with one more move;
-# waiting wins ties. A resting state can only wait. Then every state pays the distance from
-# the sample to its segment. The plain-Python version (small graphs: a list of (value, moves)
-# pairs) and the numpy version (two arrays) do the same arithmetic with the same ties, so they
+# out-and-back of the same CWPD. Each state holds the key (``MOVE_BITS``) of its best walk so
+# far. A state at (slot k ≥ 1, node v) coming from u either waits (keeps its key) or is
+# entered from the best state at u (the least key, ties to the lowest slot) with one more
+# move; waiting wins ties. A resting state can only wait. Then every state adds the key of the
+# distance from the sample to its segment. The plain-Python version (small graphs: a list of
+# keys over the grid) and the numpy version do the same arithmetic with the same ties, so they
 # return the same walk.
 
-MOVES_OFF = np.int32(1 << 30)
-"""Added to the move count of the states without their node's least value, so that the least
-count among the states of least value is one reduction (counts stay far below 2**30)."""
-UNREACHED = (math.inf, 0)
-"""The pair of a state no walk has reached."""
-_Pairs = list[tuple[float, int]] | tuple[np.ndarray, np.ndarray, float]
-"""The DP's (value, moves) per state. Small graphs: a list of pairs over the grid. Numpy: the
-values and moves of slots 1…K-1 (state ``s`` at index ``s - M``), and the value of resting at
-the start (which has no moves)."""
+_Keys = list[int] | tuple[np.ndarray, int]
+"""The DP's key per state. Small graphs: a list over the grid. Numpy: an int64 array over
+slots 1…K-1 (state ``s`` at index ``s - M``), and the key of resting at the start."""
 
 
-def _start_values(graph: _Graph) -> _Pairs:
+def _cwpd_of(key: int) -> float:
+    return (key >> MOVE_BITS) * COST_STEP
+
+
+def _start_values(graph: _Graph) -> _Keys:
     """Before any move only the resting state at the start is reached, at cost 0 (sample 0)."""
     if graph.small:
-        values = [UNREACHED] * (graph.k * graph.m)
-        values[graph.start] = (0.0, 0)
-        return values
-    cells = (graph.k - 1) * graph.m
-    return np.full(cells, np.inf), np.zeros(cells, dtype=np.int32), 0.0
+        keys = [UNREACHED] * (graph.k * graph.m)
+        keys[graph.start] = 0
+        return keys
+    return np.full((graph.k - 1) * graph.m, UNREACHED, dtype=np.int64), 0
 
 
-def _exact_step(graph: _Graph, pairs: tuple[np.ndarray, np.ndarray, float],
-                cost: np.ndarray) -> tuple[tuple[np.ndarray, np.ndarray, float], tuple[bytes, bytes, bool]]:
-    """One sample on the numpy layout: the new pairs and back-pointers: ``waited`` bits per
-    state, ``ties`` bits per state (set where the state has its node's least pair), and
-    whether resting at the start was the least pair there."""
-    values, moves, rest = pairs
+def _exact_step(graph: _Graph, keys: tuple[np.ndarray, int],
+                cost: np.ndarray) -> tuple[tuple[np.ndarray, int], tuple[bytes, bytes, bool]]:
+    """One sample on the numpy layout (``cost``: the sample's cost keys): the new keys and
+    back-pointers: ``waited`` bits per state, ``ties`` bits per state (set where the state has
+    its node's least key), and whether resting at the start had the least key there."""
+    values, rest = keys
     k, m, start = graph.k - 1, graph.m, graph.start
-    flags, equal, fewer = graph._flags
-    mins, fewest, counts = graph._mins, graph._fewest, graph._counts
-    mins[-1], fewest[-1] = np.inf, 0
-    np.minimum.reduce(values.reshape(k, m), axis=0, out=mins[:-1], initial=np.inf)
-    np.not_equal(values.reshape(k, m), mins[:-1], out=flags.reshape(k, m))
-    np.multiply(flags, MOVES_OFF, out=counts)
-    counts += moves
-    np.minimum.reduce(counts.reshape(k, m), axis=0, out=fewest[:-1], initial=MOVES_OFF)
-    ties = np.packbits(np.equal(counts.reshape(k, m), fewest[:-1], out=flags.reshape(k, m)),
+    mins, flags = graph._mins, graph._flags
+    mins[-1] = UNREACHED
+    np.minimum.reduce(values.reshape(k, m), axis=0, out=mins[:-1], initial=UNREACHED)
+    ties = np.packbits(np.equal(values.reshape(k, m), mins[:-1], out=flags.reshape(k, m)),
                        bitorder="little").tobytes()
     rested = bool(rest <= mins[start])
     if rested:
-        mins[start], fewest[start] = rest, 0
-    fewest += 1
+        mins[start] = rest
+    mins += 1
     new = np.take(mins, graph.moving_left, mode="clip")
-    new_moves = np.take(fewest, graph.moving_left, mode="clip")
-    waited = np.less(values, new, out=flags)
-    np.equal(values, new, out=equal)
-    equal &= np.less_equal(moves, new_moves, out=fewer)
-    waited |= equal
+    waited = np.packbits(np.less_equal(values, new, out=flags), bitorder="little").tobytes()
     np.minimum(values, new, out=new)
-    np.copyto(new_moves, moves, where=waited)
     new += np.take(cost, graph.moving_column, out=graph._cells, mode="clip")
-    bits = np.packbits(waited, bitorder="little").tobytes()
-    return (new, new_moves, rest + float(cost[graph.e])), (bits, ties, rested)
+    np.minimum(new, UNREACHED, out=new)
+    return (new, min(rest + int(cost[graph.e]), UNREACHED)), (waited, ties, rested)
 
 
-def _exact_step_small(graph: _Graph, values: list[tuple[float, int]], cost: list[float]) -> list[tuple[float, int]]:
-    """One sample on a list of pairs (the back-pointers are recomputed from ``values`` later)."""
-    best = [min(values[column]) for column in graph.columns]
-    new = [UNREACHED] * len(values)
+def _exact_step_small(graph: _Graph, keys: list[int], cost: list[int]) -> list[int]:
+    """One sample on a list of keys (the back-pointers are recomputed from ``keys`` later)."""
+    enter = [min(keys[column]) + 1 for column in graph.columns]
+    new = [UNREACHED] * len(keys)
     for st, u, c in graph.moving:
-        pair = values[st]
-        low, moves = best[u]
-        if low < pair[0] or (low == pair[0] and moves + 1 < pair[1]):
-            new[st] = (low + cost[c], moves + 1)
-        else:
-            new[st] = (pair[0] + cost[c], pair[1])
-    low, moves = values[graph.start]
-    new[graph.start] = (low + cost[graph.e], moves)
+        key = keys[st]
+        if enter[u] < key:
+            key = enter[u]
+        new[st] = key + cost[c]
+    new[graph.start] = keys[graph.start] + cost[graph.e]
     return new
 
 
-def _pair(graph: _Graph, values: _Pairs, state: int) -> tuple[float, int]:
-    if isinstance(values, list):
-        return values[state]
+def _key(graph: _Graph, keys: _Keys, state: int) -> int:
+    if isinstance(keys, list):
+        return keys[state]
     if state < graph.m:
-        return (values[2], 0) if state == graph.start else UNREACHED
-    return float(values[0][state - graph.m]), int(values[1][state - graph.m])
+        return keys[1] if state == graph.start else UNREACHED
+    return int(keys[0][state - graph.m])
 
 
-def _best_state(graph: _Graph, values: _Pairs, u: int) -> tuple[tuple[float, int], int]:
-    """(least pair, state) among the states at node ``u``; ties to the lowest slot."""
-    if isinstance(values, list):
-        column = values[u :: graph.m]
+def _best_state(graph: _Graph, keys: _Keys, u: int) -> tuple[int, int]:
+    """(least key, state) among the states at node ``u``; ties to the lowest slot."""
+    if isinstance(keys, list):
+        column = keys[u :: graph.m]
     else:
-        moving = zip(values[0][u :: graph.m].tolist(), values[1][u :: graph.m].tolist())
-        column = [_pair(graph, values, u), *moving]
+        column = [_key(graph, keys, u), *keys[0][u :: graph.m].tolist()]
     low = min(column)
     return low, column.index(low) * graph.m + u
 
 
-def _previous_small(graph: _Graph, values: list[tuple[float, int]], state: int) -> int:
-    """The state before ``state``, from the pairs of the previous sample."""
+def _previous_small(graph: _Graph, keys: list[int], state: int) -> int:
+    """The state before ``state``, from the keys of the previous sample."""
     u = graph.left_list[state]
     if u == graph.m:
         return state
-    (low, moves), arg = _best_state(graph, values, u)
-    return state if values[state] <= (low, moves + 1) else arg
+    low, arg = _best_state(graph, keys, u)
+    return state if keys[state] <= low + 1 else arg
 
 
-def _steps(graph: _Graph, values: _Pairs, samples: np.ndarray) -> Iterator[tuple[object, object]]:
-    """The exact DP over ``samples``: yield (pairs, row) after each one. A row is what
-    backtracking needs: the previous pairs (small graphs) or the back-pointers (numpy)."""
+def _steps(graph: _Graph, keys: _Keys, samples: np.ndarray) -> Iterator[tuple[object, object]]:
+    """The exact DP over ``samples``: yield (keys, row) after each one. A row is what
+    backtracking needs: the previous keys (small graphs) or the back-pointers (numpy)."""
     if graph.small:
-        for cost in graph.costs(samples).tolist():
-            row, values = values, _exact_step_small(graph, values, cost)
-            yield values, row
+        costs = np.minimum(graph.costs(samples) * _KEY_SCALE, UNREACHED).astype(np.int64)
+        for cost in costs.tolist():
+            row, keys = keys, _exact_step_small(graph, keys, cost)
+            yield keys, row
     else:
         for cost in graph.cost_rows(samples):
-            values, row = _exact_step(graph, values, cost)
-            yield values, row
+            keys, row = _exact_step(graph, keys, graph.cost_keys(cost))
+            yield keys, row
 
 
-def _finish(graph: _Graph, values: _Pairs, end: int, sample: np.ndarray) -> tuple[float, int, int]:
-    """The last sample, for the states at ``end`` only: (value, final state, its predecessor)."""
+def _finish(graph: _Graph, keys: _Keys, end: int, sample: np.ndarray) -> tuple[int, int, int]:
+    """The last sample, for the states at ``end`` only: (key, final state, its predecessor)."""
     states = graph.states_at(end)
-    cost = graph.costs(sample.reshape(1, 2), [graph.column_list[st] for st in states])[0].tolist()
-    best, result = UNREACHED, (math.inf, end, end)
-    for st, c in zip(states, cost):
-        previous, pair = st, _pair(graph, values, st)
+    costs = graph.costs(sample.reshape(1, 2), [graph.column_list[st] for st in states])[0]
+    result = (UNREACHED, end, end)
+    for st, c in zip(states, np.minimum(costs * _KEY_SCALE, UNREACHED).astype(np.int64).tolist()):
+        previous, key = st, _key(graph, keys, st)
         u = graph.left_list[st]
         if u != graph.m:
-            (low, moves), arg = _best_state(graph, values, u)
-            if (low, moves + 1) < pair:
-                previous, pair = arg, (low, moves + 1)
-        pair = (pair[0] + c, pair[1])
-        if pair < best:
-            best, result = pair, (pair[0], st, previous)
+            low, arg = _best_state(graph, keys, u)
+            if low + 1 < key:
+                previous, key = arg, low + 1
+        if key + c < result[0]:
+            result = (key + c, st, previous)
     return result
 
 
@@ -552,14 +561,14 @@ def _walk_back(graph: _Graph, final: int, previous: int, rows: Sequence[object])
 
 def _exact(graph: _Graph, samples: np.ndarray, end: int) -> tuple[float, list[int]]:
     """The BMP by the exact DP: (its CWPD, its node indices), or (inf, []) if there is none."""
-    values = _start_values(graph)
+    keys = _start_values(graph)
     rows = []
-    for values, row in _steps(graph, values, samples[1:-1]):
+    for keys, row in _steps(graph, keys, samples[1:-1]):
         rows.append(row)
-    value, final, previous = _finish(graph, values, end, samples[-1])
-    if not math.isfinite(value):
-        return value, []
-    return value, _walk_back(graph, final, previous, rows)
+    key, final, previous = _finish(graph, keys, end, samples[-1])
+    if key >= UNREACHED:
+        return math.inf, []
+    return _cwpd_of(key), _walk_back(graph, final, previous, rows)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -667,16 +676,30 @@ def _no_walk(ts: TransitionSystem, start: int, end: int, n: int) -> SketchError:
             "sketch", f"end node {b}",
             f"no roadmap path joins {a} to {b}: end the stroke near a node connected to {a}, or add edges in Roadmap mode",
         )
+    if hops >= n:
+        return SketchError(
+            "sketch", f"{n} samples",
+            f"the stroke is too short: going from {a} to {b} takes {hops} moves on the roadmap but {n} samples "
+            f"allow only {n - 1}; draw a longer stroke, or lower the sample spacing",
+        )
     return SketchError(
         "sketch", f"{n} samples",
-        f"the stroke is too short: going from {a} to {b} takes {hops} moves on the roadmap but {n} samples "
-        f"allow only {n - 1}; draw a longer stroke, or lower the sample spacing",
+        f"every walk from {a} to {b} has a CWPD over {_cwpd_of(UNREACHED):,.0f} m: draw the stroke along the roadmap",
+    )
+
+
+def _too_many(n: int) -> SketchError:
+    return SketchError(
+        "sketch", f"{n} samples",
+        f"at most {MAX_SAMPLES:,} samples can be matched: draw a shorter stroke, or raise the sample spacing",
     )
 
 
 def _match(ts: TransitionSystem, samples: np.ndarray, start: int, end: int, method: str) -> Match:
     if method not in METHODS:
         raise SketchError("sketch", "method", f"unknown method {method!r}: use 'exact' or 'paper'")
+    if len(samples) > MAX_SAMPLES:
+        raise _too_many(len(samples))
     value, walk = METHODS[method](_Graph(ts, start), samples, end)
     if not walk:
         raise _no_walk(ts, start, end, len(samples))
@@ -697,8 +720,10 @@ def best_matching_path(roadmap: Roadmap | TransitionSystem, samples: Sequence[Se
 
     ``samples`` is p^0 (its first and last points are normally the positions of ``start`` and
     ``end``). ``method="exact"``: the dynamic program over (node, last node left), O(N·E) time
-    and O(N·M) back-pointers (algorithms.md §5). ``method="paper"``: the report's Alg. 1–2.
-    ``SketchError`` if no walk of that length joins the two nodes.
+    and O(N·E) bits of back-pointers (algorithms.md §5); of the walks of least CWPD (each
+    sample's distance rounded to ``COST_STEP``) it returns one with the fewest moves.
+    ``method="paper"``: the report's Alg. 1–2. ``SketchError`` if no walk of that length joins
+    the two nodes.
 
     >>> from planner.roadmap import Roadmap
     >>> rm = Roadmap.model_validate({"nodes": [{"id": "a", "x": 0, "y": 0}, {"id": "b", "x": 2, "y": 0}],
@@ -726,8 +751,8 @@ def frame(ts: TransitionSystem, kept: np.ndarray, start: int, end: int, distance
     [[0.0, 0.0], [0.6, 0.0], [1.2, 0.0], [2.0, 0.0]]
     """
     radius = distance / 2
-    near_start = np.hypot(ts.pos[start, 0] - kept[:, 0], ts.pos[start, 1] - kept[:, 1]) <= radius
-    near_end = np.hypot(ts.pos[end, 0] - kept[:, 0], ts.pos[end, 1] - kept[:, 1]) <= radius
+    near_start = _gaps(ts.pos[start, 0], ts.pos[start, 1], kept[:, 0], kept[:, 1]) <= radius
+    near_end = _gaps(ts.pos[end, 0], ts.pos[end, 1], kept[:, 0], kept[:, 1]) <= radius
     first, last = 0, len(kept)
     while first < last and near_start[first]:
         first += 1
@@ -786,16 +811,16 @@ class SketchMatcher:
         self._graph: _Graph | None = None
         self._rule: _Resampler | None = None
         self._start = self._end = 0
-        self._values: _Pairs = []
+        self._values: _Keys = []
         """The DP after the stepped samples."""
         self._rows: list[object] = []
         self._inner: list[tuple[float, float]] = []
         """The stepped samples: the kept points after the leading ones near q_start."""
-        self._near: dict[int, tuple[int, _Pairs]] = {}
+        self._near: dict[int, tuple[int, _Keys]] = {}
         """For each node within d_m/2 of the last stepped sample: how many stepped samples come
         before its run of samples within d_m/2, and the DP after them."""
         self._latest: tuple[float, float] | None = None
-        self._pending: tuple[_Pairs, object] | None = None
+        self._pending: tuple[_Keys, object] | None = None
         """The DP step of the latest point when it is a sample of its own and not kept."""
         self._count = 0
         self._cached: Match | SketchError | None = None
@@ -810,25 +835,25 @@ class SketchMatcher:
         p = np.asarray(point, dtype=float).reshape(-1)
         if p.shape != (2,) or not np.isfinite(p).all():
             raise SketchError("sketch", f"points[{self._count}]", f"expected a finite [x, y] point, got {point!r}")
-        gaps = np.hypot(self.ts.pos[:, 0] - p[0], self.ts.pos[:, 1] - p[1])
+        away = _gaps(self.ts.pos[:, 0], self.ts.pos[:, 1], p[0], p[1])
         if self._graph is None or self._rule is None:
             self._rule = _Resampler(p, float(self.distance), float(self.angle_deg))
-            self._start = int(np.argmin(gaps))
+            self._start = int(np.argmin(away))
             self._graph = _Graph(self.ts, self._start)
             self._values = _start_values(self._graph)
             kept = True
         else:
             kept = self._rule.offer(p)
-        self._end = int(np.argmin(gaps))
+        self._end = int(np.argmin(away))
         self._pending = None
-        leading = not self._inner and gaps[self._start] <= self._radius
+        leading = not self._inner and away[self._start] <= self._radius
         if kept and not leading:
             self._near = {q: self._near.get(q, (len(self._rows), self._values))
-                          for q in np.flatnonzero(gaps <= self._radius).tolist()}
+                          for q in np.flatnonzero(away <= self._radius).tolist()}
             self._values, row = next(_steps(self._graph, self._values, p.reshape(1, 2)))
             self._rows.append(row)
             self._inner.append((float(p[0]), float(p[1])))
-        elif not kept and not leading and gaps[self._end] > self._radius:
+        elif not kept and not leading and away[self._end] > self._radius:
             self._pending = next(_steps(self._graph, self._values, p.reshape(1, 2)))
         self._latest = (float(p[0]), float(p[1]))
         self._count += 1
@@ -863,7 +888,10 @@ class SketchMatcher:
             count, values = self._near.get(end, (len(self._rows), self._values))
             rows, inner = self._rows[:count], self._inner[:count]
         samples = np.vstack([ts.pos[self._start], np.array(inner).reshape(-1, 2), ts.pos[end]])
-        value, final, previous = _finish(graph, values, end, ts.pos[end])
-        if not math.isfinite(value):
+        if len(samples) > MAX_SAMPLES:
+            return _too_many(len(samples))
+        key, final, previous = _finish(graph, values, end, ts.pos[end])
+        if key >= UNREACHED:
             return _no_walk(ts, self._start, end, len(samples))
-        return _make_match(ts, _walk_back(graph, final, previous, rows), value, samples, self._start, end, "exact")
+        walk = _walk_back(graph, final, previous, rows)
+        return _make_match(ts, walk, _cwpd_of(key), samples, self._start, end, "exact")

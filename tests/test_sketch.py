@@ -342,6 +342,19 @@ def test_infeasible_stroke_says_draw_longer():
         best_matching_path(rm, [(0, 0), (1.5, 0), (3, 0)], "q0", "q3")
 
 
+@pytest.mark.parametrize("small", [48, -1])
+def test_limits_of_the_integer_keys(small, monkeypatch):
+    """CWPDs of 2**15 m and more, or more than 2**16 samples, are refused with a message."""
+    monkeypatch.setattr(sketch, "SMALL_STATES", small)
+    rm = make_roadmap([(0, 0), (1, 0)], [(0, 1)])
+    far = [(0, 0), (5e4, 0), (0, 0)]
+    with pytest.raises(SketchError, match="every walk from q0 to q0 has a CWPD over 32,768 m"):
+        best_matching_path(rm, far, "q0", "q0")
+    assert best_matching_path(rm, [(0, 0), (3e4, 0), (0, 0)], "q0", "q0").cwpd == pytest.approx(3e4 - 1)
+    with pytest.raises(SketchError, match="at most 65,536 samples"):
+        best_matching_path(rm, np.zeros((sketch.MAX_SAMPLES + 1, 2)), "q0", "q0")
+
+
 def test_disconnected_end_says_so():
     rm = make_roadmap([(0, 0), (1, 0), (5, 5)], [(0, 1)])
     with pytest.raises(SketchError, match="no roadmap path joins q0 to q2"):
