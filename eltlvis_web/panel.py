@@ -276,12 +276,8 @@ class Panel:
             if name is not None:
                 _set(self.map_pick, value=name)
             if s.map is not None:
-                edges = [self._edge_len(e) for e in st.roadmap.edges]
+                edges = [w for _, _, w in st.roadmap.graph().edges(data="weight")]
                 _set(self.spacing, value=round(max(0.1, float(np.median(edges))) if edges else max(0.1, min(s.map.size_m) / 6), 2))
-
-    def _edge_len(self, edge: Any) -> float:
-        rm = self.session.state.roadmap
-        return rm.weight(edge.u, edge.v)
 
     def _refresh_node(self) -> None:
         st = self.session.state

@@ -12,8 +12,9 @@ nodes as instanced discs and their 1,984 edges as line segments took 90 + 85 ms 
 (measured in docs/interface.md). Roadmap nodes are therefore one point cloud (round points,
 one colour each; clicks and drags on them are hit-tested by the session in metres) and roadmap
 edges one flat mesh of quads (:func:`band`), a few milliseconds each. The small overlays
-(LTLvis graph, robot) stay batched discs with spare capacity, so the graph's drag callbacks
-survive edits.
+(LTLvis graph, robot, the plan's wait ring) stay batched discs with a little spare capacity, so
+the graph's drag callbacks survive edits; an empty one is hidden, because even unused
+instances are drawn.
 
 The pure helpers (:func:`disc`, :func:`band`, :func:`segments`, :func:`polyline`,
 :func:`plan_walks`) build arrays and are tested without a server.
@@ -59,7 +60,10 @@ LEVEL = {
 }
 """Height of each layer above the map (metres): later layers are drawn over earlier ones."""
 
-MIN_CAPACITY = 64
+MIN_CAPACITY = 8
+"""Instances a batched disc mesh starts with. Every instance is drawn each frame, even at scale 0
+(about 0.04 ms each under software WebGL), so spare capacity is kept small and an empty mesh is
+hidden."""
 
 
 def disc(sides: int = 24) -> tuple[np.ndarray, np.ndarray]:
@@ -246,14 +250,8 @@ class SceneView:
             inst.handle.batched_positions = positions
             inst.handle.batched_scales = scales
             inst.handle.batched_colors = cols
+            inst.handle.visible = n > 0
         inst.count = n
-
-    def move_instance(self, name: str, index: int, x: float, y: float) -> None:
-        """Move one disc (a live drag preview)."""
-        inst = self.meshes[name]
-        positions = np.array(inst.handle.batched_positions, dtype=np.float32)
-        positions[index, :2] = (x, y)
-        inst.handle.batched_positions = positions
 
     # ------------------------------------------------------------------ lines, points, labels
 
