@@ -6,6 +6,9 @@ question (the most likely road sequence for a GPS trace, not a walk of one node 
 its row gives points per second and how many samples it matched. Install it into the venv by
 hand for this script (``pip install leuvenmapmatching``); it is not a project dependency.
 
+The last table counts strokes drawn exactly along a roadmap walk that are matched to exactly
+that walk (no out-and-back at the end), with and without ``frame``'s rule for p^0.
+
 Roadmaps: the bundled lab (the report's 6 nodes), and jittered square grids of 100 and 10,000
 nodes (the largest has 49,600 DP states). Strokes: a random walk on the roadmap, sampled evenly
 along its polyline with Gaussian noise of 0.15 edge lengths. Times: the best of repeated runs
@@ -20,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from planner.roadmap import Roadmap
-from planner.sketch import SketchMatcher, best_matching_path, match_sketch
+from planner.sketch import SketchMatcher, best_matching_path, match_sketch, nearest_node, resample
 from planner.ts import TransitionSystem
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -182,12 +185,49 @@ def quality_table(rng: np.random.Generator) -> None:
     print("\nalgorithms.md §5 (other random instances): worse in about 3.5 % of cases, up to 11 % more CWPD.\n")
 
 
+def stroke_along(ts: TransitionSystem, walk: list[int], per: int = 15) -> np.ndarray:
+    """Raw points exactly along the walk's polyline, ``per`` of them on each edge."""
+    a, b = ts.pos[walk[:-1]], ts.pos[walk[1:]]
+    t = np.linspace(0, 1, per, endpoint=False)[None, :, None]
+    return np.vstack([(a[:, None] + (b - a)[:, None] * t).reshape(-1, 2), ts.pos[walk[-1:]]])
+
+
+def artefact_table(rng: np.random.Generator) -> None:
+    """How often a stroke drawn exactly along a walk (then past its end node by up to d_m/2, in
+    a random direction) is matched to exactly that walk, with p^0 framed as match_sketch does
+    and with the kept points near the end nodes left in (algorithms.md §4 as written)."""
+    print("| roadmap | strokes | overshoot | matched to the walk | same, end points left in p^0 |")
+    print("|---|---|---|---|---|")
+    for name, rm in (("lab", Roadmap.load(LAB)), ("grid 10×10", grid_roadmap(10, rng))):
+        ts = TransitionSystem.from_roadmap(rm)
+        distance = float(np.median(ts.edge_w)) / 2
+        for overshoot in (0.0, 0.5):
+            framed = unframed = total = 0
+            while total < 500:
+                walk = random_walk(ts, rng, int(rng.integers(1, 8)))
+                if any(walk[i] == walk[i + 2] and walk[i + 1] == walk[i + 3] for i in range(len(walk) - 3)):
+                    continue  # a b a b: every sample lies on a-b, so a b is the better match
+                raw = stroke_along(ts, walk)
+                angle = rng.uniform(0, 2 * np.pi)
+                tail = raw[-1] + np.outer(np.linspace(0, 1, 5)[1:], [np.cos(angle), np.sin(angle)]) * overshoot * distance / 2
+                raw = np.vstack([raw, tail])
+                nodes = [ts.ids[q] for q in walk]
+                total += 1
+                framed += list(match_sketch(ts, raw, distance=distance).nodes) == nodes
+                start, end = nearest_node(ts, raw[0]), nearest_node(ts, raw[-1])
+                samples = np.vstack([ts.pos[start], resample(raw, distance), ts.pos[end]])
+                unframed += list(best_matching_path(ts, samples, ts.ids[start], ts.ids[end]).nodes) == nodes
+            print(f"| {name} | {total} | {overshoot:.1f} d_m/2 | {framed / total:.1%} | {unframed / total:.1%} |")
+    print("\nwalks of 1–7 moves (no a b a b); d_m = half the median edge length.\n")
+
+
 def main() -> None:
     rng = np.random.default_rng(2026)
     print(f"## Sketch matching, {time.strftime('%Y-%m-%d')}\n")
     speed_table(rng)
     incremental_table(rng)
     quality_table(rng)
+    artefact_table(rng)
 
 
 if __name__ == "__main__":

@@ -365,24 +365,24 @@ class _Graph:
         rx -= _ROUNDER
         return rx
 
-    def cost_rows(self, samples: np.ndarray) -> Iterator[np.ndarray]:
-        """``costs`` row by row, computed in blocks small enough to stay in cache. On a big
-        roadmap each row is computed into the same buffers: use it before taking the next."""
+    def cost_rows(self, samples: np.ndarray, keys: bool = False) -> Iterator[np.ndarray]:
+        """``costs`` row by row (as DP keys, ``_keys_of``, if ``keys``), computed in blocks small
+        enough to stay in cache. On a big roadmap each row is computed into the same buffers:
+        use it before taking the next."""
         rows = CHUNK_CELLS // (self.e + 1)
         if rows <= 1:
             for sample in samples:
-                yield self._cost_row(float(sample[0]), float(sample[1]))
+                cost = self._cost_row(float(sample[0]), float(sample[1]))
+                if keys:
+                    cost *= _KEY_SCALE
+                    np.minimum(cost, UNREACHED, out=cost)
+                    np.copyto(self._keys, cost, casting="unsafe")
+                    cost = self._keys
+                yield cost
             return
         for first in range(0, len(samples), rows):
-            yield from self.costs(samples[first : first + rows])
-
-    def cost_keys(self, cost: np.ndarray) -> np.ndarray:
-        """A row of ``costs`` as DP keys (``MOVE_BITS``), capped at ``UNREACHED``, in a buffer."""
-        scaled = self._row[3]
-        np.multiply(cost, _KEY_SCALE, out=scaled)
-        np.minimum(scaled, UNREACHED, out=scaled)
-        np.copyto(self._keys, scaled, casting="unsafe")
-        return self._keys
+            block = self.costs(samples[first : first + rows])
+            yield from _keys_of(block) if keys else block
 
     def _cost_row(self, px: float, py: float) -> np.ndarray:
         """``costs`` of one sample, in preallocated buffers (the same arithmetic)."""
@@ -427,6 +427,11 @@ slots 1…K-1 (state ``s`` at index ``s - M``), and the key of resting at the st
 
 def _cwpd_of(key: int) -> float:
     return (key >> MOVE_BITS) * COST_STEP
+
+
+def _keys_of(costs: np.ndarray) -> np.ndarray:
+    """The keys of distances (multiples of ``COST_STEP``, no moves), capped at ``UNREACHED``."""
+    return np.minimum(costs * _KEY_SCALE, UNREACHED).astype(np.int64)
 
 
 def _start_values(graph: _Graph) -> _Keys:
@@ -506,13 +511,12 @@ def _steps(graph: _Graph, keys: _Keys, samples: np.ndarray) -> Iterator[tuple[ob
     """The exact DP over ``samples``: yield (keys, row) after each one. A row is what
     backtracking needs: the previous keys (small graphs) or the back-pointers (numpy)."""
     if graph.small:
-        costs = np.minimum(graph.costs(samples) * _KEY_SCALE, UNREACHED).astype(np.int64)
-        for cost in costs.tolist():
+        for cost in _keys_of(graph.costs(samples)).tolist():
             row, keys = keys, _exact_step_small(graph, keys, cost)
             yield keys, row
     else:
-        for cost in graph.cost_rows(samples):
-            keys, row = _exact_step(graph, keys, graph.cost_keys(cost))
+        for cost in graph.cost_rows(samples, keys=True):
+            keys, row = _exact_step(graph, keys, cost)
             yield keys, row
 
 
@@ -521,7 +525,7 @@ def _finish(graph: _Graph, keys: _Keys, end: int, sample: np.ndarray) -> tuple[i
     states = graph.states_at(end)
     costs = graph.costs(sample.reshape(1, 2), [graph.column_list[st] for st in states])[0]
     result = (UNREACHED, end, end)
-    for st, c in zip(states, np.minimum(costs * _KEY_SCALE, UNREACHED).astype(np.int64).tolist()):
+    for st, c in zip(states, _keys_of(costs).tolist()):
         previous, key = st, _key(graph, keys, st)
         u = graph.left_list[st]
         if u != graph.m:
