@@ -399,8 +399,8 @@ def sketch_macros(
                 value, used = found
             else:
                 fallback = _cheapest_walk(product, reader, x, walk[-1])
-                if fallback is None:
-                    continue
+                if fallback is None or len(fallback) < 2:
+                    continue  # no walk, or none that moves: a step-less macro would be a fake cycle
                 value, used = aligned_cwpd(ts, samples, _collapse(fallback)), fallback
             ends, _ = reader.ends(state, used)
         penalty = 0.0 if kind == "drawn" else _length(ts, walk)

@@ -560,3 +560,20 @@ def test_a_lead_in_then_loop_sketch_is_driven_once_then_looped_when_the_mission_
         assert run[: len(drawn)] == drawn and every_round(plan, loop) and len(plan.suffix) == len(loop) - 1
         assert report.status == "followed"
         assert report.reason == f"driven once, then its loop {' '.join(loop)} every round"
+
+
+def test_a_fallback_that_does_not_move_adds_no_fake_cycle() -> None:
+    """The report's fallback from q6 to q6 is the empty walk: as a macro transition it would be a
+    cycle that reads nothing, and `G X a` would be "satisfied" by waiting at q6 (where a is false)."""
+    nodes = [("q0", 0, 1, ["a"]), ("q1", 0, 2, []), ("q6", 0, 0, [])]
+    roadmap = Roadmap.model_validate({
+        "nodes": [{"id": i, "x": x, "y": y, "props": p} for i, x, y, p in nodes],
+        "edges": [{"u": "q0", "v": "q1"}, {"u": "q0", "v": "q6"}], "start": "q6"})
+    stroke = match_sketch(TransitionSystem.from_roadmap(roadmap), [(0.0, 0.0), (0.0, 0.0)], distance=0.4)
+    closest = plan_with_sketches(roadmap, "G X a", [stroke], method="closest")
+    paper = plan_with_sketches(roadmap, "G X a", [stroke], method="paper")
+    for plan in (closest, paper):
+        check_run(roadmap, "G X a", plan)
+        assert (plan.prefix, plan.suffix) == (["q6"], ["q0"])
+    assert (closest.sketches[0].status, closest.sketches[0].used) == ("adjusted", ["q6", "q0"])
+    assert paper.sketches[0].status == "unused"
