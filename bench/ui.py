@@ -1,11 +1,20 @@
-"""Interface latency in headless Chromium: click → node visible, stroke release → BMP visible.
+"""Interface latency: click → node visible and stroke release → BMP visible (issue 10).
 
-For each case the mouse acts on the page (Playwright, Debian's /usr/bin/chromium, software
-WebGL, ``?fixedDpr=0.5``); the clock stops when the session has the result and the browser has
-then drawn two animation frames (so the scene update that the server sent with the result has
-been rendered). Goal (issue 10): under 100 ms on the lab map, under 300 ms on 1,000 nodes.
+Four roadmaps: the bundled lab (6 nodes) and office (20), an auto roadmap of the real warehouse
+map (``/work/shared/real-maps/warehouse.yaml``, about 180 nodes; skipped when that folder is
+absent) and a 32 x 32 grid (1,024 nodes, 1,984 edges). Goal: under 100 ms on the lab map and
+under 300 ms on 1,000 nodes.
 
-    .venv/bin/python bench/ui.py            # prints a markdown table
+Two tables. **Session model**: the intent alone (``Session``, no viser), then the intent with
+the viser binding drawing the change (a server with no browser), median of 20, with two
+sketches on the roadmap (every roadmap edit matches them again). **Browser**: headless
+Chromium (Debian's /usr/bin/chromium, Playwright, software WebGL, ``?fixedDpr=0.5``); the
+mouse acts on an idle page (0.6 s after the last update, so viser's 250 ms of follow-up frames
+are over) and the clock stops when the session has the result, the binding has sent the
+drawing, and the browser has then drawn two animation frames.
+
+    .venv/bin/python bench/ui.py               # both tables (about 4 minutes)
+    .venv/bin/python bench/ui.py --no-browser  # the session-model table only
 """
 
 from __future__ import annotations
@@ -17,24 +26,40 @@ import shutil
 import statistics
 import sys
 import tempfile
+import threading
 import time
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
+import networkx as nx
 import numpy as np
 import viser
 from PIL import Image
-from playwright.sync_api import sync_playwright
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from eltlvis_web.app import App  # noqa: E402
 from eltlvis_web.session import Session  # noqa: E402
+from planner.maps import load_map, save_roadmap  # noqa: E402
+from planner.maps.autoroadmap import auto_roadmap  # noqa: E402
 
+REAL_MAPS = Path("/work/shared/real-maps")
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage"]
-REPEATS = 8
+MODEL_REPEATS = 20
+BROWSER_REPEATS = 8
+STROKE_POINTS = 12
+IDLE = 0.6
 FRAMES = "() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))"
+
+
+@dataclass
+class Case:
+    name: str
+    map_path: Path
+    goal: int
 
 
 def grid_map(folder: Path, side: int = 32, spacing: float = 0.6) -> Path:
@@ -53,17 +78,141 @@ def grid_map(folder: Path, side: int = 32, spacing: float = 0.6) -> Path:
     return folder / "grid.yaml"
 
 
-def measure(map_path: Path, click_at: tuple[float, float], stroke: list[tuple[float, float]]) -> dict[str, list[float]]:
-    session = Session(map_path, autosave=False)
+def warehouse_map(folder: Path) -> Path | None:
+    """A copy of the real warehouse map with an auto roadmap saved beside it (None if absent)."""
+    source = REAL_MAPS / "warehouse.yaml"
+    if not source.exists():
+        return None
+    shutil.copy(source, folder / "warehouse.yaml")
+    shutil.copy(REAL_MAPS / "warehouse.pgm", folder / "warehouse.pgm")
+    occupancy = load_map(folder / "warehouse.yaml")
+    save_roadmap(auto_roadmap(occupancy).roadmap, occupancy)
+    return folder / "warehouse.yaml"
+
+
+def cases(folder: Path) -> list[Case]:
+    for name in ("lab", "office"):
+        shutil.copytree(ROOT / "maps" / name, folder / name)
+    out = [Case("lab (6 nodes)", folder / "lab" / "lab.yaml", 100), Case("office (20 nodes)", folder / "office" / "office.yaml", 100)]
+    warehouse = warehouse_map(folder)
+    if warehouse is not None:
+        out.append(Case("warehouse, auto roadmap", warehouse, 300))
+    else:
+        print(f"(warehouse skipped: {REAL_MAPS} is absent)", file=sys.stderr)
+    out.append(Case("grid (1,024 nodes)", grid_map(folder), 300))
+    return out
+
+
+def free_point(s: Session) -> tuple[float, float]:
+    """A point on the map, nearest its centre, that is on no node (1.6 node radii from every node)."""
+    x0, y0, x1, y1 = s.bounds
+    xy = np.array([(n.x, n.y) for n in s.state.roadmap.nodes])
+    best = None
+    for fx in np.linspace(0.1, 0.9, 41):
+        for fy in np.linspace(0.1, 0.9, 41):
+            p = np.array([x0 + fx * (x1 - x0), y0 + fy * (y1 - y0)])
+            if np.min(np.hypot(*(xy - p).T)) > 1.6 * s.node_radius:
+                d = math.hypot(fx - 0.5, fy - 0.5)
+                if best is None or d < best[0]:
+                    best = (d, (float(p[0]), float(p[1])))
+    assert best is not None, "no free point on the map"
+    return best[1]
+
+
+def stroke_for(s: Session, hops: int = 6) -> list[tuple[float, float]]:
+    """STROKE_POINTS points along a shortest roadmap path of about ``hops`` edges from the start."""
+    rm = s.state.roadmap
+    graph = rm.graph()
+    lengths = nx.single_source_shortest_path_length(graph, rm.start)
+    target = max(lengths, key=lambda q: (min(lengths[q], hops), -lengths[q]) if lengths[q] <= hops else (-1, 0))
+    path = [rm.node(q) for q in nx.shortest_path(graph, rm.start, target)]
+    cumulative = np.concatenate([[0.0], np.cumsum([math.hypot(b.x - a.x, b.y - a.y) for a, b in zip(path, path[1:])])])
+    out = []
+    for t in np.linspace(0.0, cumulative[-1], STROKE_POINTS):
+        k = min(int(np.searchsorted(cumulative, t, side="right")) - 1, len(path) - 2)
+        a, b = path[k], path[k + 1]
+        f = (t - cumulative[k]) / ((cumulative[k + 1] - cumulative[k]) or 1.0)
+        out.append((a.x + (b.x - a.x) * f, a.y + (b.y - a.y) * f))
+    return out
+
+
+def median_ms(action: Callable[[], object], undo: Callable[[], object] | None, repeats: int = MODEL_REPEATS) -> float:
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        action()
+        times.append((time.perf_counter() - start) * 1000)
+        if undo is not None:
+            undo()
+    return statistics.median(times)
+
+
+def model_row(case: Case, binding: bool) -> list[float]:
+    """Median ms of: click (new node), move node, toggle edge, stroke point, stroke release."""
+    s = Session(case.map_path, autosave=False)
+    server = app = None
+    if binding:
+        server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+        app = App(s, server)
+    stroke = stroke_for(s)
+    s.sketch([list(p) for p in stroke])
+    s.sketch([list(p) for p in reversed(stroke)])
+    s.set_mode("roadmap")
+    rm = s.state.roadmap
+    free = free_point(s)
+    a = rm.node(rm.start)
+    b = rm.node(next(iter(rm.graph()[a.id])))
+    far = next(n for n in reversed(rm.nodes) if n.id not in (a.id, b.id))
+    row = [median_ms(lambda: s.click(*free), s.undo)]
+    row.append(median_ms(lambda: s.move_node(a.id, a.x + 0.01, a.y), s.undo))
+    s.select(a.id)
+    row.append(median_ms(lambda: s.click(far.x, far.y), s.undo))  # a is selected: the click toggles a-far
+    s.set_mode("sketch")
+    times = []
+    for _ in range(MODEL_REPEATS // 4):
+        s.begin_stroke(*stroke[0])
+        for p in stroke[1:]:
+            start = time.perf_counter()
+            s.extend_stroke(*p)
+            times.append((time.perf_counter() - start) * 1000)
+        s.cancel_stroke()
+    row.append(statistics.median(times))
+    row.append(_release_ms(s, stroke))
+    if app is not None and server is not None:
+        app.close()
+        server.stop()
+    return row
+
+
+def _release_ms(s: Session, stroke: list[tuple[float, float]]) -> float:
+    times = []
+    for _ in range(MODEL_REPEATS // 2):
+        s.begin_stroke(*stroke[0])
+        for p in stroke[1:]:
+            s.extend_stroke(*p)
+        start = time.perf_counter()
+        s.end_stroke()
+        times.append((time.perf_counter() - start) * 1000)
+        s.undo()
+    return statistics.median(times)
+
+
+def browser_row(case: Case) -> dict[str, list[float]]:
+    from playwright.sync_api import sync_playwright
+
+    session = Session(case.map_path, autosave=False)
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     app = App(session, server)
+    drawn = threading.Event()
+    session.subscribe(lambda changed: drawn.set())  # after the binding's listener: the drawing is sent
+    click_at, stroke = free_point(session), stroke_for(session)
     out: dict[str, list[float]] = {"click": [], "stroke": []}
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=FLAGS)
         page = browser.new_page(viewport={"width": 1280, "height": 800})
         page.goto(f"http://127.0.0.1:{server.get_port()}/?fixedDpr=0.5")
         notice = page.locator(".mantine-Notification-root").filter(has_text="Software WebGL")
-        notice.wait_for(timeout=30000)
+        notice.wait_for(timeout=60000)
         notice.locator("button").first.click()
         while not server.get_clients():
             time.sleep(0.05)
@@ -79,34 +228,42 @@ def measure(map_path: Path, click_at: tuple[float, float], stroke: list[tuple[fl
             return (box["x"] + ((x - look[0]) / (t * camera.aspect) + 1) / 2 * box["width"],
                     box["y"] + (1 - (y - look[1]) / t) / 2 * box["height"])
 
-        for k in range(REPEATS):
-            session.set_mode("roadmap")
+        def idle() -> None:
             page.evaluate(FRAMES)
-            n = len(session.state.roadmap.nodes)
-            target = screen(*click_at)
+            time.sleep(IDLE)
+
+        def until(done: Callable[[], bool], what: str) -> None:
             start = time.perf_counter()
-            page.mouse.click(*target)
-            while len(session.state.roadmap.nodes) == n:
-                if time.perf_counter() - start > 10:
-                    raise SystemExit(f"{map_path.name}: the click at {click_at} added no node")
+            while not (done() and drawn.is_set()):
+                if time.perf_counter() - start > 20:
+                    raise SystemExit(f"{case.name}: {what}")
                 time.sleep(0.001)
+
+        for _ in range(BROWSER_REPEATS):
+            session.set_mode("roadmap")
+            page.mouse.move(*screen(*click_at))
+            idle()
+            n = len(session.state.roadmap.nodes)
+            drawn.clear()
+            start = time.perf_counter()
+            page.mouse.down()
+            page.mouse.up()
+            until(lambda: len(session.state.roadmap.nodes) == n + 1, f"the click at {click_at} added no node")
             page.evaluate(FRAMES)
             out["click"].append((time.perf_counter() - start) * 1000)
             session.undo()
 
             session.set_mode("sketch")
-            page.evaluate(FRAMES)
             page.mouse.move(*screen(*stroke[0]))
             page.mouse.down()
             for point in stroke[1:]:
                 page.mouse.move(*screen(*point))
+            idle()
             count = len(session.state.sketches)
+            drawn.clear()
             start = time.perf_counter()
             page.mouse.up()
-            while len(session.state.sketches) == count:
-                if time.perf_counter() - start > 10:
-                    raise SystemExit(f"{map_path.name}: the stroke made no sketch")
-                time.sleep(0.001)
+            until(lambda: len(session.state.sketches) == count + 1, "the stroke made no sketch")
             page.evaluate(FRAMES)
             out["stroke"].append((time.perf_counter() - start) * 1000)
             session.clear_sketches()
@@ -118,17 +275,27 @@ def measure(map_path: Path, click_at: tuple[float, float], stroke: list[tuple[fl
 
 def main() -> None:
     folder = Path(tempfile.mkdtemp())
-    shutil.copytree(ROOT / "maps" / "lab", folder / "lab")
-    cases = [
-        ("lab (6 nodes)", folder / "lab" / "lab.yaml", (0.9, 2.2), [(0.55, 0.4), (0.7, 0.7), (0.75, 0.95), (0.5, 1.6), (0.3, 2.0)], 100),
-        ("grid (1,024 nodes)", grid_map(folder), (3.3, 3.3), [(0.6 + 0.3 * i, 0.6 + 0.05 * i) for i in range(30)], 300),
-    ]
-    print("| case | click → node visible, ms (median / max) | stroke release → BMP visible, ms (median / max) | goal |")
+    all_cases = cases(folder)
+    print("Session model, median ms (two sketches on the roadmap):\n")
+    print("| case | nodes / edges | | click → node | move node | toggle edge | stroke point | stroke release |")
+    print("|---|---|---|---|---|---|---|---|")
+    for case in all_cases:
+        rm = Session(case.map_path, autosave=False).state.roadmap
+        for binding in (False, True):
+            row = model_row(case, binding)
+            label = "session + binding" if binding else "session"
+            size = f"{len(rm.nodes)} / {len(rm.edges)}" if not binding else ""
+            print(f"| {case.name if not binding else ''} | {size} | {label} | " + " | ".join(f"{v:.1f}" for v in row) + " |", flush=True)
+    if "--no-browser" in sys.argv[1:]:
+        return
+    print(f"\nBrowser, ms (median / max of {BROWSER_REPEATS}):\n")
+    print("| case | click → node visible | stroke release → BMP visible | goal |")
     print("|---|---|---|---|")
-    for name, path, click, stroke, goal in cases:
-        r = measure(path, click, stroke)
+    for case in all_cases:
+        r = browser_row(case)
         c, s = r["click"], r["stroke"]
-        print(f"| {name} | {statistics.median(c):.0f} / {max(c):.0f} | {statistics.median(s):.0f} / {max(s):.0f} | < {goal} |")
+        print(f"| {case.name} | {statistics.median(c):.0f} / {max(c):.0f} | {statistics.median(s):.0f} / {max(s):.0f} | < {case.goal} |", flush=True)
+    shutil.rmtree(folder, ignore_errors=True)
 
 
 if __name__ == "__main__":

@@ -35,8 +35,10 @@ from planner.maps import parse_map_yaml
 ROOT = Path(__file__).resolve().parent.parent
 BUNDLED_MAPS = ROOT / "maps"
 DEFAULT_MAP = BUNDLED_MAPS / "lab" / "lab.yaml"
-LABELS_UP_TO = 300
-"""Label every roadmap node up to this many; beyond, only the selected node and its neighbours."""
+LABELS_UP_TO = 50
+"""Label every roadmap node up to this many; beyond, only the start, the selected node and its
+neighbours. Each label is a few instanced quads, about 0.13 ms of every frame under software
+WebGL: the warehouse's 179 labels took 24 of its 37 ms per frame (docs/interface.md)."""
 FRAME = 1 / 30
 """The robot animation's frame time (s)."""
 EVERYTHING = frozenset({"map", "roadmap", "mode", "selected", "sketches", "stroke", "spec", "spec_selected",
@@ -218,13 +220,13 @@ class App:
         if moving is not None and moving[0] in index:
             xy[index[moving[0]]] = moving[1:]
         colors = np.tile(np.array(S.NODE, dtype=np.uint8), (len(ids), 1))
-        focus: set[str] = set()
+        focus: set[str] = {rm.start} if rm.start is not None else set()
         if st.mode == "roadmap" and st.selected in index:
             neighbours = {e.v if e.u == st.selected else e.u for e in rm.edges if st.selected in (e.u, e.v)}
             for q in neighbours:
                 colors[index[q]] = S.NEIGHBOUR
             colors[index[st.selected]] = S.SELECTED
-            focus = neighbours | {st.selected}
+            focus |= neighbours | {st.selected}
         self.view.dots("/roadmap/nodes", xy, S.srgb(colors), r, S.LEVEL["nodes"])
         pairs = [(index[e.u], index[e.v]) for e in rm.edges]
         self.view.band("/roadmap/edges", segments(xy, pairs, S.LEVEL["edges"]), S.EDGE, r * 0.3)

@@ -130,7 +130,12 @@ def test_the_camera_looks_straight_down_on_the_whole_map(served: tuple[App, Brow
     app, _, _ = served
     client = next(iter(app.server.get_clients().values()))
     x0, y0, x1, y1 = app.session.bounds
-    wait_for(lambda: abs(client.camera.look_at[0] - (x0 + x1) / 2) < 1e-6)
+
+    def fitted() -> bool:  # the whole pose: the server sets position, then look_at
+        pos, look = np.asarray(client.camera.position), np.asarray(client.camera.look_at)
+        return abs(look[0] - (x0 + x1) / 2) < 1e-6 and abs(look[1] - (y0 + y1) / 2) < 1e-6 and abs(pos[0] - look[0]) < 1e-9
+
+    wait_for(fitted)
     pos, look = np.asarray(client.camera.position), np.asarray(client.camera.look_at)
     assert look[1] == pytest.approx((y0 + y1) / 2)
     assert abs(pos[0] - look[0]) < 1e-9 and 0 < look[1] - pos[1] < 1e-3  # north up, straight down
