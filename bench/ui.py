@@ -275,7 +275,13 @@ def browser_row(case: Case) -> dict[str, list[float]]:
 
 def main() -> None:
     folder = Path(tempfile.mkdtemp())
-    all_cases = cases(folder)
+    try:
+        tables(cases(folder), browser="--no-browser" not in sys.argv[1:])
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+def tables(all_cases: list[Case], browser: bool) -> None:
     print("Session model, median ms (two sketches on the roadmap):\n")
     print("| case | nodes / edges | | click → node | move node | toggle edge | stroke point | stroke release |")
     print("|---|---|---|---|---|---|---|---|")
@@ -286,7 +292,7 @@ def main() -> None:
             label = "session + binding" if binding else "session"
             size = f"{len(rm.nodes)} / {len(rm.edges)}" if not binding else ""
             print(f"| {case.name if not binding else ''} | {size} | {label} | " + " | ".join(f"{v:.1f}" for v in row) + " |", flush=True)
-    if "--no-browser" in sys.argv[1:]:
+    if not browser:
         return
     print(f"\nBrowser, ms (median / max of {BROWSER_REPEATS}):\n")
     print("| case | click → node visible | stroke release → BMP visible | goal |")
@@ -295,7 +301,6 @@ def main() -> None:
         r = browser_row(case)
         c, s = r["click"], r["stroke"]
         print(f"| {case.name} | {statistics.median(c):.0f} / {max(c):.0f} | {statistics.median(s):.0f} / {max(s):.0f} | < {case.goal} |", flush=True)
-    shutil.rmtree(folder, ignore_errors=True)
 
 
 if __name__ == "__main__":
