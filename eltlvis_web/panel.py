@@ -21,6 +21,7 @@ from planner.ltlvis import SLOTS, next_choices
 
 MODE_NAMES = {"roadmap": "Roadmap", "sketch": "Sketch", "ltl": "LTL"}
 EPSILON = "ε"
+PICK_EDGE = "(pick an edge)"
 HINTS = {
     "roadmap": (
         "**Roadmap mode.** Click the map to add a node. Click a node to select it (green, its "
@@ -98,7 +99,7 @@ class Panel:
             self.spec_label = gui.add_text("Label", "", hint="a proposition such as q1, or a formula")
             self.spec_color = gui.add_dropdown("Colour", ("green", "red"))
             self.spec_buttons = gui.add_button_group("Graph node", ("Apply label", "Make start", "Delete"))
-            self.edge_pick = gui.add_dropdown("Edge", ("-",))
+            self.edge_pick = gui.add_dropdown("Edge", (PICK_EDGE,))
             self.slots = {slot: gui.add_dropdown(slot.upper(), (EPSILON,)) for slot in SLOTS}
             self.edge_delete = gui.add_button("Delete edge")
             self.default = gui.add_button("Default specification from the sketches")
@@ -315,7 +316,7 @@ class Panel:
         spec = st.spec
         node_id, edge = self._spec_node(), self._spec_edge()
         edges = tuple(f"{e.u}→{e.v} ({spec.node(e.u).label} → {spec.node(e.v).label})" for e in spec.edges) if spec else ()
-        options = edges or ("-",)
+        options = (PICK_EDGE, *edges)
         if tuple(self.edge_pick.options) != options:
             self.edge_pick.options = options
         for handle in (self.spec_label, self.spec_color):
@@ -332,7 +333,9 @@ class Panel:
             _set(self.spec_selected, content=f"Selected edge **{edge[0]} → {edge[1]}**")
         else:
             _set(self.spec_selected, content="*Click a graph node, or pick an edge below.*")
-        if edge is not None:
+        if edge is None:
+            _set(self.edge_pick, value=PICK_EDGE)
+        else:
             label = spec.edge(*edge).label
             chosen = next(o for o in options if o.startswith(f"{edge[0]}→{edge[1]} "))
             _set(self.edge_pick, value=chosen)
@@ -367,6 +370,8 @@ class Panel:
             text = f"Sketch {report.index + 1}: **{report.status}**"
             if report.status == "adjusted":
                 text += f" ({report.reason}; CWPD {report.cwpd_drawn:.2f} → {report.cwpd_used:.2f})"
+            elif report.reason:
+                text += f" ({report.reason})"
             lines.append(text)
         _set(self.plan_text, content="<br/>".join(lines))
         run = st.run

@@ -26,8 +26,10 @@ from PIL import Image
 from websockets.sync.client import connect
 
 from eltlvis_web.app import App, ground
+from eltlvis_web.panel import EPSILON, PICK_EDGE
 from eltlvis_web.scene import SELECTED, SUFFIX, srgb
 from eltlvis_web.session import Session
+from planner.ltlvis import SLOTS
 from planner.maps import roadmap_path
 from planner.roadmap import Roadmap
 
@@ -247,6 +249,26 @@ def test_undo_button_and_ltl_mode_click(served: tuple[App, Browserless, Path]) -
     assert s.state.spec.nodes[-1].label == "q4"
     client.gui(app.panel.history, "Undo")
     wait_for(lambda: len(s.state.spec.nodes) == n)
+
+
+def test_the_edge_editor_shows_the_picked_edge_and_nothing_before(served: tuple[App, Browserless, Path]) -> None:
+    """With no edge picked the editor must not pretend to show one; picking one shows its operators."""
+    app, client, _ = served
+    s = app.session
+    if not s.state.sketches:
+        a, b = s.state.roadmap.node("q0"), s.state.roadmap.node("q1")
+        s.sketch([(a.x + (b.x - a.x) * t / 10, a.y + (b.y - a.y) * t / 10) for t in range(11)])
+    client.gui(app.panel.mode, "LTL")
+    wait_for(lambda: s.state.mode == "ltl" and s.state.spec is not None and s.state.spec.edges)
+    s.select_spec_node(None)
+    wait_for(lambda: app.panel.edge_pick.value == PICK_EDGE)
+    assert all(handle.disabled for handle in app.panel.slots.values())
+    edge = s.state.spec.edges[0]
+    option = next(o for o in app.panel.edge_pick.options if o.startswith(f"{edge.u}→{edge.v} "))
+    client.gui(app.panel.edge_pick, option)
+    wait_for(lambda: not app.panel.slots["to2"].disabled)
+    shown = tuple(app.panel.slots[slot].value for slot in SLOTS)
+    assert shown == tuple(EPSILON if op is None else op for op in edge.label)
 
 
 def test_upload_refuses_a_non_image_and_opens_a_good_one(served: tuple[App, Browserless, Path]) -> None:

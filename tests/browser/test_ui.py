@@ -2,7 +2,8 @@
 
 The map renders (pixels), a click lands on the clicked map position, a mouse drag sketches a
 stroke with its best matching path, Plan plans and the robot moves. Screenshots of each mode go
-to ``docs/img/``. One browser and one server for the whole module (viser-notes.md: launching
+to ``out/screenshots/`` (ignored by git); ``ELTLVIS_SCREENSHOTS=docs/img`` refreshes the
+documentation's pictures instead. One browser and one server for the whole module (viser-notes.md: launching
 and connecting cost seconds). Debian's chromium is driven through Playwright's Python API with
 ``executable_path``; Playwright's own browser download is never used.
 """
@@ -11,6 +12,7 @@ from __future__ import annotations
 
 import io
 import math
+import os
 import shutil
 import time
 from pathlib import Path
@@ -33,7 +35,7 @@ from eltlvis_web.session import Session  # noqa: E402
 pytestmark = pytest.mark.browser
 
 ROOT = Path(__file__).resolve().parents[2]
-IMG = ROOT / "docs" / "img"
+SHOTS = ROOT / os.environ.get("ELTLVIS_SCREENSHOTS", "out/screenshots")
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage"]
 
@@ -73,8 +75,8 @@ class Ui:
         return np.asarray(Image.open(io.BytesIO(self.page.screenshot())).convert("RGB")).astype(int)
 
     def shot(self, name: str) -> None:
-        IMG.mkdir(parents=True, exist_ok=True)
-        self.page.screenshot(path=str(IMG / name))
+        SHOTS.mkdir(parents=True, exist_ok=True)
+        self.page.screenshot(path=str(SHOTS / name))
 
     def settle(self) -> None:
         """Let the browser draw what the server sent (two animation frames)."""
