@@ -55,7 +55,7 @@ from scipy.spatial import cKDTree
 
 from planner.buchi import translate
 from planner.errors import NoPlanError, PlannerError, SketchError
-from planner.ltl.formula import Formula
+from planner.ltl.formula import Formula, conjuncts
 from planner.ltl.parser import parse
 from planner.plan import Plan, SketchReport, Size, cheapest_lasso, explain_no_plan, plan_from_run
 from planner.product import Product, build_product
@@ -462,17 +462,6 @@ def augmented_graph(product: Product, macros: Sequence[Macro]) -> tuple[csr_matr
 # Reasons
 
 
-def _conjuncts(formula: Formula) -> list[Formula]:
-    out, todo = [], [formula]
-    while todo:
-        f = todo.pop()
-        if f.op == "&":
-            todo.extend(reversed(f.args))
-        else:
-            out.append(f)
-    return list(dict.fromkeys(out))
-
-
 def _rejects(ts: TransitionSystem, part: Formula, history: Sequence[int] | None, walk: Sequence[int]) -> bool:
     """Whether ``part`` alone forbids ``walk`` after the run ``history`` (which ends at walk[0]),
     or, without a history, from every state it can have at walk[0]."""
@@ -504,7 +493,7 @@ def conflict_reason(
         if any(reader.live_somewhere[b2] for b in before for b2 in reader.ba.successors(b, letter)):
             culprit = p
             break
-    parts = _conjuncts(formula)
+    parts = conjuncts(formula)
     part = formula
     if len(parts) > 1:
         blamed = [c for c in parts if _rejects(ts, c, history, walk[: fail + 1])]

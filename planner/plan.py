@@ -27,7 +27,7 @@ from scipy.sparse.csgraph import connected_components, dijkstra
 from planner.buchi import translate
 from planner.errors import NoPlanError, PlannerError
 from planner.fileformat import FileModel
-from planner.ltl.formula import And, Formula
+from planner.ltl.formula import And, Formula, conjuncts
 from planner.ltl.parser import parse
 from planner.ltl.semantics import holds
 from planner.product import Product, build_product
@@ -437,18 +437,6 @@ def _language_empty(formula: Formula) -> bool:
     return True
 
 
-def _conjuncts(formula: Formula) -> list[Formula]:
-    """The top-level conjuncts of ``formula``, left to right."""
-    out, todo = [], [formula]
-    while todo:
-        f = todo.pop()
-        if f.op == "&":
-            todo.extend(reversed(f.args))
-        else:
-            out.append(f)
-    return out
-
-
 def _positive_props(formula: Formula) -> set[str]:
     """Propositions that occur under an even number of negations (ones the run may need to meet)."""
     out: set[str] = set()
@@ -573,7 +561,7 @@ def explain_no_plan(ts: TransitionSystem, formula: Formula) -> str:
     """
     if _language_empty(formula):
         return "the formula is unsatisfiable: no run of any robot satisfies it"
-    parts = list(dict.fromkeys(_conjuncts(formula)))
+    parts = conjuncts(formula)
     for part in parts:
         if not _has_run(ts, part):
             return _explain_part(ts, part)

@@ -112,6 +112,22 @@ class Formula:
         return frozenset(f.name for f in self.unique_subformulas() if f.op == "ap")
 
 
+def conjuncts(f: Formula) -> list[Formula]:
+    """The top-level conjuncts of ``f``, left to right, each once.
+
+    >>> [str(c) for c in conjuncts(And(And(Prop("a"), Finally(Prop("b"))), Prop("a")))]
+    ['a', 'F b']
+    """
+    out, todo = [], [f]
+    while todo:
+        g = todo.pop()
+        if g.op == "&":
+            todo.extend(reversed(g.args))
+        else:
+            out.append(g)
+    return list(dict.fromkeys(out))
+
+
 TRUE = Formula("true")
 FALSE = Formula("false")
 
