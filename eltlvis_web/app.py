@@ -27,6 +27,7 @@ import viser
 
 from eltlvis_web import scene as S
 from eltlvis_web.panel import MAX_UPLOAD_BYTES, Panel
+from eltlvis_web.picture import png_bytes, session_picture
 from eltlvis_web.scene import SceneView, plan_walks, polyline, segments
 from eltlvis_web.session import Session, edge_anchor
 from planner.errors import PlannerError
@@ -143,6 +144,7 @@ class App:
             "plan": self._plan, "run": self._run, "pause": self._pause, "resume": self._resume,
             "reset": self._reset, "speed": self._speed, "upload": self._upload,
             "download_session": self._download_session, "download_roadmap": self._download_roadmap,
+            "export_picture": self._export_picture,
         })
         self.player = Player(self)
         server.scene.on_click()(self._on_click)
@@ -542,6 +544,12 @@ class App:
     def _download_roadmap(self, client: Any) -> None:
         stem = Path(self.session.state.map_path).stem if self.session.state.map_path else "roadmap"
         client.send_file_download(f"{stem}.roadmap.json", self.session.state.roadmap.dumps().encode(), save_immediately=True)
+
+
+    def _export_picture(self, client: Any) -> None:
+        stem = Path(self.session.state.map_path).stem if self.session.state.map_path else "session"
+        picture = png_bytes(session_picture(self.session))
+        client.send_file_download(f"{stem}-session.png", picture, save_immediately=True)
 
 
 def serve(map_path: str | Path | None, host: str = "127.0.0.1", port: int = 8080, open_browser: bool = False) -> int:

@@ -127,6 +127,7 @@ class Panel:
                                                 mime_type="image/*,.pgm,.yaml,.yml")
             self.download_session = gui.add_button("Download session", hint="everything you did, as a replayable eltlvis-session file")
             self.download_roadmap = gui.add_button("Download roadmap")
+            self.export_picture = gui.add_button("Export picture", hint="the map with roadmap, sketches, graph, plan and robot trail as a PNG (what eltlvis replay draws)")
 
         self._bind(act, actions)
 
@@ -168,6 +169,7 @@ class Panel:
         self.upload.on_upload(user(lambda e: actions["upload"](e.client)))
         self.download_session.on_click(user(lambda e: actions["download_session"](e.client)))
         self.download_roadmap.on_click(user(lambda e: actions["download_roadmap"](e.client)))
+        self.export_picture.on_click(user(lambda e: actions["export_picture"](e.client)))
 
     def _sketch_settings(self) -> tuple[float | None, float]:
         distance = float(self.distance.value)

@@ -22,7 +22,9 @@ import numpy as np
 import pytest
 import viser
 import viser._messages as m
+import zstandard
 from PIL import Image
+from viser.infra._messages import is_binary_placeholder
 from websockets.sync.client import connect
 
 from eltlvis_web.app import App, ground
@@ -53,15 +55,50 @@ class Browserless:
     def __init__(self, port: int) -> None:
         self.ws = connect(f"ws://127.0.0.1:{port}", subprotocols=[f"viser-v{viser.__version__}"], max_size=None)
         self.received = 0
+        self.downloads: dict[str, dict[str, Any]] = {}
+        """File downloads the server sent, by transfer id: ``filename`` and the ``parts`` so far."""
         self._reader = threading.Thread(target=self._read, daemon=True)
         self._reader.start()
 
     def _read(self) -> None:
         try:
-            for _ in self.ws:
+            for raw in self.ws:
                 self.received += 1
+                self._keep_download(raw)
         except Exception:  # the connection closes at the end of the test
             return
+
+    def _keep_download(self, raw: bytes | str) -> None:
+        """Keep the file transfers of one message window (viser's wire format: sizes, zstd'd
+        msgpack, then 8-byte aligned binary buffers that placeholders in the msgpack point to)."""
+        if isinstance(raw, str):
+            return
+        size, packed = int.from_bytes(raw[:8], "little"), int.from_bytes(raw[8:16], "little")
+        try:
+            window = msgspec.msgpack.decode(zstandard.ZstdDecompressor().decompress(raw[16:16 + packed], max_output_size=size))
+        except (msgspec.DecodeError, zstandard.ZstdError):
+            return  # not a message window
+        buffers, offset = [], 16 + packed
+        for length in window["binaryBufferLengths"]:
+            offset += (8 - offset % 8) % 8
+            buffers.append(raw[offset:offset + length])
+            offset += length
+        for message in window["messages"]:
+            kind = message.get("type")
+            if kind == "FileTransferStartDownload":
+                self.downloads[message["transfer_uuid"]] = {"filename": message["filename"], "parts": {}}
+            elif kind == "FileTransferPart" and message["transfer_uuid"] in self.downloads:
+                content = message["content"]
+                if is_binary_placeholder(content):
+                    content = buffers[content["__binary_index"]]
+                self.downloads[message["transfer_uuid"]]["parts"][message["part_index"]] = bytes(content)
+
+    def downloaded(self, suffix: str) -> bytes | None:
+        """The content of the last complete download whose file name ends with ``suffix``."""
+        for item in reversed(list(self.downloads.values())):
+            if item["filename"].endswith(suffix) and item["parts"]:
+                return b"".join(item["parts"][i] for i in sorted(item["parts"]))
+        return None
 
     def send(self, message: m.Message) -> None:
         self.ws.send(msgspec.msgpack.encode(message.as_serializable_dict()))
@@ -269,6 +306,14 @@ def test_the_edge_editor_shows_the_picked_edge_and_nothing_before(served: tuple[
     wait_for(lambda: not app.panel.slots["to2"].disabled)
     shown = tuple(app.panel.slots[slot].value for slot in SLOTS)
     assert shown == tuple(EPSILON if op is None else op for op in edge.label)
+
+
+def test_export_picture_downloads_the_session_picture(served: tuple[App, Browserless, Path]) -> None:
+    app, client, _ = served
+    client.gui(app.panel.export_picture, True)
+    data = wait_for(lambda: client.downloaded(".png"))
+    picture = Image.open(io.BytesIO(data))
+    assert picture.format == "PNG" and picture.width >= 600
 
 
 def test_upload_refuses_a_non_image_and_opens_a_good_one(served: tuple[App, Browserless, Path]) -> None:
