@@ -28,7 +28,7 @@ from viser.infra._messages import is_binary_placeholder
 from websockets.sync.client import connect
 
 from eltlvis_web.app import App, ground
-from eltlvis_web.panel import EPSILON, PICK_EDGE
+from eltlvis_web.panel import EPSILON, MAX_UPLOAD_BYTES, PICK_EDGE
 from eltlvis_web.scene import SELECTED, SUFFIX, srgb
 from eltlvis_web.session import Session
 from planner.ltlvis import SLOTS
@@ -57,6 +57,8 @@ class Browserless:
         self.received = 0
         self.downloads: dict[str, dict[str, Any]] = {}
         """File downloads the server sent, by transfer id: ``filename`` and the ``parts`` so far."""
+        self.notifications: list[tuple[str, str]] = []
+        """(title, body) of every notification the server showed."""
         self._reader = threading.Thread(target=self._read, daemon=True)
         self._reader.start()
 
@@ -85,7 +87,9 @@ class Browserless:
             offset += length
         for message in window["messages"]:
             kind = message.get("type")
-            if kind == "FileTransferStartDownload":
+            if kind == "NotificationShowMessage":
+                self.notifications.append((message["props"]["title"], message["props"]["body"]))
+            elif kind == "FileTransferStartDownload":
                 self.downloads[message["transfer_uuid"]] = {"filename": message["filename"], "parts": {}}
             elif kind == "FileTransferPart" and message["transfer_uuid"] in self.downloads:
                 content = message["content"]
@@ -321,7 +325,10 @@ def test_upload_refuses_a_non_image_and_opens_a_good_one(served: tuple[App, Brow
     s = app.session
     before = s.state
     client.upload(app.panel.upload, "notes.png", b"this is not a picture")
-    time.sleep(0.5)
+    wait_for(lambda: any("notes.png" in title + body for title, body in client.notifications))
+    assert s.state is before
+    client.upload(app.panel.upload, "huge.png", b"\x89PNG" + bytes(MAX_UPLOAD_BYTES))
+    wait_for(lambda: any(title == "Upload refused" and "huge.png" in body for title, body in client.notifications))
     assert s.state is before
     pixels = np.full((60, 90), 254, dtype=np.uint8)
     buffer = io.BytesIO()
