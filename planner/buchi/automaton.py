@@ -24,8 +24,6 @@ from planner.errors import PlannerError
 
 Cube = tuple[int, int]
 Guard = tuple[Cube, ...]
-TRUE_GUARD: Guard = ((0, 0),)
-FALSE_GUARD: Guard = ()
 
 
 def guard_holds(guard: Guard, letter: int) -> bool:

@@ -41,9 +41,6 @@ from planner.maps.files import map_ref
 from planner.maps.occupancy import OccupancyMap
 from planner.roadmap import Roadmap
 
-ROBOT_DIAMETER = 0.34
-"""The simulated TurtleBot's diameter in metres (algorithms.md §7)."""
-
 DEFAULT_CLEARANCE = 0.25
 """Metres kept from anything not free: the robot's radius (0.17 m) plus 8 cm for tracking error."""
 
@@ -87,12 +84,6 @@ def robot_space(occupancy_map: OccupancyMap, clearance: float) -> np.ndarray:
     return occupancy_map.distance_to_obstacle >= clearance + occupancy_map.resolution
 
 
-def default_spacing(occupancy_map: OccupancyMap, clearance: float) -> float:
-    """``max(4 · clearance, sqrt(area / TARGET_NODES))`` for the robot space's area in m²."""
-    area = float(robot_space(occupancy_map, clearance).sum()) * occupancy_map.resolution**2
-    return max(4 * clearance, math.sqrt(area / TARGET_NODES))
-
-
 def auto_roadmap(
     occupancy_map: OccupancyMap,
     *,
@@ -104,9 +95,10 @@ def auto_roadmap(
     """A sparse, connected roadmap over the largest region of free space the robot fits in.
 
     ``clearance`` (default :data:`DEFAULT_CLEARANCE`) is kept by every node and every point of
-    every edge; ``spacing`` (default :func:`default_spacing`) bounds how far any point of the
-    region is from a node. ``samples=N`` places N random nodes (seeded by ``seed``) instead of the
-    greedy cover, with the same connections; it does not promise coverage.
+    every edge; ``spacing`` (default ``max(4 · clearance, sqrt(area / TARGET_NODES))`` for the
+    region's area in m²) bounds how far any point of the region is from a node. ``samples=N``
+    places N random nodes (seeded by ``seed``) instead of the greedy cover, with the same
+    connections; it does not promise coverage.
     Raises :class:`~planner.errors.MapError` when the robot fits nowhere.
     """
     clearance = DEFAULT_CLEARANCE if clearance is None else float(clearance)
