@@ -47,12 +47,6 @@ DOMAINS: dict[str, tuple[str | None, ...]] = {
 
 SYMBOL = {"AND": "&", "OR": "|", "IMPLIES": "->", "FUTURE": "F", "ALWAYS": "G", "NEXT": "X", "UNTIL": "U"}
 
-BOOLEAN_TEMPORAL_PAIRS = (
-    (None, None), ("FUTURE", None), ("ALWAYS", None), ("NEXT", None),
-    ("ALWAYS", "FUTURE"), ("FUTURE", "ALWAYS"), ("NEXT", "FUTURE"), ("NEXT", "ALWAYS"),
-)
-"""Rule 4: the (TO2, TO1) pairs allowed after a Boolean BO2."""
-
 DUPLICATE_PAIRS = {
     (None, "FUTURE"): ("FUTURE", None),
     (None, "ALWAYS"): ("ALWAYS", None),
