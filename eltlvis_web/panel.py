@@ -155,7 +155,7 @@ class Panel:
         self.spec_color.on_update(user(lambda e: self._spec_color(e.client, act)))
         self.edge_pick.on_update(user(lambda e: self._pick_edge(e.client, act)))
         for slot in SLOTS:
-            self.slots[slot].on_update(user(lambda e, slot=slot: self._set_slot(e.client, act, slot)))
+            self.slots[slot].on_update(user(lambda e: self._set_slot(e.client, act)))
         self.edge_delete.on_click(user(lambda e: self._delete_edge(e.client, act)))
         self.default.on_click(user(lambda e: act(e.client, s.default_spec)))
         self.formula_buttons.on_click(user(lambda e: act(
@@ -230,7 +230,7 @@ class Panel:
             u, v = self.edge_pick.value.split(" ")[0].split("→")
             act(client, self.session.select_spec_edge, u, v)
 
-    def _set_slot(self, client: Any, act: Act, slot: str) -> None:
+    def _set_slot(self, client: Any, act: Act) -> None:
         """A slot changed: keep the earlier slots, fill later ones with the first allowed value."""
         edge = self._spec_edge()
         if edge is None:
