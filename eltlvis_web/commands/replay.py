@@ -32,9 +32,9 @@ from typing import Any
 
 from eltlvis_web.commands import emit
 from eltlvis_web.commands.simulate import trajectory_csv
-from eltlvis_web.picture import png_bytes, session_picture
+from eltlvis_web.picture import save_picture, session_picture
 from eltlvis_web.session import ACTIONS, Session, SessionError, SessionScript
-from planner.atomic import write_bytes_atomic, write_text_atomic
+from planner.atomic import write_text_atomic
 from planner.errors import NoPlanError, PlannerError
 from planner.maps import parse_map_yaml, save_roadmap
 
@@ -145,7 +145,7 @@ def write_results(session: Session, out: Path) -> dict[str, str]:
         files["trajectory"] = str(out / "trajectory.csv")
         write_text_atomic(files["trajectory"], trajectory_csv(st.run.trajectory))
     files["picture"] = str(out / "session.png")
-    write_bytes_atomic(files["picture"], png_bytes(session_picture(session)))
+    save_picture(session_picture(session), files["picture"])
     return files
 
 
