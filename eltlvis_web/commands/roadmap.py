@@ -11,7 +11,6 @@ import argparse
 import sys
 
 from eltlvis_web.commands import emit
-from planner.atomic import write_text_atomic
 from planner.maps import load_map
 from planner.maps.autoroadmap import auto_roadmap
 
@@ -35,7 +34,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out is None:
         sys.stdout.write(result.roadmap.dumps())
         return 0
-    write_text_atomic(args.out, result.roadmap.dumps())
+    result.roadmap.save(args.out)
     emit({
         "out": args.out,
         "nodes": len(result.roadmap.nodes),
