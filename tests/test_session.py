@@ -356,12 +356,8 @@ ROADMAP_INTENTS = st.one_of(
 def test_edited_roadmaps_are_what_the_full_validator_makes_of_them(room: Path, intents: list[tuple[str, tuple]]) -> None:
     """Roadmap edits skip revalidating what they did not change: the oracle is the file validator."""
     s = Session(room, autosave=False)
-    for name, args in intents:
-        before = s.state
-        try:
-            getattr(s, name)(*args)
-        except PlannerError:
-            assert s.state is before
+    for intent in intents:
+        apply(s, [intent])
         rm = s.state.roadmap
         assert Roadmap.model_validate(rm.model_dump(mode="json")) == rm
         assert Roadmap.loads(rm.dumps()).model_dump() == rm.model_dump()
