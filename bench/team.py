@@ -1,10 +1,12 @@
-"""Benchmark of a team of robots: the office patrol shared by 1–4 robots, and 10 robots on the
+"""Benchmark of a team of robots: the office patrol shared by 2–4 robots, and 10 robots on the
 warehouse's automatic roadmap.
 
 For each team: the team's cost (its dearest robot) and its largest loop against one robot's
-optimal patrol, whether the allocation is exact, planning time, scheduling time, and over 5
-loops in the pymunk world the contacts between robots and with walls and how long robots waited
-for each other. Goals: 3 robots' largest loop ≤ 0.5 × one robot's loop on the office patrol of
+optimal patrol, whether the allocation is exact, planning time; then, before → after (plain
+prioritised planning → the chosen priority order and detours, ``schedule_team``'s
+``improve``): scheduling time, the waiting its execution predicts (robot·metres), and over 5
+loops in the pymunk world the contacts between robots and with walls, how long robots waited
+for each other (robot·s) and how long the run took. Goals: 3 robots' largest loop ≤ 0.5 × one robot's loop on the office patrol of
 every room, zero contacts, planning < 2 s; 10 robots on the warehouse in < 10 s.
 
 Run: ``.venv/bin/python bench/team.py [--loops 5] [--no-sim]``; the warehouse needs
@@ -25,7 +27,8 @@ from planner.maps import load_map  # noqa: E402
 from planner.maps.autoroadmap import auto_roadmap  # noqa: E402
 from planner.plan import optimal_plan  # noqa: E402
 from planner.roadmap import Roadmap  # noqa: E402
-from planner.team import plan_team, schedule_team  # noqa: E402
+from planner.team import Conflicts, plan_team, schedule_team  # noqa: E402
+from planner.team.schedule import execution  # noqa: E402
 from real_maps import real_maps  # noqa: E402
 from robot_sim.team import MARGIN, simulate_team  # noqa: E402
 from robot_sim.robot import TurtleBot  # noqa: E402
@@ -42,21 +45,27 @@ def row(name: str, roadmap: Roadmap, robots: dict[str, str], mission: str, alone
     began = time.perf_counter()
     team = plan_team(roadmap, robots, formula=mission)
     planned = time.perf_counter() - began
-    began = time.perf_counter()
-    plan = schedule_team(roadmap, team, loops=loops, clearance=CLEARANCE)
-    scheduled = time.perf_counter() - began
     largest = max(p.cost.suffix for p in team.plans.values())
     cells = [name, str(len(robots)), f"{team.cost.max:.1f}", f"{largest:.1f}", f"{largest / alone_loop:.2f}",
-             "yes" if team.cost.exact else f"no (gap ≤ {team.cost.max / team.cost.lower_bound - 1:.0%})",
-             str(team.planned_shares), f"{planned * 1e3:.0f}", f"{scheduled * 1e3:.0f}", str(plan.steps)]
-    if simulate:
+             "yes" if team.cost.exact else f"heuristic, gap {team.cost.max / team.cost.lower_bound - 1:.0%}",
+             str(team.planned_shares), f"{planned * 1e3:.0f}"]
+    measured: dict[bool, list[str]] = {}
+    detours = ""
+    for improve in (False, True):
         began = time.perf_counter()
-        run = simulate_team(roadmap, team, occupancy_map=occupancy, loops=loops,
-                            segments=map_segments(occupancy) if occupancy is not None else None)
-        wall = time.perf_counter() - began
-        waited = sum(r.waited for r in run.runs.values())
-        cells += [str(run.robot_contacts), str(run.wall_contacts), f"{waited:.0f}", f"{run.duration:.0f}",
-                  "yes" if run.finished else "NO", f"{wall:.1f}"]
+        plan = schedule_team(roadmap, team, loops=loops, clearance=CLEARANCE, improve=improve)
+        scheduled = time.perf_counter() - began
+        waits = sum(t.waited for t in execution(plan, Conflicts(roadmap, CLEARANCE)).values())
+        measured[improve] = [f"{scheduled * 1e3:.0f}", f"{waits:.1f}"]
+        detours = ", ".join(sorted(plan.detours)) or "none"
+        if simulate:
+            run = simulate_team(roadmap, team, occupancy_map=occupancy, loops=loops, improve=improve,
+                                segments=map_segments(occupancy) if occupancy is not None else None)
+            waited = sum(r.waited for r in run.runs.values())
+            measured[improve] += [str(run.robot_contacts), str(run.wall_contacts), f"{waited:.0f}",
+                                  f"{run.duration:.0f}", "yes" if run.finished else "NO"]
+    pairs = [f"{before} → {after}" for before, after in zip(measured[False], measured[True])]
+    cells += pairs[:1] + [detours] + pairs[1:]
     print("| " + " | ".join(cells) + " |", flush=True)
 
 
@@ -66,17 +75,18 @@ def main() -> None:
     parser.add_argument("--no-sim", action="store_true", help="plan and schedule only")
     args = parser.parse_args()
     header = ["map", "robots", "team cost (max)", "largest loop", "÷ one robot's loop", "exact",
-              "shares planned", "plan ms", "schedule ms", "steps"]
+              "shares planned", "plan ms", "schedule ms", "detours", "predicted wait (robot·m)"]
     if not args.no_sim:
         header += [f"robot contacts ({args.loops} loops)", "wall contacts", "waited (robot·s)", "run (s)",
-                   "finished", "sim wall (s)"]
+                   "finished"]
+    print("Each measured cell: plain prioritised planning → chosen order and detours.\n")
     print("| " + " | ".join(header) + " |")
     print("|" + "---|" * len(header))
     office = Roadmap.load(OFFICE / "office.roadmap.json")
     occupancy = load_map(OFFICE / "office.yaml")
     mission = " & ".join(f"G F {r}" for r in ROOMS)
     alone = optimal_plan(office, mission, start=STARTS[0]).cost.suffix
-    for k in (1, 2, 3, 4):
+    for k in (2, 3, 4):
         row("office", office, {f"r{i}": s for i, s in enumerate(STARTS[:k])}, mission, alone, occupancy,
             args.loops, not args.no_sim)
     folder = real_maps()
@@ -85,15 +95,15 @@ def main() -> None:
         return
     warehouse = load_map(folder / "warehouse.yaml")
     roadmap = auto_roadmap(warehouse).roadmap
-    graph = roadmap.graph()
     ids = list(roadmap.ids)
     regions = ids[:: max(1, len(ids) // 10)][:10]
     starts = [i for i in ids if i not in regions][:: max(1, len(ids) // 10)][:10]
     mission = " & ".join(f"G F {r}" for r in regions)
     alone = optimal_plan(roadmap, mission, start=starts[0]).cost.suffix
-    print(f"\nwarehouse automatic roadmap: {len(ids)} nodes, {graph.number_of_edges()} edges, patrol of 10 nodes")
     row("warehouse", roadmap, {f"r{i}": s for i, s in enumerate(starts)}, mission, alone, warehouse, args.loops,
         not args.no_sim)
+    print(f"\nwarehouse automatic roadmap: {len(ids)} nodes, {roadmap.graph().number_of_edges()} edges, "
+          "patrol of 10 nodes")
 
 
 if __name__ == "__main__":

@@ -4,7 +4,7 @@ The schedule (:func:`planner.team.schedule_team`) fixes, for every pair of robot
 close to each other, who goes first; :func:`planner.team.dependencies` turns that into "robot r
 starts its move of step t once robot o has completed its move of step s". Each robot drives its
 route with the single robot's pure pursuit follower (:mod:`robot_sim.follower`), waiting on the
-spot while a move it needs is not completed. Contacts are counted apart: robot–robot contacts
+spot while a move it needs is not completed; a robot given a detour drives the detour. Contacts are counted apart: robot–robot contacts
 (a new touch between two robots) and wall contacts (a robot that touched no wall touches one).
 
 >>> from planner.roadmap import Roadmap
@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
+from planner.plan import Plan
 from planner.roadmap import Roadmap
 from planner.team import Conflicts, Schedule, TeamPlan, dependencies, schedule_team
 from robot_sim.follower import Pursuit, pursuit, wrap
@@ -59,7 +60,8 @@ class RobotRun:
 
 @dataclass(frozen=True)
 class TeamRun:
-    """The team's run: each robot's, the contacts, and whether everyone finished."""
+    """The team's run: each robot's, the contacts, whether everyone finished, and the plans
+    that robots drove instead of their team plan's (``detours``)."""
 
     runs: dict[str, RobotRun]
     robot_contacts: int
@@ -69,6 +71,7 @@ class TeamRun:
     stalled: bool
     schedule_steps: int
     robot: TurtleBot
+    detours: dict[str, Plan]
 
 
 def _collapse(route: tuple[str, ...]) -> tuple[str, ...]:
@@ -128,9 +131,10 @@ class TeamSimulation:
         seed: int = 0,
         robot: TurtleBot = TurtleBot(),
         segments: list[tuple[float, float, float, float]] | None = None,
+        improve: bool = True,
     ) -> None:
         clearance = 2 * robot.radius + MARGIN
-        self.schedule: Schedule = schedule_team(roadmap, team, loops=loops, clearance=clearance)
+        self.schedule: Schedule = schedule_team(roadmap, team, loops=loops, clearance=clearance, improve=improve)
         self.needs = dependencies(self.schedule, Conflicts(roadmap, clearance))
         self.team = team
         self.robot = robot
@@ -252,7 +256,8 @@ class TeamSimulation:
                 progress=tuple(conjunct_progress(self.team.shares[name], word, m.times)),
             )
         return TeamRun(runs, self.robot_contacts, sum(r.wall_contacts for r in runs.values()), self.time,
-                       self.finished, self.stalled and not self.finished, self.schedule.steps, self.robot)
+                       self.finished, self.stalled and not self.finished, self.schedule.steps, self.robot,
+                       dict(self.schedule.detours))
 
 
 def simulate_team(
@@ -265,10 +270,15 @@ def simulate_team(
     dt: float = 1 / 60,
     robot: TurtleBot = TurtleBot(),
     segments: list[tuple[float, float, float, float]] | None = None,
+    improve: bool = True,
 ) -> TeamRun:
-    """Drive every robot's plan (prefix, then its loop ``loops`` times) together, headless."""
+    """Drive every robot's plan (prefix, then its loop ``loops`` times) together, headless.
+
+    A robot with a detour (:func:`planner.team.schedule_team`) drives the detour's plan instead;
+    ``improve=False`` drives the plain prioritised schedule (the baseline of bench/team.py).
+    """
     sim = TeamSimulation(roadmap, team, occupancy_map=occupancy_map, loops=loops, seed=seed, robot=robot,
-                         segments=segments)
+                         segments=segments, improve=improve)
     while not sim.done:
         sim.step(dt)
     return sim.result()

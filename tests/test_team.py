@@ -29,7 +29,8 @@ from planner.ltl.parser import parse
 from planner.ltl.semantics import holds
 from planner.plan import optimal_plan
 from planner.roadmap import Roadmap
-from planner.team import Conflicts, allocate, dependencies, plan_team, schedule, split_mission
+from planner.team import Conflicts, allocate, dependencies, plan_team, schedule, schedule_team, split_mission
+from planner.team.schedule import cost, execution
 from robot_sim.team import simulate_team
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -235,21 +236,13 @@ def sampled_gap(a: tuple[float, ...], b: tuple[float, ...]) -> float:
     return float(np.min(np.linalg.norm(pa[:, None, :] - pb[None, :, :], axis=2)))
 
 
-@settings(max_examples=examples(80), deadline=None, derandomize=True)
-@given(st.integers(0, 10**6), st.integers(2, 4))
-def test_scheduled_robots_never_come_too_close(seed: int, count: int) -> None:
-    rng = random.Random(seed)
-    roadmap = grid(4)
-    routes = random_routes(rng, roadmap, count)
-    clearance = 0.6
-    try:
-        plan = schedule(roadmap, routes, clearance=clearance)
-    except NoPlanError:
-        return
+def collapsed(path) -> list[str]:
+    return [n for i, n in enumerate(path) if i == 0 or path[i - 1] != n]
+
+
+def assert_apart(roadmap: Roadmap, plan, clearance: float) -> None:
+    """At every step, what any two robots cover keeps the clearance (dense sampling)."""
     where = {n.id: (n.x, n.y) for n in roadmap.nodes}
-    for robot, path in plan.positions.items():
-        assert [n for i, n in enumerate(path) if i == 0 or path[i - 1] != n] == \
-               [n for i, n in enumerate(routes[robot]) if i == 0 or routes[robot][i - 1] != n]
     for t in range(plan.steps + 1):
         for a, b in itertools.combinations(plan.positions, 2):
             seg_a = (*where[plan.at(a, t)], *where[plan.at(a, t + 1)])
@@ -257,21 +250,11 @@ def test_scheduled_robots_never_come_too_close(seed: int, count: int) -> None:
             assert sampled_gap(seg_a, seg_b) >= clearance - 0.03, (t, a, b)
 
 
-@settings(max_examples=examples(60), deadline=None, derandomize=True)
-@given(st.integers(0, 10**6), st.integers(2, 4))
-def test_execution_with_random_delays_keeps_apart_and_never_deadlocks(seed: int, count: int) -> None:
+def assert_executes(roadmap: Roadmap, plan, clearance: float, rng: random.Random) -> None:
     """Robots run the dependencies asynchronously, each move taking a random time: at every
     moment, what the robots hold (a node, or the edge they are on) keeps the clearance, and
     every robot finishes."""
-    rng = random.Random(seed)
-    roadmap = grid(4)
-    clearance = 0.6
-    try:
-        plan = schedule(roadmap, random_routes(rng, roadmap, count), clearance=clearance)
-    except NoPlanError:
-        return
-    conflicts = Conflicts(roadmap, clearance)
-    needs = dependencies(plan, conflicts)
+    needs = dependencies(plan, Conflicts(roadmap, clearance))
     where = {n.id: (n.x, n.y) for n in roadmap.nodes}
     done = {r: 0 for r in plan.positions}
     moving: dict[str, float] = {}
@@ -296,6 +279,119 @@ def test_execution_with_random_delays_keeps_apart_and_never_deadlocks(seed: int,
         clock = moving.pop(r)
         done[r] += 1
     assert all(done[r] >= len(p) - 1 for r, p in plan.positions.items())
+
+
+@settings(max_examples=examples(80), deadline=None, derandomize=True)
+@given(st.integers(0, 10**6), st.integers(2, 4))
+def test_scheduled_robots_never_come_too_close(seed: int, count: int) -> None:
+    rng = random.Random(seed)
+    roadmap = grid(4)
+    routes = random_routes(rng, roadmap, count)
+    clearance = 0.6
+    try:
+        plan = schedule(roadmap, routes, clearance=clearance)
+    except NoPlanError:
+        return
+    for robot, path in plan.positions.items():
+        assert collapsed(path) == collapsed(routes[robot])
+    assert_apart(roadmap, plan, clearance)
+
+
+@settings(max_examples=examples(60), deadline=None, derandomize=True)
+@given(st.integers(0, 10**6), st.integers(2, 4))
+def test_execution_with_random_delays_keeps_apart_and_never_deadlocks(seed: int, count: int) -> None:
+    rng = random.Random(seed)
+    roadmap = grid(4)
+    clearance = 0.6
+    try:
+        plan = schedule(roadmap, random_routes(rng, roadmap, count), clearance=clearance)
+    except NoPlanError:
+        return
+    assert_executes(roadmap, plan, clearance, rng)
+
+
+def patrol_team(rng: random.Random, roadmap: Roadmap, count: int) -> tuple[dict[str, str], dict[str, str]]:
+    """``count`` robots on random nodes, each with its own patrol of two other random nodes."""
+    places = rng.sample(roadmap.ids, 3 * count)
+    robots = {f"r{i}": places[i] for i in range(count)}
+    tasks = {f"r{i}": f"G F {places[count + 2 * i]} & G F {places[count + 2 * i + 1]}" for i in range(count)}
+    return robots, tasks
+
+
+def driven(plan, path, loops: int) -> bool:
+    """Whether ``path`` (waits collapsed) is the plan's prefix and ``loops`` rounds of its loop, cut
+    at one of the loop's nodes (where the rounds end)."""
+    loop = list(plan.suffix)
+    return any(collapsed(path) == collapsed(list(plan.prefix) + loop[:k] + (loop[k:] + loop[:k]) * loops
+                                            + [(loop[k:] + loop[:k])[0]])
+               for k in range(len(loop)))
+
+
+@settings(max_examples=examples(40), deadline=None, derandomize=True)
+@given(st.integers(0, 10**6), st.integers(2, 3))
+def test_team_schedules_with_detours_keep_every_guarantee(seed: int, count: int) -> None:
+    """Own patrols on a grid whose robots cross: every robot drives its plan or its detour, each
+    detour starts where the robot does and its run satisfies the robot's share (``holds``), the
+    schedule keeps the clearance (sampled) and executes with random delays to the end, and it
+    costs no more than plain prioritised planning."""
+    rng = random.Random(seed)
+    roadmap = grid(4)
+    clearance, loops = 0.6, 2
+    robots, tasks = patrol_team(rng, roadmap, count)
+    team = plan_team(roadmap, robots, tasks=tasks)
+    try:
+        plain = schedule_team(roadmap, team, loops=loops, clearance=clearance, improve=False)
+    except NoPlanError:
+        return
+    plan = schedule_team(roadmap, team, loops=loops, clearance=clearance)
+    conflicts = Conflicts(roadmap, clearance)
+    assert cost(plan, conflicts) <= cost(plain, conflicts)
+    for robot, path in plan.positions.items():
+        mine = plan.detours.get(robot, team.plans[robot])
+        assert mine.start == robots[robot]
+        assert share_holds(roadmap, mine, parse(team.shares[robot]))
+        assert driven(mine, path, loops), robot
+    assert_apart(roadmap, plan, clearance)
+    assert_executes(roadmap, plan, clearance, rng)
+
+
+def test_a_robot_that_would_wait_long_takes_a_detour() -> None:
+    """Two patrols cross on the grid: plain prioritised planning makes a robot wait 10 m of
+    driving, the detour drives around and nobody waits; the detour's run satisfies its share,
+    and driven in pymunk no robot touches another and every share is kept."""
+    roadmap = grid(4)
+    robots, tasks = patrol_team(random.Random(29), roadmap, 2)
+    team = plan_team(roadmap, robots, tasks=tasks)
+    conflicts = Conflicts(roadmap, 0.40)
+    plain = schedule_team(roadmap, team, loops=2, clearance=0.40, improve=False)
+    plan = schedule_team(roadmap, team, loops=2, clearance=0.40)
+    assert plan.detours and cost(plan, conflicts) < cost(plain, conflicts)
+    for robot, detour in plan.detours.items():
+        assert (detour.prefix, detour.suffix) != (team.plans[robot].prefix, team.plans[robot].suffix)
+        assert share_holds(roadmap, detour, parse(team.shares[robot]))
+    assert sum(t.waited for t in execution(plain, conflicts).values()) == pytest.approx(10.0)
+    assert sum(t.waited for t in execution(plan, conflicts).values()) == 0.0
+    run = simulate_team(roadmap, team, loops=2)
+    assert run.robot_contacts == 0 and run.finished
+    for robot, result in run.runs.items():
+        assert result.route == tuple(collapsed(plan.positions[robot]))
+        assert result.verdict.satisfied and all(status.status != "violated" for status in result.progress)
+
+
+def test_four_robots_on_the_office_wait_a_small_fraction_of_plain_prioritised_planning() -> None:
+    """The office patrol with 4 robots: plain prioritised planning makes the robot from c3 wait
+    for the others' rounds in the corridor; choosing the order leaves a few metres of waiting."""
+    roadmap = Roadmap.load(OFFICE)
+    rooms = ["office1", "office2", "meeting", "lab", "kitchen", "office3", "storage", "office4"]
+    team = plan_team(roadmap, {"r0": "c1", "r1": "c5", "r2": "c9", "r3": "c3"},
+                     formula=" & ".join(f"G F {r}" for r in rooms))
+    conflicts = Conflicts(roadmap, 0.40)
+    waits = {}
+    for improve in (False, True):
+        plan = schedule_team(roadmap, team, loops=5, clearance=0.40, improve=improve)
+        assert_apart(roadmap, plan, 0.40)
+        waits[improve] = sum(t.waited for t in execution(plan, conflicts).values())
+    assert waits[True] <= 0.1 * waits[False]
 
 
 def test_robots_that_start_too_close_are_refused() -> None:
@@ -355,15 +451,14 @@ def test_eltlvis_team_simulates_and_refuses_bad_robots(tmp_path: Path) -> None:
 @settings(max_examples=examples(6), deadline=None, derandomize=True)
 @given(st.integers(0, 10**6), st.integers(2, 3))
 def test_simulated_random_teams_never_touch_and_all_finish(seed: int, count: int) -> None:
-    """Random missions on a 4 × 4 grid (1 m apart, diagonals), robots on random nodes, two
-    rounds driven in pymunk: no robot touches another, every robot reaches its route's nodes."""
+    """Random own patrols on a 4 × 4 grid (1 m apart, diagonals), robots on random nodes, two
+    rounds driven in pymunk (detours among them): no robot touches another, every robot reaches
+    its route's nodes, and no conjunct of its share is violated."""
     rng = random.Random(seed)
     roadmap = grid(4)
-    places = rng.sample(roadmap.ids, count + 3)
-    robots = {f"r{i}": places[i] for i in range(count)}
-    mission = " & ".join(f"G F {p}" for p in places[count:])
+    robots, tasks = patrol_team(rng, roadmap, count)
+    team = plan_team(roadmap, robots, tasks=tasks)
     try:
-        team = plan_team(roadmap, robots, formula=mission)
         run = simulate_team(roadmap, team, loops=2, seed=seed)
     except NoPlanError:
         return
@@ -371,6 +466,7 @@ def test_simulated_random_teams_never_touch_and_all_finish(seed: int, count: int
     assert run.finished and not run.stalled
     for result in run.runs.values():
         assert result.reached == result.route and result.verdict.satisfied
+        assert all(status.status != "violated" for status in result.progress)
 
 
 def test_a_robots_sketch_is_followed_in_its_share(tmp_path: Path) -> None:

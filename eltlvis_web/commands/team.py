@@ -9,7 +9,8 @@ Prints the team plan as JSON: ``allocation`` (task → robot), ``shares`` (each 
 ``plans`` (each robot's ``prefix``, ``suffix``, ``cost``), ``cost`` (``max``, ``sum``, the
 allocation's ``lower_bound`` and whether it is ``exact``). ``--simulate`` also drives every robot
 together on the map (:func:`robot_sim.team.simulate_team`) and adds ``simulation``: contacts
-between robots and with walls, and each robot's monitor.
+between robots and with walls, and each robot's monitor and ``detour`` (the plan it drove instead
+of its own to wait less, or null).
 """
 
 from __future__ import annotations
@@ -90,7 +91,9 @@ def run(args: argparse.Namespace) -> int:
             "duration": round(result.duration, 3),
             "robots": {r: {"reached": list(x.reached), "skipped": list(x.skipped), "waited": round(x.waited, 3),
                            "wall_contacts": x.wall_contacts, "monitor": str(x.verdict),
-                           "progress": [str(c) for c in x.progress]}
+                           "progress": [str(c) for c in x.progress],
+                           "detour": ({"prefix": result.detours[r].prefix, "suffix": result.detours[r].suffix,
+                                       "cost": result.detours[r].cost.model_dump()} if r in result.detours else None)}
                        for r, x in result.runs.items()},
         }
     emit(out)

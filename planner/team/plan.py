@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 from typing import ClassVar, Literal, Mapping, Sequence
 
 from planner.errors import NoPlanError, PlannerError
@@ -31,7 +32,7 @@ from planner.plan import Plan
 from planner.roadmap import Roadmap, check_identifier
 from planner.team.allocate import EXACT_LIMIT, allocate
 from planner.team.mission import split_mission
-from planner.team.schedule import DEFAULT_CLEARANCE, Conflicts, Schedule, element, schedule
+from planner.team.schedule import DEFAULT_CLEARANCE, Conflicts, Schedule, cost, element, execution, schedule
 
 Stroke = Sequence[tuple[float, float]]
 
@@ -191,22 +192,62 @@ def plan_team(
     )
 
 
+def _ends(conflicts: Conflicts, plans: Mapping[str, Plan], routes: Mapping[str, Sequence[str]]) -> dict[str, int]:
+    """Where each robot's rounds end: the loop node closest to the fewest of the others' moves."""
+    ends = {}
+    for robot, plan in plans.items():
+        others = {e for r, route in routes.items() if r != robot
+                  for e in (element(a, b) for a, b in zip(route, route[1:]))}
+        in_the_way = [len(conflicts.near((node,)) & others) for node in plan.suffix]
+        ends[robot] = in_the_way.index(min(in_the_way))
+    return ends
+
+
+def _timed(roadmap: Roadmap, team: TeamPlan, plans: Mapping[str, Plan], loops: int, conflicts: Conflicts,
+           search: bool) -> Schedule:
+    driven = team.model_copy(update={"plans": dict(plans)})
+    routes = driven.routes(loops, _ends(conflicts, plans, driven.routes(loops)))
+    return schedule(roadmap, routes, conflicts=conflicts, search=search)
+
+
 def schedule_team(
-    roadmap: Roadmap, team: TeamPlan, *, loops: int = 1, clearance: float = DEFAULT_CLEARANCE
+    roadmap: Roadmap, team: TeamPlan, *, loops: int = 1, clearance: float = DEFAULT_CLEARANCE,
+    improve: bool = True,
 ) -> Schedule:
     """When each robot drives what, for ``loops`` rounds of every loop, so that no two meet.
 
     Each robot's rounds end where its loop comes least in the others' way (see
     :meth:`TeamPlan.routes`): a robot that has finished waits there, and the others pass it.
+    The priority order is the one whose execution costs least (:func:`~planner.team.schedule.cost`);
+    then each robot that still waits, longest waits first, is offered a **detour**: its share
+    planned again by :func:`~planner.mission.plan_mission` on the roadmap without the edges it
+    waited to enter, kept (in :attr:`Schedule.detours`) when the team's execution then costs
+    less. A detour is a plan of the robot's share like any other, so its run still satisfies the
+    share; robots that follow sketches keep their plans. ``improve=False`` is plain prioritised
+    planning: the first order that lets every robot finish, no detours.
     """
     if not (isinstance(loops, int) and not isinstance(loops, bool) and loops >= 1):
         raise PlannerError("team", "loops", f"drive each loop at least once (got {loops!r})")
     conflicts = Conflicts(roadmap, clearance)
-    routes = team.routes(loops)
-    ends = {}
-    for robot, plan in team.plans.items():
-        others = {e for r, route in routes.items() if r != robot
-                  for e in (element(a, b) for a, b in zip(route, route[1:]))}
-        in_the_way = [len(conflicts.near((node,)) & others) for node in plan.suffix]
-        ends[robot] = in_the_way.index(min(in_the_way))
-    return schedule(roadmap, team.routes(loops, ends), conflicts=conflicts)
+    plans = dict(team.plans)
+    best = _timed(roadmap, team, plans, loops, conflicts, improve)
+    if not improve:
+        return best
+    best_cost = cost(best, conflicts)
+    timing = execution(best, conflicts)
+    for robot in sorted(timing, key=lambda r: -timing[r].waited):
+        if timing[robot].waited == 0 or plans[robot].sketches:
+            continue
+        blocked = set(timing[robot].blocked)
+        kept = [e for e in roadmap.edges if element(e.u, e.v) not in blocked]
+        try:
+            detour = plan_mission(roadmap.model_copy(update={"edges": kept}), team.shares[robot],
+                                  start=team.robots[robot], suffix_weight=plans[robot].cost.suffix_weight)
+            trial = _timed(roadmap, team, {**plans, robot: detour}, loops, conflicts, True)
+        except NoPlanError:
+            continue
+        trial_cost = cost(trial, conflicts)
+        if trial_cost < best_cost:
+            plans[robot], best, best_cost = detour, trial, trial_cost
+            timing = execution(best, conflicts)
+    return replace(best, detours={r: p for r, p in plans.items() if p is not team.plans[r]})

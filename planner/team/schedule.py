@@ -11,10 +11,10 @@ edge, entering a node another robot is leaving, and passing too close on crossin
 **Prioritised planning.** Robots are scheduled one after the other, each following its own
 route exactly and inserting waits where an earlier robot covers something too close; a robot
 that has finished its route stays on its last node for good. A breadth-first search over
-(route position, time) finds each robot's earliest finish. Robots with longer routes go
-first; when a robot cannot finish (an earlier robot waits for good on its way), other orders are
-tried, up to :data:`MAX_ORDERS`. Waits change when a robot gets somewhere, never
-where it goes: every robot still drives the run its plan chose.
+(route position, time) finds each robot's earliest finish. The order matters most: of the
+orders tried (every one up to five robots, else pairwise swaps from longest-route-first, up to
+:data:`MAX_ORDERS`), the one whose :func:`execution` costs least wins. Waits change when a robot
+gets somewhere, never where it goes: every robot still drives the run its plan chose.
 
 **Execution.** Real robots do not keep the schedule's clock (edges differ in length, a robot
 slows for corners). :func:`dependencies` turns the schedule into an order that does not depend
@@ -38,11 +38,12 @@ from __future__ import annotations
 import itertools
 import math
 from collections import defaultdict
-from dataclasses import dataclass
-from typing import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Callable, Mapping, Sequence
 
 from planner.geometry import point_segment_distance
 from planner.errors import NoPlanError, PlannerError
+from planner.plan import Plan
 from planner.roadmap import Roadmap
 
 #: Centre-to-centre distance two TurtleBots (0.34 m across) need, with 6 cm to spare (metres).
@@ -120,11 +121,16 @@ class Conflicts:
 
 @dataclass(frozen=True)
 class Schedule:
-    """Every robot's node at each time step, until it has finished its route (then it stays)."""
+    """Every robot's node at each time step, until it has finished its route (then it stays).
+
+    ``detours`` holds the plans that robots drive instead of their team plan's
+    (:func:`planner.team.schedule_team`); :func:`schedule` leaves it empty.
+    """
 
     positions: dict[str, tuple[str, ...]]
     order: tuple[str, ...]
     clearance: float
+    detours: dict[str, Plan] = field(default_factory=dict)
 
     @property
     def steps(self) -> int:
@@ -196,18 +202,28 @@ def _earliest(route: Sequence[str], reserved: _Reserved) -> tuple[str, ...] | No
     return None
 
 
+#: How many orders of the robots are tried at most.
+MAX_ORDERS = 120
+
+Trial = tuple[tuple[float, float], Schedule]
+"""A schedule and what its execution costs (:func:`cost`)."""
+
+
 def schedule(
     roadmap: Roadmap,
     routes: Mapping[str, Sequence[str]],
     *,
     clearance: float = DEFAULT_CLEARANCE,
     conflicts: Conflicts | None = None,
+    search: bool = True,
 ) -> Schedule:
     """A schedule on which the robots never cover elements closer than ``clearance`` at once.
 
-    ``routes`` maps each robot to the nodes it drives (module docstring). Raises
-    :class:`~planner.errors.NoPlanError` when two robots start too close, or when no order of
-    the robots lets every one finish its route with waits alone.
+    ``routes`` maps each robot to the nodes it drives (module docstring). Of the priority orders
+    tried (:func:`_orders`), the one whose execution costs least (:func:`cost`) wins; with
+    ``search=False``, the first that lets every robot finish (plain prioritised planning, the
+    baseline bench/team.py measures against). Raises :class:`~planner.errors.NoPlanError` when two robots start too
+    close, or when no order of the robots lets every one finish its route with waits alone.
     """
     conflicts = conflicts or Conflicts(roadmap, clearance)
     names = list(routes)
@@ -217,34 +233,119 @@ def schedule(
                 gap = math.dist(conflicts.position[routes[a][0]], conflicts.position[routes[b][0]])
                 raise NoPlanError(f"robots {a} and {b} start {gap:.2f} m apart at {routes[a][0]} and "
                                   f"{routes[b][0]}; they need {conflicts.clearance:.2f} m", where="team")
-    for order in _orders(sorted(names, key=lambda r: (-len(routes[r]), names.index(r)))):
+    stuck = names[0]
+
+    def trial(order: Sequence[str]) -> Trial | None:
+        nonlocal stuck
         reserved = _Reserved(conflicts)
         positions: dict[str, tuple[str, ...]] = {}
         for robot in order:
             path = _earliest(routes[robot], reserved)
             if path is None:
                 stuck = robot
-                break
+                return None
             positions[robot] = path
             reserved.add(path)
-        else:
-            return Schedule({r: positions[r] for r in names}, tuple(order), conflicts.clearance)
-    raise NoPlanError(f"robot {stuck} cannot drive its route while the others drive theirs, in any order "
-                      "tried: another robot stays on its way", where="team")
+        plan = Schedule({r: positions[r] for r in names}, tuple(order), conflicts.clearance)
+        return cost(plan, conflicts), plan
+
+    driving = sum(math.dist(conflicts.position[a], conflicts.position[b])
+                  for route in routes.values() for a, b in zip(route, route[1:]))
+    first = sorted(names, key=lambda r: (-len(routes[r]), names.index(r)))
+    found = _orders(first, trial, round(driving, 6) if search else math.inf)
+    if found is None:
+        raise NoPlanError(f"robot {stuck} cannot drive its route while the others drive theirs, in any order "
+                          "tried: another robot stays on its way", where="team")
+    return found
 
 
-#: How many orders of the robots are tried at most.
-MAX_ORDERS = 120
+def _orders(first: list[str], trial: Callable[[Sequence[str]], Trial | None], bound: float) -> Schedule | None:
+    """The cheapest schedule over priority orders, ``first`` (longest route first) tried first.
+
+    Up to :data:`MAX_ORDERS` orders: every one when there are that few (five robots or fewer),
+    else permutations until one lets every robot finish, then pairwise swaps of the best order
+    while one costs less (the hill climbing over priority schemes of Bennewitz, Burgard and
+    Thrun, "Finding and optimizing solvable priority schemes for decoupled path planning
+    techniques for teams of mobile robots", 2002). The search ends at a schedule whose robots'
+    finishes sum to ``bound`` (nobody waits; ``inf`` ends it at the first that finishes).
+    """
+    tried: dict[tuple[str, ...], Trial | None] = {}
+
+    def run(order: Sequence[str]) -> Trial | None:
+        key = tuple(order)
+        if key not in tried:
+            tried[key] = trial(key)
+        return tried[key]
+
+    every = math.factorial(len(first)) <= MAX_ORDERS
+    best: Trial | None = None
+    for order in itertools.chain([first], itertools.permutations(first)):
+        if len(tried) >= MAX_ORDERS or (best is not None and (best[0][0] <= bound + 1e-6 or not every)):
+            break
+        result = run(order)
+        if result is not None and (best is None or result[0] < best[0]):
+            best = result
+    improved = best is not None
+    while improved and bound + 1e-6 < best[0][0] and len(tried) < MAX_ORDERS:
+        improved = False
+        current = list(best[1].order)
+        for i, j in itertools.combinations(range(len(current)), 2):
+            if len(tried) >= MAX_ORDERS:
+                break
+            swapped = current[:]
+            swapped[i], swapped[j] = swapped[j], swapped[i]
+            result = run(swapped)
+            if result is not None and result[0] < best[0]:
+                best, improved = result, True
+    return None if best is None else best[1]
 
 
-def _orders(first: list[str]) -> Iterator[list[str]]:
-    """The robots' orders to try: ``first``, then every permutation, up to :data:`MAX_ORDERS`."""
-    yield first
-    for count, order in enumerate(itertools.permutations(first), 1):
-        if count >= MAX_ORDERS:
-            return
-        if list(order) != first:
-            yield list(order)
+@dataclass(frozen=True)
+class Timing:
+    """One robot's execution: when it finishes, how long it waits, and the moves it waits to make."""
+
+    finish: float
+    waited: float
+    blocked: tuple[Element, ...]
+
+
+def execution(plan: Schedule, conflicts: Conflicts) -> dict[str, Timing]:
+    """Each robot's :class:`Timing` when the :func:`dependencies` are executed with each move
+    taking its length (metres at unit speed) and waits taking no time.
+
+    This is how the robots drive a schedule (waits are skipped; a robot stops only for a move it
+    depends on), so it measures a schedule by what its execution costs, not by its steps.
+
+    >>> from planner.roadmap import Roadmap
+    >>> line = Roadmap.model_validate({"nodes": [{"id": f"q{i}", "x": i, "y": 0} for i in range(4)]
+    ...     + [{"id": "s", "x": 1, "y": 1}], "edges": [{"u": f"q{i}", "v": f"q{i + 1}"} for i in range(3)]
+    ...     + [{"u": "q1", "v": "s"}]})
+    >>> plan = schedule(line, {"a": ["q0", "q1", "q2", "q3"], "b": ["q3", "q2", "q1", "s"]}, clearance=0.5)
+    >>> execution(plan, Conflicts(line, 0.5))["a"]
+    Timing(finish=6.0, waited=3.0, blocked=(('q0', 'q1'),))
+    """
+    needs = dependencies(plan, conflicts)
+    ended: dict[tuple[str, int], float] = {}
+    free = {robot: 0.0 for robot in plan.positions}
+    waited = {robot: 0.0 for robot in plan.positions}
+    blocked: dict[str, list[Element]] = {robot: [] for robot in plan.positions}
+    for t in range(plan.steps):
+        for robot, path in plan.positions.items():
+            if t + 1 < len(path) and path[t] != path[t + 1]:
+                ready = max([free[robot]] + [ended[move] for move in needs[(robot, t)]])
+                if ready > free[robot]:
+                    waited[robot] += ready - free[robot]
+                    blocked[robot].append(element(path[t], path[t + 1]))
+                free[robot] = ready + math.dist(conflicts.position[path[t]], conflicts.position[path[t + 1]])
+                ended[(robot, t)] = free[robot]
+    return {robot: Timing(free[robot], waited[robot], tuple(dict.fromkeys(blocked[robot])))
+            for robot in plan.positions}
+
+
+def cost(plan: Schedule, conflicts: Conflicts) -> tuple[float, float]:
+    """What a schedule's :func:`execution` costs: the sum of the robots' finishes, then the latest."""
+    finishes = [timing.finish for timing in execution(plan, conflicts).values()]
+    return round(sum(finishes), 6), round(max(finishes), 6)
 
 
 def dependencies(plan: Schedule, conflicts: Conflicts) -> dict[tuple[str, int], list[tuple[str, int]]]:
