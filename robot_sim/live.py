@@ -15,11 +15,19 @@ what is left to do. A replan plans that formula on the roadmap without its block
   word without its last letter;
 - from the node it is driving to when that leg is still open (it finishes the leg; the whole
   word is read), and from the node it came from if there is no plan from there;
-- after a push, from the nearest node it can drive to in a straight line.
+- after a push (the robot is off the roadmap), from where it is: it drives back to the roadmap
+  through the map's free space keeping its clearance (:mod:`robot_sim.way_back`), to the node
+  that makes the whole run cheapest, the drive back counted. One plan decides it: the roadmap
+  gets a *hub* node where the robot is, joined to every node it can reach by an edge weighing
+  that node's way back, and the formula left to do, φ, becomes X (φ ∧ G ¬hub) (the hub's letter
+  is not part of the word, and the run never comes back to it). Any event while it drives back
+  replans from where it is then.
 
 When no plan exists, the robot stops safely at the node it last entered (a node already in its
-word, so entering it again reads nothing new) and the replan says why in words, naming the
-closures that cut the run off; a later event (a door that opens) replans and resumes.
+word, so entering it again reads nothing new), or where it is when it is off the roadmap, and
+the replan says why in words, naming the closures that cut the run off (or why there is no way
+back: put down on an obstacle, in a closed room); a later event (a door that opens) replans and
+resumes.
 
 >>> rm = Roadmap.model_validate({"nodes": [{"id": f"q{i}", "x": i, "y": 0} for i in range(3)],
 ...     "edges": [{"u": "q0", "v": "q1"}, {"u": "q1", "v": "q2"}]})
@@ -44,7 +52,9 @@ import pymunk
 from planner.errors import NoPlanError, PlannerError, SketchError
 from planner.geometry import point_segment_distance
 from planner.ltl import FALSE, Formula, parse, progress
+from planner.ltl.formula import And, Globally, Next, Not, Prop
 from planner.maps.clearance import roadmap_clearance
+from planner.maps.occupancy import OccupancyMap
 from planner.mission import plan_mission
 from planner.plan import Plan
 from planner.roadmap import Roadmap
@@ -55,6 +65,7 @@ from robot_sim.follower import Stop
 from robot_sim.monitor import ConjunctStatus, conjunct_progress
 from robot_sim.robot import TurtleBot
 from robot_sim.run import COLUMNS, GIVE_UP, WAIT, Driving
+from robot_sim.way_back import FIT_MARGIN, Ways, free_space, straight_ways
 from robot_sim.world import WALL, Occupancy
 
 __all__ = ["COLUMNS", "BlockEdge", "Execution", "LiveRun", "Obstacle", "Push", "Replan", "UnblockEdge",
@@ -143,7 +154,9 @@ def event_from_record(record: dict, where: str = "event") -> Event:
 
 @dataclass(frozen=True)
 class Replan:
-    """One (re)plan: when, why, how long it took, from where, and the new run or why it stopped."""
+    """One (re)plan: when, why, how long it took, from where, and the new run or why it stopped;
+    off the roadmap, ``way`` is the way back to ``start`` (corners, the node last) and ``cost``
+    counts it; ``start`` is ``""`` when there is no way back."""
 
     time: float
     reason: str
@@ -154,6 +167,7 @@ class Replan:
     suffix: tuple[str, ...] = ()
     cost: float | None = None
     stopped: str | None = None
+    way: tuple[tuple[float, float], ...] = ()
 
 
 @dataclass(frozen=True, eq=False)
@@ -181,7 +195,8 @@ class Execution:
             "states": [{"time": round(t, 3), "buchi": list(s), "left": left} for t, s, left in self.states],
             "replans": [{"time": round(r.time, 3), "reason": r.reason, "ms": round(r.ms, 3), "start": r.start,
                          "formula": r.formula, "prefix": list(r.prefix), "suffix": list(r.suffix),
-                         "cost": r.cost, "stopped": r.stopped} for r in self.replans],
+                         "cost": r.cost, "stopped": r.stopped, "way": [[round(x, 3), round(y, 3)] for x, y in r.way]}
+                        for r in self.replans],
             "collisions": self.collisions,
             "monitor": [{"conjunct": c.conjunct, "status": c.status, "time": c.time, "left": c.left}
                         for c in self.monitor],
@@ -203,7 +218,8 @@ class LiveRun(Driving):
     :func:`robot_sim.world.map_segments`); ``sketches`` (raw strokes or matches) are planned with
     :func:`planner.mission.plan_mission`, each matched again where a closure cuts its path;
     ``clearance`` (default: the roadmap's, :func:`planner.maps.clearance.roadmap_clearance`) is
-    how far from a box a roadmap edge must pass to stay drivable.
+    how far from a box a roadmap edge must pass to stay drivable, and how far from everything the
+    way back to the roadmap keeps after a push (at least the robot's radius + :data:`FIT_MARGIN`).
     """
 
     def __init__(
@@ -247,7 +263,8 @@ class LiveRun(Driving):
         self.index = 0
         self.base = 0
         self._leg_start = (here.x, here.y)
-        self._pushed_to: str | None = None
+        self.off_roadmap = False
+        """Pushed, and not yet back at a roadmap node."""
         self._best, self._best_time, self._waited = math.inf, 0.0, 0.0
         self._rows = [self._row()]
         self._enter(start)
@@ -363,17 +380,82 @@ class LiveRun(Driving):
         self.replans.append(Replan(self.time, reason, ms, node, str(self.left[consumed]),
                                    stopped=self._why(node, consumed, blocked, why)))
 
-    def _follow(self, plan: Plan, consumed: int) -> None:
+    def _replan_back(self, reason: str) -> None:
+        """Off the roadmap: drive back to it where the whole run is cheapest, the way back counted
+        (see the module docstring), or stop where the robot is, saying why."""
+        clock = time.perf_counter()
+        x, y, _ = self.pose
+        ways = self._ways(x, y)
+        consumed = len(self.word)
+        blocked = self.blocked
+        if not ways.lengths:
+            self._stop_off(reason, clock, "", consumed, f"no way back to the roadmap: {ways.why}")
+            return
+        nearest = min(ways.lengths, key=lambda n: (ways.lengths[n], n))
+        roadmap = self._open_roadmap(blocked, nearest)
+        hub = "hub"
+        while hub in self.nodes or any(hub in node.props for node in self.roadmap.nodes):
+            hub += "_"
+        with_hub = roadmap.replace(
+            nodes=[n.model_dump(exclude_none=True) for n in roadmap.nodes] + [{"id": hub, "x": x, "y": y}],
+            edges=[e.model_dump(exclude_none=True) for e in roadmap.edges]
+            + [{"u": hub, "v": n, "weight": max(length, 1e-6)} for n, length in sorted(ways.lengths.items())],
+            start=hub)
+        sketches = self._drivable_sketches(roadmap, nearest) if self.sketches else []
+        try:
+            plan = plan_mission(with_hub, Next(And(self.left[consumed], Globally(Not(Prop(hub))))), sketches,
+                                start=hub)
+        except NoPlanError:
+            try:
+                self._plan(nearest, consumed, roadmap)
+                why = f"no run from {nearest} or any other node it can drive back to satisfies the specification"
+            except NoPlanError as error:
+                why = self._why(nearest, consumed, blocked, error.why)
+            self._stop_off(reason, clock, nearest, consumed, why)
+            return
+        node = plan.run()[1]
+        back = ways.lengths[node]
+        rest = plan.model_copy(update={
+            "start": node, "prefix": plan.prefix[1:], "formula": str(self.left[consumed]),
+            "cost": plan.cost.model_copy(update={"prefix": plan.cost.prefix - back, "total": plan.cost.total - back})})
+        way = tuple(ways.route(node))
+        self._follow(rest, consumed, way)
+        ms = (time.perf_counter() - clock) * 1e3
+        self.replans.append(Replan(self.time, f"{reason}; back to the roadmap at {node}, {back:.2f} m through free space",
+                                   ms, node, str(self.left[consumed]), tuple(rest.prefix),
+                                   tuple(rest.suffix), plan.cost.total, way=way))
+
+    def _stop_off(self, reason: str, clock: float, node: str, consumed: int, why: str) -> None:
+        """Off the roadmap and no way on: hold still where the robot is."""
+        self.plan = None
+        self._hold()
+        self.replans.append(Replan(self.time, reason, (time.perf_counter() - clock) * 1e3, node,
+                                   str(self.left[consumed]), stopped=why))
+
+    def _ways(self, x: float, y: float) -> Ways:
+        """The ways back to the roadmap from (x, y): through the map's free space with the boxes
+        (built once per set of boxes), or straight without a map."""
+        keep = max(self.clearance, self.turtlebot.radius + FIT_MARGIN)
+        boxes = tuple((b.x, b.y, b.radius) for b in self.boxes)
+        if not isinstance(self.occupancy_map, OccupancyMap):
+            return straight_ways(x, y, self.roadmap.nodes, keep, boxes)
+        nodes = tuple((node.id, node.x, node.y) for node in self.roadmap.nodes)
+        return free_space(self.occupancy_map, nodes, keep, self.turtlebot.radius, boxes).ways(x, y)
+
+    def _follow(self, plan: Plan, consumed: int, way: tuple[tuple[float, float], ...] = ()) -> None:
+        """Drive ``plan`` (its first letter is word position ``consumed``), after the corners of
+        ``way`` (the way back, whose last point is the plan's first node), which read no letter."""
         self.plan = plan
-        self.base = consumed
         self.stops = []
         self._extend()
+        self.stops[:0] = [Stop(self.stops[0].node, x, y) for x, y in way[:-1]]
+        self.base = consumed - max(len(way) - 1, 0)
         self._start_leg()
 
     def _hold(self) -> None:
-        """Stop safely: back to the node last entered, unless the robot was pushed off the roadmap."""
+        """Stop safely: back to the node last entered, unless the robot is off the roadmap."""
         self.base = len(self.word) - 1
-        if self._pushed_to is None:
+        if not self.off_roadmap:
             node = self.nodes[self.word[-1]]
             self.stops = [Stop(node.id, node.x, node.y)]
         else:
@@ -401,9 +483,7 @@ class LiveRun(Driving):
     # --- events -----------------------------------------------------------------------------
 
     def _origins(self, leg_blocked: bool) -> list[tuple[str, int]]:
-        """Where to replan from (see the module docstring)."""
-        if self._pushed_to is not None:
-            return [(self._pushed_to, len(self.word))]
+        """Where to replan from on the roadmap (see the module docstring)."""
         last = self.word[-1]
         if self.index < len(self.stops):
             target = self.stops[self.index].node
@@ -417,7 +497,7 @@ class LiveRun(Driving):
     @property
     def leg(self) -> tuple[str, str] | None:
         """The edge (u, v with u ≤ v) the robot is driving along now, if any."""
-        if self.index < len(self.stops) and self.stops[self.index].node != self.word[-1] and self._pushed_to is None:
+        if self.index < len(self.stops) and self.stops[self.index].node != self.word[-1] and not self.off_roadmap:
             return _key(self.word[-1], self.stops[self.index].node)
         return None
 
@@ -447,32 +527,27 @@ class LiveRun(Driving):
             reason = (f"a box at ({event.x:.2f}, {event.y:.2f}) blocks "
                       + (", ".join(f"{u}–{v}" for u, v in cut) if cut else "no edge"))
         else:
-            self.robot.body.position = event.x, event.y
-            self.robot.body.velocity = 0, 0
-            self.robot.body.angular_velocity = 0
-            self.robot.control.position = event.x, event.y
-            self._pushed_to = self._nearest(event.x, event.y)
-            reason = f"pushed to ({event.x:.2f}, {event.y:.2f}); re-localised at {self._pushed_to}"
+            self.robot.put_down(event.x, event.y)
+            self.off_roadmap = True
+            reason = f"pushed to ({event.x:.2f}, {event.y:.2f})"
         self.events.append(event)
+        if self.off_roadmap:
+            self._replan_back(reason)
+            return
         leg = self.leg
         self._replan(reason, self._origins(leg is not None and leg in self.blocked))
-
-    def _nearest(self, x: float, y: float) -> str:
-        """The nearest node the robot can drive to in a straight line (no wall, no box), else the nearest."""
-        order = sorted(self.roadmap.nodes, key=lambda n: (math.hypot(n.x - x, n.y - y), n.id))
-        for node in order:
-            if any(point_segment_distance((b.x, b.y), (x, y), (node.x, node.y)) < b.radius + self.turtlebot.radius
-                   for b in self.boxes):
-                continue
-            walls = getattr(self.occupancy_map, "segment_clearance", None)
-            if walls is None or walls((x, y), (node.x, node.y)) >= self.turtlebot.radius:
-                return node.id
-        return order[0].id
 
     def _give_up(self, node: str) -> None:
         """The robot has not come closer to ``node`` for :data:`GIVE_UP` s: the leg it drives is
         treated as a closed door (something the roadmap does not know is in the way), the robot
-        goes back and replans; opening that door (:class:`UnblockEdge`) lets it try again."""
+        goes back and replans; opening that door (:class:`UnblockEdge`) lets it try again. Off the
+        roadmap it stops where it is (the next event looks for a way back again)."""
+        if self.off_roadmap:
+            target = self.stops[self.index]
+            self._stop_off(f"could not get closer to ({target.x:.2f}, {target.y:.2f}) on the way back to {node} "
+                           f"for {GIVE_UP:.0f} s", time.perf_counter(), node, len(self.word),
+                           "the way back is blocked by something the map does not show")
+            return
         leg = self.leg
         if leg is not None:
             self.closed.setdefault(leg, self.time)
@@ -493,7 +568,7 @@ class LiveRun(Driving):
                     return
                 if len(self.word) < self.base + self.index + 1:
                     self._enter(target.node)
-                    self._pushed_to = None
+                    self.off_roadmap = False
             elif distance < self._best - 0.02:
                 self._best, self._best_time = distance, self.time
                 return

@@ -134,6 +134,14 @@ class Robot:
         v_act, w_act = body_speeds(left * factor[0], right * factor[1], p.wheel_separation)
         self.actual = (_clamp(v_act, p.max_speed), _clamp(w_act, p.max_turn_rate))
 
+    def put_down(self, x: float, y: float) -> None:
+        """Carry the robot to (x, y) and set it down at rest, heading as it was (a push)."""
+        self.body.position = self.control.position = x, y
+        self.body.velocity = self.control.velocity = 0, 0
+        self.body.angular_velocity = self.control.angular_velocity = 0
+        self.v = self.w = 0.0
+        self.actual = (0.0, 0.0)
+
     def drive(self) -> None:
         """Set the control body for the next physics substep (call before every ``space.step``)."""
         v, w = self.actual

@@ -68,7 +68,7 @@ class LiveIntents(IntentMachine):
         with self._lock:
             formula, sketches = self._live_inputs()
             run = LiveRun(self._state.roadmap, formula, sketches=sketches, seed=seed,
-                          segments=self._walls)
+                          occupancy_map=self.map, segments=self._walls)
             if run.stopped is not None:
                 raise SessionError("live run", "", run.stopped)
             self.live, self._carry, self._live_seed = run, 0.0, seed
@@ -113,7 +113,7 @@ class LiveIntents(IntentMachine):
         self._event(Obstacle(self._now(), x, y, radius))
 
     def push_robot(self, x: float, y: float) -> None:
-        """Carry the robot to (x, y) now; it re-localises at the nearest node and replans."""
+        """Carry the robot to (x, y) now; it drives back to the roadmap round the obstacles and replans."""
         self._event(Push(self._now(), x, y))
 
     def edge_at(self, x: float, y: float) -> tuple[str, str] | None:
@@ -167,6 +167,6 @@ class LiveIntents(IntentMachine):
         parsed = [event_from_record(e, f"events[{i}]") for i, e in enumerate(events)]
         formula, sketches = self._live_inputs()
         result = execute(self._state.roadmap, formula, sketches=sketches, duration=float(duration),
-                         events=parsed, seed=seed, dt=STEP, segments=self._walls)
+                         events=parsed, seed=seed, dt=STEP, occupancy_map=self.map, segments=self._walls)
         self._set(execution=result)
         return result

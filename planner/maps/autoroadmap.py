@@ -189,8 +189,10 @@ def _greedy_cover(occupancy_map: OccupancyMap, main: np.ndarray, spacing: float)
     return np.array(chosen, dtype=np.int64)
 
 
-def _pixel_graph(main: np.ndarray, pixels: np.ndarray):
-    """The 8-neighbour graph of the robot space's pixels (weights 1 and √2), numbered as ``pixels``."""
+def pixel_graph(main: np.ndarray, pixels: np.ndarray):
+    """The 8-neighbour graph of the robot space's pixels (weights 1 and √2, in pixels), numbered as
+    ``pixels`` (flat indices of ``main``); also the number of each flat index (-1: not in it) and
+    the edges' two ends."""
     height, width = main.shape
     number = np.full(main.size, -1, dtype=np.int64)
     number[pixels] = np.arange(len(pixels))
@@ -215,7 +217,7 @@ def _connect(
     occupancy_map: OccupancyMap, main: np.ndarray, pixels: np.ndarray, seeds: np.ndarray, clearance: float
 ) -> tuple[list[int], set[tuple[int, int]]]:
     """Node pixels (flat indices) and edges (pairs of positions in that list): geodesic Voronoi neighbours."""
-    graph, number, a, b = _pixel_graph(main, pixels)
+    graph, number, a, b = pixel_graph(main, pixels)
     seed_numbers = number[seeds]
     _, predecessors, sources = dijkstra(
         graph, directed=False, indices=seed_numbers, min_only=True, return_predecessors=True
