@@ -291,6 +291,9 @@ def team_lines(team: Any, team_run: Any) -> list[str]:
                 f"{_route(plan.prefix)}, then repeat {_route(plan.suffix)}")
         if team_run is not None and name in team_run.runs:
             result = team_run.runs[name]
+            if name in team_run.detours:
+                detour = team_run.detours[name]
+                text += f"; took a detour, cost {detour.cost.total:.2f}, repeat {_route(detour.suffix)}"
             text += f"; waited {result.waited:.0f} s, {result.verdict}"
         lines.append(text)
     if team_run is not None:

@@ -52,6 +52,8 @@ def team_text(session: Session) -> str:
             text += f": `{plan.shares[name]}`, cost {plan.plans[name].cost.total:.2f}"
         elif st.team_mode == "tasks":
             text += f": `{tasks.get(name, 'stays')}`"
+        if run is not None and name in run.detours:
+            text += f"; took a detour to wait less, cost {run.detours[name].cost.total:.2f}"
         if run is not None and name in run.runs:
             text += f"; waited {run.runs[name].waited:.0f} s, {run.runs[name].verdict}"
         lines.append(f"- {text}")

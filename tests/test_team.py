@@ -23,6 +23,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from conftest import examples
+from eltlvis_web.picture import team_lines
 from planner.errors import NoPlanError, PlannerError
 from planner.ltl.formula import conjuncts
 from planner.ltl.parser import parse
@@ -327,17 +328,11 @@ def driven(plan, path, loops: int) -> bool:
                for k in range(len(loop)))
 
 
-@settings(max_examples=examples(40), deadline=None, derandomize=True)
-@given(st.integers(0, 10**6), st.integers(2, 3))
-def test_team_schedules_with_detours_keep_every_guarantee(seed: int, count: int) -> None:
-    """Own patrols on a grid whose robots cross: every robot drives its plan or its detour, each
-    detour starts where the robot does and its run satisfies the robot's share (``holds``), the
-    schedule keeps the clearance (sampled) and executes with random delays to the end, and it
-    costs no more than plain prioritised planning."""
-    rng = random.Random(seed)
-    roadmap = grid(4)
+def check_team_schedule(roadmap: Roadmap, robots: dict[str, str], tasks: dict[str, str], rng: random.Random) -> None:
+    """Every robot drives its plan or its detour, each detour starts where the robot does and its
+    run satisfies the robot's share (``holds``), the schedule keeps the clearance (sampled) and
+    executes with random delays to the end, and it costs no more than plain prioritised planning."""
     clearance, loops = 0.6, 2
-    robots, tasks = patrol_team(rng, roadmap, count)
     team = plan_team(roadmap, robots, tasks=tasks)
     try:
         plain = schedule_team(roadmap, team, loops=loops, clearance=clearance, improve=False)
@@ -353,6 +348,23 @@ def test_team_schedules_with_detours_keep_every_guarantee(seed: int, count: int)
         assert driven(mine, path, loops), robot
     assert_apart(roadmap, plan, clearance)
     assert_executes(roadmap, plan, clearance, rng)
+
+
+@settings(max_examples=examples(40), deadline=None, derandomize=True)
+@given(st.integers(0, 10**6), st.integers(2, 3))
+def test_team_schedules_with_detours_keep_every_guarantee(seed: int, count: int) -> None:
+    """Own patrols on a grid whose robots cross (every order tried, detours offered)."""
+    rng = random.Random(seed)
+    roadmap = grid(4)
+    check_team_schedule(roadmap, *patrol_team(rng, roadmap, count), rng)
+
+
+def test_six_robots_climb_from_the_first_order_and_keep_every_guarantee() -> None:
+    """Six crossing patrols on a 5 × 5 grid: past five robots the orders are improved by pairwise
+    swaps from the first that finishes, and detours are offered; the guarantees hold all the same."""
+    rng = random.Random(1)
+    roadmap = grid(5)
+    check_team_schedule(roadmap, *patrol_team(rng, roadmap, 6), rng)
 
 
 def test_a_robot_that_would_wait_long_takes_a_detour() -> None:
@@ -372,7 +384,8 @@ def test_a_robot_that_would_wait_long_takes_a_detour() -> None:
     assert sum(t.waited for t in execution(plain, conflicts).values()) == pytest.approx(10.0)
     assert sum(t.waited for t in execution(plan, conflicts).values()) == 0.0
     run = simulate_team(roadmap, team, loops=2)
-    assert run.robot_contacts == 0 and run.finished
+    assert run.robot_contacts == 0 and run.finished and run.detours.keys() == plan.detours.keys()
+    assert any("took a detour" in line for line in team_lines(team, run))
     for robot, result in run.runs.items():
         assert result.route == tuple(collapsed(plan.positions[robot]))
         assert result.verdict.satisfied and all(status.status != "violated" for status in result.progress)
@@ -398,6 +411,8 @@ def test_robots_that_start_too_close_are_refused() -> None:
     roadmap = grid(3)
     with pytest.raises(NoPlanError, match="start 1.00 m apart"):
         schedule(roadmap, {"a": ["g0_0"], "b": ["g1_0"]}, clearance=1.5)
+    with pytest.raises(PlannerError, match="is not an order of the robots"):
+        schedule(roadmap, {"a": ["g0_0"], "b": ["g2_2"]}, first=["a"])
 
 
 # --- Simulation and command line -------------------------------------------------------------

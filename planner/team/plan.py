@@ -204,10 +204,10 @@ def _ends(conflicts: Conflicts, plans: Mapping[str, Plan], routes: Mapping[str, 
 
 
 def _timed(roadmap: Roadmap, team: TeamPlan, plans: Mapping[str, Plan], loops: int, conflicts: Conflicts,
-           search: bool) -> Schedule:
+           search: bool, first: Sequence[str] | None = None) -> Schedule:
     driven = team.model_copy(update={"plans": dict(plans)})
     routes = driven.routes(loops, _ends(conflicts, plans, driven.routes(loops)))
-    return schedule(roadmap, routes, conflicts=conflicts, search=search)
+    return schedule(roadmap, routes, conflicts=conflicts, search=search, first=first)
 
 
 def schedule_team(
@@ -222,8 +222,9 @@ def schedule_team(
     then each robot that still waits, longest waits first, is offered a **detour**: its share
     planned again by :func:`~planner.mission.plan_mission` on the roadmap without the edges it
     waited to enter, kept (in :attr:`Schedule.detours`) when the team's execution then costs
-    less. A detour is a plan of the robot's share like any other, so its run still satisfies the
-    share; robots that follow sketches keep their plans. ``improve=False`` is plain prioritised
+    less (each detour is tried in the best order so far; the order is searched again once the
+    detours are chosen). A detour is a plan of the robot's share like any other, so its run still
+    satisfies the share; robots that follow sketches keep their plans. ``improve=False`` is plain prioritised
     planning: the first order that lets every robot finish, no detours.
     """
     if not (isinstance(loops, int) and not isinstance(loops, bool) and loops >= 1):
@@ -243,11 +244,14 @@ def schedule_team(
         try:
             detour = plan_mission(roadmap.model_copy(update={"edges": kept}), team.shares[robot],
                                   start=team.robots[robot], suffix_weight=plans[robot].cost.suffix_weight)
-            trial = _timed(roadmap, team, {**plans, robot: detour}, loops, conflicts, True)
+            trial = _timed(roadmap, team, {**plans, robot: detour}, loops, conflicts, False, best.order)
         except NoPlanError:
             continue
         trial_cost = cost(trial, conflicts)
         if trial_cost < best_cost:
             plans[robot], best, best_cost = detour, trial, trial_cost
             timing = execution(best, conflicts)
+    if plans != team.plans:
+        best = min(best, _timed(roadmap, team, plans, loops, conflicts, True, best.order),
+                   key=lambda s: cost(s, conflicts))
     return replace(best, detours={r: p for r, p in plans.items() if p is not team.plans[r]})

@@ -216,13 +216,15 @@ def schedule(
     clearance: float = DEFAULT_CLEARANCE,
     conflicts: Conflicts | None = None,
     search: bool = True,
+    first: Sequence[str] | None = None,
 ) -> Schedule:
     """A schedule on which the robots never cover elements closer than ``clearance`` at once.
 
     ``routes`` maps each robot to the nodes it drives (module docstring). Of the priority orders
     tried (:func:`_orders`), the one whose execution costs least (:func:`cost`) wins; with
     ``search=False``, the first that lets every robot finish (plain prioritised planning, the
-    baseline bench/team.py measures against). Raises :class:`~planner.errors.NoPlanError` when two robots start too
+    baseline bench/team.py measures against). ``first`` is the order tried first (by default,
+    longest route first). Raises :class:`~planner.errors.NoPlanError` when two robots start too
     close, or when no order of the robots lets every one finish its route with waits alone.
     """
     conflicts = conflicts or Conflicts(roadmap, clearance)
@@ -251,8 +253,11 @@ def schedule(
 
     driving = sum(math.dist(conflicts.position[a], conflicts.position[b])
                   for route in routes.values() for a, b in zip(route, route[1:]))
-    first = sorted(names, key=lambda r: (-len(routes[r]), names.index(r)))
-    found = _orders(first, trial, round(driving, 6) if search else math.inf)
+    if first is None:
+        first = sorted(names, key=lambda r: (-len(routes[r]), names.index(r)))
+    elif sorted(first) != sorted(names):
+        raise PlannerError("team", "order", f"{list(first)} is not an order of the robots {names}")
+    found = _orders(list(first), trial, round(driving, 6) if search else math.inf)
     if found is None:
         raise NoPlanError(f"robot {stuck} cannot drive its route while the others drive theirs, in any order "
                           "tried: another robot stays on its way", where="team")
@@ -260,7 +265,7 @@ def schedule(
 
 
 def _orders(first: list[str], trial: Callable[[Sequence[str]], Trial | None], bound: float) -> Schedule | None:
-    """The cheapest schedule over priority orders, ``first`` (longest route first) tried first.
+    """The cheapest schedule over priority orders, ``first`` tried first.
 
     Up to :data:`MAX_ORDERS` orders: every one when there are that few (five robots or fewer),
     else permutations until one lets every robot finish, then pairwise swaps of the best order
