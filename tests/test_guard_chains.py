@@ -8,6 +8,7 @@ stops at its ``--timeout``.
 from __future__ import annotations
 
 import json
+import threading
 from pathlib import Path
 
 import pytest
@@ -60,6 +61,8 @@ def test_translate_stops_at_its_timeout(capsys: pytest.CaptureFixture[str]) -> N
     assert capsys.readouterr().err == "error: --timeout: 0.0: must be a positive number of seconds\n"
 
 
-def test_the_rewriting_of_a_long_chain_stops_at_the_deadline() -> None:
-    with limits(seconds=0.2), pytest.raises(BudgetError, match="budget: rewrite: it took longer than 0.2 s"):
-        translate(" | ".join(f"p{i}" for i in range(1000)))
+def test_the_rewriting_of_a_long_chain_checks_the_budget() -> None:
+    cancel = threading.Event()
+    cancel.set()
+    with limits(cancel=cancel), pytest.raises(BudgetError, match="budget: rewrite: cancelled"):
+        translate(" | ".join(f"r{i}" for i in range(1000)))  # names not translated before (cached)

@@ -56,7 +56,7 @@ def simplify_guard(cubes: Iterable[Cube]) -> Guard:
         if merged - work:
             work |= merged
             changed = True
-        kept = {c for c in work if not any(d != c and cube_implies(c, d) for d in work)}
+        kept = _unsubsumed(work)
         if kept != work:
             work = kept
             changed = True
@@ -103,23 +103,60 @@ def letter_classes(num_aps: int, automata: list[BuchiAutomaton]) -> tuple[list[i
 
 
 def guard_covers(guard: Guard, cube: Cube) -> bool:
-    """Whether every letter of ``cube`` satisfies ``guard`` (Shannon expansion, no letter lists)."""
-    relevant = [c for c in guard if not (c[0] & cube[1] or c[1] & cube[0])]
-    if not relevant:
-        return False
-    if any(cube_implies(cube, c) for c in relevant):
-        return True
-    fixed = cube[0] | cube[1]
-    free = (relevant[0][0] | relevant[0][1]) & ~fixed
-    bit = free & -free
-    return guard_covers(relevant, (cube[0] | bit, cube[1])) and guard_covers(
-        relevant, (cube[0], cube[1] | bit)
-    )
+    """Whether every letter of ``cube`` satisfies ``guard`` (Shannon expansion, no letter lists;
+    without recursion, so on guards over any number of propositions)."""
+    todo = [(tuple(guard), cube)]
+    while todo:
+        guard, cube = todo.pop()
+        relevant = [c for c in guard if not (c[0] & cube[1] or c[1] & cube[0])]
+        if not relevant:
+            return False
+        if any(cube_implies(cube, c) for c in relevant):
+            continue
+        fixed = cube[0] | cube[1]
+        free = (relevant[0][0] | relevant[0][1]) & ~fixed
+        bit = free & -free
+        todo.append((tuple(relevant), (cube[0], cube[1] | bit)))
+        todo.append((tuple(relevant), (cube[0] | bit, cube[1])))
+    return True
 
 
 def guard_implies(a: Guard, b: Guard) -> bool:
-    """Whether every letter that satisfies guard ``a`` satisfies guard ``b``."""
-    return all(guard_covers(b, cube) for cube in a)
+    """Whether every letter that satisfies guard ``a`` satisfies guard ``b``: a cube of ``a``
+    that one cube of ``b`` covers is found through :func:`_by_literal`, the others by
+    :func:`guard_covers`."""
+    index = _by_literal(b)
+    return all(any(_below(cube, index)) or guard_covers(b, cube) for cube in a)
+
+
+def _literals(cube: Cube) -> Iterable[tuple[int, int]]:
+    """The literals of a cube: ``(bit, 0)`` for a positive one, ``(0, bit)`` for a negative one."""
+    return [*((bit, 0) for bit in _bits(cube[0])), *((0, bit) for bit in _bits(cube[1]))]
+
+
+def _by_literal(cubes: Iterable[Cube]) -> dict[tuple[int, int], list[Cube]]:
+    """The cubes under their first literal (the ``true`` cube under ``(0, 0)``): a cube whose
+    literals are all another's is under one of that other's literals."""
+    index: dict[tuple[int, int], list[Cube]] = {}
+    for cube in cubes:
+        first = next(iter(_literals(cube)), (0, 0))
+        index.setdefault(first, []).append(cube)
+    return index
+
+
+def _below(cube: Cube, index: dict[tuple[int, int], list[Cube]]) -> Iterable[Cube]:
+    """The cubes of ``index`` (:func:`_by_literal`) that have only literals of ``cube``."""
+    for literal in (*_literals(cube), (0, 0)):
+        for d in index.get(literal, ()):
+            if cube_implies(cube, d):
+                yield d
+
+
+def _unsubsumed(work: set[Cube]) -> set[Cube]:
+    """The cubes of ``work`` that no other cube of it subsumes, in time near-linear in their
+    number (a guard of 1,000 disjoint literals is not compared pairwise)."""
+    index = _by_literal(work)
+    return {c for c in work if not any(d != c for d in _below(c, index))}
 
 
 def _bits(mask: int) -> Iterable[int]:

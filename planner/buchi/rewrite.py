@@ -31,6 +31,7 @@ G F a
 from __future__ import annotations
 
 from functools import lru_cache
+from typing import Callable, Iterable
 
 from planner.budget import check
 from planner.ltl.formula import FALSE, TRUE, Formula, operands
@@ -69,16 +70,9 @@ def _nnf(f: Formula, negate: bool) -> Formula:
             return mk_or(mk_and(pa, nb), mk_and(na, pb))
         return mk_or(mk_and(pa, pb), mk_and(na, nb))
     dual = {"&": "|", "|": "&", "U": "R", "R": "U", "W": "M", "M": "W"}
+    if op in ("&", "|"):  # a chain such as a1 & … & a1000, simplified at once, without recursion
+        return chain([_nnf(p, negate) for p in operands(f, op)], dual[op] if negate else op)
     build = BUILD[dual[op] if negate else op]
-    if op in ("&", "|"):  # a chain such as a1 & … & a1000, folded from the left without recursion
-        rights = []
-        while f.op == op:
-            f, right = f.args
-            rights.append(right)
-        result = _nnf(f, negate)
-        for right in reversed(rights):
-            result = build(result, _nnf(right, negate))
-        return result
     return build(_nnf(a, negate), _nnf(b, negate))
 
 
@@ -116,97 +110,181 @@ def is_universal(f: Formula) -> bool:
     return False
 
 
-def _negation(f: Formula) -> Formula | None:
-    """The complement of a literal, else ``None``."""
-    if f.op == "ap":
-        return Formula("!", (f,))
-    if f.op == "!":
-        return f.args[0]
-    return None
-
-
 def mk_and(a: Formula, b: Formula) -> Formula:
-    if a == FALSE or b == FALSE:
-        return FALSE
-    if a == TRUE:
-        return b
-    if b == TRUE or a == b:
-        return a
-    if _negation(a) == b:
-        return FALSE
-    if _implies(a, b) or _implies(b, a):
-        return a if _implies(a, b) else b
-    if _implies(a, _nnf(b, True)):
-        return FALSE
-    for f, r in ((a, b), (b, a)):
-        if f.op == "F" and r.op == "R" and r.args[0] == f.args[0]:
-            return mk_strong_release(r.args[0], r.args[1])
-    if a.op == b.op == "G":
-        return mk_globally(mk_and(a.args[0], b.args[0]))
-    if a.op == b.op == "X":
-        return mk_next(mk_and(a.args[0], b.args[0]))
-    if a.op == b.op == "U" and a.args[1] == b.args[1]:
-        return mk_until(mk_and(a.args[0], b.args[0]), a.args[1])
-    if a.op == b.op == "R" and a.args[0] == b.args[0]:
-        return mk_release(a.args[0], mk_and(a.args[1], b.args[1]))
-    if b.op == "&" and a in b.args or a.op == "&" and b in a.args:
-        return b if a in b.args else a
-    return _nest(a, b, "&")
+    return chain((a, b), "&")
 
 
 def mk_or(a: Formula, b: Formula) -> Formula:
-    if a == TRUE or b == TRUE:
-        return TRUE
-    if a == FALSE:
-        return b
-    if b == FALSE or a == b:
-        return a
-    if _negation(a) == b:
-        return TRUE
-    if _implies(a, b) or _implies(b, a):
-        return b if _implies(a, b) else a
-    if _implies(_nnf(a, True), b):
-        return TRUE
-    for g, u in ((a, b), (b, a)):
-        if g.op == "G" and u.op == "U" and u.args[0] == g.args[0]:
-            return mk_weak_until(u.args[0], u.args[1])
-    if a.op == b.op == "F":
-        return mk_finally(mk_or(a.args[0], b.args[0]))
-    if a.op == b.op == "X":
-        return mk_next(mk_or(a.args[0], b.args[0]))
-    if a.op == b.op == "U" and a.args[0] == b.args[0]:
-        return mk_until(a.args[0], mk_or(a.args[1], b.args[1]))
-    if a.op == b.op == "R" and a.args[1] == b.args[1]:
-        return mk_release(mk_or(a.args[0], b.args[0]), a.args[1])
-    if b.op == "|" and a in b.args or a.op == "|" and b in a.args:
-        return b if a in b.args else a
-    return _nest(a, b, "|")
+    return chain((a, b), "|")
 
 
-def _nest(a: Formula, b: Formula, op: str) -> Formula:
-    """``a op b`` where one side is a nest of ``op``: a part of ``b`` that the pairwise rules
-    make a constant, one of the two, or a ``W`` / ``M`` (also under a merged ``X``) with a part
-    of ``a`` is combined with it (``X G a | c | X (a U b)`` becomes ``X (a W b) | c``); merging
-    every ``X``, ``F`` or ``G`` across a nest was tried and makes Dwyer patterns larger."""
-    if a.op != op and b.op != op:
-        return Formula(op, (a, b))
-    check("rewrite")  # a long chain is compared pairwise: the deadline and Cancel hold here too
-    make = mk_and if op == "&" else mk_or
-    parts = operands(a, op)
-    for q in operands(b, op):
-        for i, p in enumerate(parts):
-            if p.op != op and q.op != op:
-                merged = make(p, q)
-                inner = merged.args[0] if merged.op == p.op == q.op == "X" else merged
-                if inner.op in ("true", "false", "W", "M") or merged in (p, q):
-                    parts[i] = merged
-                    break
+def chain(parts: Iterable[Formula], op: str) -> Formula:
+    """The simplified ``&`` or ``|`` (``op``) of ``parts``, in time near-linear in their number.
+
+    Nested chains of ``op`` are flattened and the parts taken in a canonical order (by their
+    text), so the result does not depend on the order of the parts. Each part is then compared
+    only with the parts kept so far that can imply or contradict it: syntactic implication
+    (:mod:`planner.buchi.implication`) holds only through a sub-formula of one side equal to a
+    sub-formula of the other, or a constant, so two parts with no proposition in common and no
+    constant inside (nor in their negation) never imply, contradict or merge with each other.
+    For a new part ``q`` and the kept parts ``R`` it shares a proposition with (for ``&``;
+    ``|`` is dual): ``q`` is dropped when ``R`` implies it, the chain is ``false`` when ``R``
+    implies ``!q`` or ``q`` implies ``!R``, a part of ``R`` that ``q`` implies is dropped, and a
+    pair that the binary rules make a ``W``, an ``M`` (also under ``X``) or a constant is
+    replaced by it. When every part left has the same operator, the binary merges apply to all
+    of them: ``G a & G b = G (a & b)``, ``F a | F b = F (a | b)``, ``X a & X b = X (a & b)``,
+    ``a U c & b U c = (a & b) U c``, ``a R b & a R c = a R (b & c)`` (and their duals).
+
+    >>> from planner.ltl.formula import Prop
+    >>> a, b, c = Prop("a"), Prop("b"), Prop("c")
+    >>> print(chain([c, Formula("|", (a, b)), a], "&"), chain([Formula("!", (a,)), b, a], "|"))
+    a & c true
+    """
+    absorbing, unit = (FALSE, TRUE) if op == "&" else (TRUE, FALSE)
+    todo = sorted({p: None for part in parts for p in operands(part, op)}, key=_key, reverse=True)
+    rank: dict[Formula, int] = {}  # the parts kept so far, in the order kept
+    by_prop: dict[str, dict[Formula, None]] = {}
+    constant_inside: dict[Formula, None] = {}
+    steps = 0
+    while todo:
+        steps += 1
+        if steps % 256 == 0:
+            check("rewrite")  # a long chain: the deadline and Cancel hold here too
+        q = todo.pop()
+        if q == absorbing:
+            return absorbing
+        if q == unit or q in rank:
+            continue
+        if _matches_any(q):
+            related = list(rank)
         else:
-            parts.append(q)
+            found = dict(constant_inside)
+            for name in support(q):
+                found.update(by_prop.get(name, {}))
+            related = sorted(found, key=rank.__getitem__)
+        keep, dropped, merged = _meet(q, related, op)
+        for p in dropped:
+            del rank[p]
+            for name in support(p):
+                del by_prop[name][p]
+            constant_inside.pop(p, None)
+        if merged is not None:
+            todo.extend(sorted(operands(merged, op), key=_key, reverse=True))
+        if keep:
+            rank[q] = steps
+            for name in support(q):
+                by_prop.setdefault(name, {})[q] = None
+            if _matches_any(q):
+                constant_inside[q] = None
+    result = sorted(rank, key=_key)
+    if len(result) > 1:
+        merged = _merge_all(result, op)
+        if merged is not None:
+            return merged
+    return _build(result, op) if result else unit
+
+
+def _meet(q: Formula, related: list[Formula], op: str) -> tuple[bool, list[Formula], Formula | None]:
+    """What a new part ``q`` does to the kept parts ``related`` that can interact with it:
+    whether ``q`` is kept, which of them go, and the part they merge into (the absorbing
+    constant when ``q`` contradicts them, for ``&``; completes them to a tautology, ``|``)."""
+    if not related:
+        return True, [], None
+    conj = op == "&"
+    whole = _build(related, op)
+    negated = _build([_nnf(p, True) for p in related], "|" if conj else "&")
+    not_q = _nnf(q, True)
+    if _implies(whole, q) if conj else _implies(q, whole):
+        return False, [], None
+    if conj and (_implies(whole, not_q) or _implies(q, negated)):
+        return False, [], FALSE
+    if not conj and (_implies(negated, q) or _implies(not_q, whole)):
+        return False, [], TRUE
+    dropped = [p for p in related if (_implies(q, p) if conj else _implies(p, q))]
+    for p in related:
+        if p not in dropped:
+            merged = _pair(p, q, op)
+            if merged is not None:
+                return False, dropped + [p], merged
+    return True, dropped, None
+
+
+def _pair(p: Formula, q: Formula, op: str) -> Formula | None:
+    """The binary rules that make two parts one smaller formula: a ``W`` or ``M``, also under a
+    merged ``X``, a constant, or one of the two; ``None`` when none applies."""
+    if op == "&":
+        for f, r in ((p, q), (q, p)):
+            if f.op == "F" and r.op == "R" and r.args[0] == f.args[0]:
+                return mk_strong_release(r.args[0], r.args[1])
+    else:
+        for g, u in ((p, q), (q, p)):
+            if g.op == "G" and u.op == "U" and u.args[0] == g.args[0]:
+                return mk_weak_until(u.args[0], u.args[1])
+    if p.op == q.op == "X":
+        merged = mk_next(chain((p.args[0], q.args[0]), op))
+        inner = merged.args[0] if merged.op == "X" else merged
+        if inner.op in ("true", "false", "W", "M") or merged in (p, q):
+            return merged
+    return None
+
+
+def _merge_all(parts: list[Formula], op: str) -> Formula | None:
+    """``G a & G b & … = G (a & b & …)`` and the other binary merges, when every part has the
+    operator they merge (across a mixed chain they make Dwyer patterns larger)."""
+    first = parts[0]
+    same = {p.op for p in parts} == {first.op}
+    if not same:
+        return None
+    if first.op == "X":
+        return mk_next(chain([p.args[0] for p in parts], op))
+    if first.op == ("G" if op == "&" else "F"):
+        inner = chain([p.args[0] for p in parts], op)
+        return mk_globally(inner) if op == "&" else mk_finally(inner)
+    if first.op in ("U", "R"):
+        side = 1 if (first.op == "U") == (op == "&") else 0
+        if all(p.args[side] == first.args[side] for p in parts):
+            other = chain([p.args[1 - side] for p in parts], op)
+            args = (other, first.args[side]) if side == 1 else (first.args[side], other)
+            return (mk_until if first.op == "U" else mk_release)(*args)
+    return None
+
+
+def _build(parts: list[Formula], op: str) -> Formula:
     result = parts[0]
     for p in parts[1:]:
         result = Formula(op, (result, p))
     return result
+
+
+@lru_cache(maxsize=65536)
+def _key(f: Formula) -> tuple[bool, str]:
+    """The canonical order of a chain's parts: literals first, then by text (hash order changes
+    between processes)."""
+    return f.op not in ("ap", "!"), str(f)
+
+
+@lru_cache(maxsize=65536)
+def support(f: Formula) -> frozenset[str]:
+    """The propositions of ``f`` (cached): :func:`planner.buchi.implication.implies` needs a
+    sub-formula of one side equal to one of the other, so constant-free formulas with no
+    proposition in common never imply each other.
+
+    >>> sorted(support(Formula("U", (Formula("ap", name="a"), Formula("ap", name="b")))))
+    ['a', 'b']
+    """
+    return f.props()
+
+
+@lru_cache(maxsize=65536)
+def has_constant(f: Formula) -> bool:
+    """Whether ``true`` or ``false`` occurs in ``f``: such a formula can imply, or be implied
+    by, a formula of other propositions (:func:`support`)."""
+    return any(g.op in ("true", "false") for g in f.unique_subformulas())
+
+
+def _matches_any(f: Formula) -> bool:
+    """Whether ``f`` or its negation has a constant inside, so a chain compares it with every part."""
+    return has_constant(f) or has_constant(_nnf(f, True))
 
 
 def _implies(a: Formula, b: Formula) -> bool:
@@ -222,12 +300,10 @@ def is_suspendable(f: Formula) -> bool:
     return is_eventual(f) and is_universal(f)
 
 
-def _join(parts: list[Formula], op: str) -> Formula:
-    make = mk_and if op == "&" else mk_or
-    result = TRUE if op == "&" else FALSE
-    for part in parts:
-        result = make(result, part)
-    return result
+def _split(parts: list[Formula], test: Callable[[Formula], bool]) -> tuple[list[Formula], list[Formula]]:
+    """The parts that fail ``test`` and those that pass it, each in order."""
+    passed = [p for p in parts if test(p)]
+    return [p for p in parts if not test(p)], passed
 
 
 def mk_next(a: Formula) -> Formula:
@@ -241,15 +317,15 @@ def mk_finally(a: Formula) -> Formula:
         return a
     if a.op == "&":
         parts = operands(a, "&")
-        kept = [p for p in parts if not is_suspendable(p)]
-        if len(kept) < len(parts):
-            return mk_and(mk_finally(_join(kept, "&")), _join([p for p in parts if p not in kept], "&"))
+        kept, suspended = _split(parts, is_suspendable)
+        if suspended:
+            return mk_and(mk_finally(chain(kept, "&")), chain(suspended, "&"))
     if a.op == "G" and a.args[0].op == "|":
         parts = operands(a.args[0], "|")
-        universal = [p for p in parts if is_universal(p)]
+        rest, universal = _split(parts, is_universal)
         if universal:
-            rest = _join([p for p in parts if p not in universal], "|")
-            return mk_or(mk_finally(mk_globally(rest)), mk_finally(_join(universal, "|")))
+            rest = chain(rest, "|")
+            return mk_or(mk_finally(mk_globally(rest)), mk_finally(chain(universal, "|")))
     if a.op == "X":
         return mk_next(mk_finally(a.args[0]))
     if a.op in ("U", "M"):
@@ -262,9 +338,9 @@ def mk_globally(a: Formula) -> Formula:
         return a
     if a.op == "|":
         parts = operands(a, "|")
-        kept = [p for p in parts if not is_suspendable(p)]
-        if len(kept) < len(parts):
-            return mk_or(mk_globally(_join(kept, "|")), _join([p for p in parts if p not in kept], "|"))
+        kept, suspended = _split(parts, is_suspendable)
+        if suspended:
+            return mk_or(mk_globally(chain(kept, "|")), chain(suspended, "|"))
     if a.op == "&":
         parts = operands(a, "&")
         flat = []
@@ -272,13 +348,13 @@ def mk_globally(a: Formula) -> Formula:
             g = mk_globally(p) if is_eventual(p) else p
             flat.extend(operands(g.args[0], "&") if g.op == "G" and g != p else [p])
         if flat != parts:
-            return mk_globally(_join(flat, "&"))
+            return mk_globally(chain(flat, "&"))
     if a.op == "F" and a.args[0].op == "&":
         parts = operands(a.args[0], "&")
-        eventual = [p for p in parts if is_eventual(p)]
+        rest, eventual = _split(parts, is_eventual)
         if eventual:
-            rest = _join([p for p in parts if p not in eventual], "&")
-            return mk_and(mk_globally(mk_finally(rest)), mk_globally(_join(eventual, "&")))
+            rest = chain(rest, "&")
+            return mk_and(mk_globally(mk_finally(rest)), mk_globally(chain(eventual, "&")))
     if a.op == "X":
         return mk_next(mk_globally(a.args[0]))
     if a.op in ("R", "W"):
@@ -291,7 +367,7 @@ def mk_until(a: Formula, b: Formula) -> Formula:
         return b
     parts = operands(b, "|")
     if mk_globally(a) in parts and len(parts) > 1:
-        return mk_weak_until(a, _join([p for p in parts if p != mk_globally(a)], "|"))
+        return mk_weak_until(a, chain([p for p in parts if p != mk_globally(a)], "|"))
     if a == TRUE:
         return mk_finally(b)
     if a.op == b.op == "X":
@@ -304,7 +380,7 @@ def mk_release(a: Formula, b: Formula) -> Formula:
         return b
     parts = operands(b, "&")
     if mk_finally(a) in parts and len(parts) > 1:
-        return mk_strong_release(a, _join([p for p in parts if p != mk_finally(a)], "&"))
+        return mk_strong_release(a, chain([p for p in parts if p != mk_finally(a)], "&"))
     if a == FALSE:
         return mk_globally(b)
     if a.op == b.op == "X":

@@ -23,12 +23,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Iterable
 
 from planner.buchi.automaton import Guard
 from planner.buchi.cubes import simplify_guard
 from planner.buchi.implication import implies
+from planner.buchi.rewrite import has_constant, support
 from planner.budget import check
-from planner.ltl.formula import FALSE, TRUE, Formula
+from planner.ltl.formula import FALSE, TRUE, Formula, operands
 
 PRUNE_AT = 64
 """Partial products of a state's terms longer than this are pruned of dominated terms on the
@@ -164,11 +166,7 @@ class _Builder:
         if FALSE in flat or any(f.op == "!" and f.args[0] in flat for f in flat):
             result = None
         else:
-            kept = set(flat)
-            for f in sorted(flat, key=key):
-                if any(g != f and _absorbs(g, f) for g in kept):
-                    kept.discard(f)
-            result = frozenset(kept)
+            result = frozenset(_unabsorbed(flat))
         self.state_memo[obligations] = result
         return result
 
@@ -192,10 +190,21 @@ class _Builder:
             terms = ((1 << self.index[f.name], 0, frozenset(), 0),)
         elif op == "!":
             terms = ((0, 1 << self.index[f.args[0].name], frozenset(), 0),)
-        elif op == "&":
-            terms = self.product(self.delta(f.args[0]), self.delta(f.args[1]))
+        elif op == "&":  # a chain of any length, without recursion, pruned as it grows
+            terms = ((0, 0, frozenset(), 0),)
+            used, disjoint = (0, frozenset(), 0), True
+            for part in operands(f, "&"):
+                factor = self.delta(part)
+                support = _support(factor)
+                disjoint = disjoint and not (
+                    used[0] & support[0] or used[1] & support[1] or used[2] & support[2]
+                )
+                used = (used[0] | support[0], used[1] | support[1], used[2] | support[2])
+                terms = self.product(terms, factor)
+                # factors that share nothing leave no dominated term (see expand)
+                terms = tuple(_ordered(terms) if disjoint else _undominated(list(terms)))
         elif op == "|":
-            terms = self.delta(f.args[0]) + self.delta(f.args[1])
+            terms = tuple(t for part in operands(f, "|") for t in self.delta(part))
         elif op == "X":
             terms = ((0, 0, frozenset({f.args[0]}), 0),)
         elif op == "F":
@@ -248,23 +257,52 @@ def _absorbs(g: Formula, f: Formula) -> bool:
     return _is_safety(f) and implies(g, f)
 
 
+def _unabsorbed(flat: set[Formula]) -> set[Formula]:
+    """The obligations of ``flat`` left when each one that another kept one absorbs is dropped
+    (in the order of :func:`key`). ``_absorbs(g, f)`` needs ``f`` inside ``g`` or ``g``
+    implying ``f``, so ``f`` is only compared with the obligations that share a proposition
+    with it or hold a constant (:func:`planner.buchi.rewrite.support`): a state of 1,000
+    propositions costs 1,000 look-ups, not a million comparisons."""
+    kept = set(flat)
+    by_prop: dict[str, set[Formula]] = {}
+    wild = {g for g in flat if has_constant(g)}
+    for g in flat:
+        for name in support(g):
+            by_prop.setdefault(name, set()).add(g)
+    for f in sorted(flat, key=key):
+        if has_constant(f):
+            related = kept
+        else:
+            related = set(wild)
+            for name in support(f):
+                related |= by_prop[name]
+        if any(g != f and g in kept and _absorbs(g, f) for g in related):
+            kept.discard(f)
+    return kept
+
+
 @lru_cache(maxsize=65536)
 def _parts(g: Formula) -> frozenset[Formula]:
     """Formulas ``f`` with ``δ(g) = δ(f) ⊗ …``: ``g`` itself, the body of ``G`` and the
-    right-hand side of ``R`` and ``M`` (and their parts), and conjuncts."""
-    if g.op in ("G",):
-        return frozenset({g}) | _parts(g.args[0])
-    if g.op in ("R", "M"):
-        return frozenset({g}) | _parts(g.args[1])
-    if g.op == "&":
-        return frozenset({g}) | _parts(g.args[0]) | _parts(g.args[1])
-    return frozenset({g})
+    right-hand side of ``R`` and ``M`` (and their parts), and conjuncts (without recursion, so
+    on a chain of any length)."""
+    found, todo = set(), [g]
+    while todo:
+        h = todo.pop()
+        found.add(h)
+        if h.op == "G":
+            todo.append(h.args[0])
+        elif h.op in ("R", "M"):
+            todo.append(h.args[1])
+        elif h.op == "&":
+            todo.extend(h.args)
+    return frozenset(found)
 
 
 @lru_cache(maxsize=65536)
 def _is_safety(f: Formula) -> bool:
     """No ``U``, ``F`` or ``M`` inside: nothing of ``f`` is ever put off."""
-    return f.op not in ("U", "F", "M") and all(_is_safety(a) for a in f.args)
+    return all(g.op not in ("U", "F", "M") for g in f.unique_subformulas())
 
 
 def _support(terms: tuple[Term, ...]) -> tuple[int, frozenset[Formula], int]:
@@ -281,13 +319,16 @@ def _undominated(terms: list[Term]) -> list[Term]:
     """Drop duplicates and terms that another term dominates (weaker cube, fewer obligations
     and fewer promises): the dominated term's runs are runs of the dominating one."""
     check("terms", len(terms))
-    unique = list(dict.fromkeys(terms))
-    unique.sort(key=lambda t: (len(t[2]), bin(t[3]).count("1"), bin(t[0] | t[1]).count("1")))
     kept: list[Term] = []
-    for t in unique:
+    for t in _ordered(dict.fromkeys(terms)):
         pos, neg, nxt, prom = t
         if not any(
             p & pos == p and n & neg == n and m & prom == m and x <= nxt for p, n, x, m in kept
         ):
             kept.append(t)
     return kept
+
+
+def _ordered(terms: Iterable[Term]) -> list[Term]:
+    """Terms by number of next obligations, of promises, of literals (a dominating term first)."""
+    return sorted(terms, key=lambda t: (len(t[2]), bin(t[3]).count("1"), bin(t[0] | t[1]).count("1")))

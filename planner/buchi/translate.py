@@ -25,6 +25,7 @@ from planner.buchi.rewrite import is_eventual, nnf
 from planner.buchi.tgba import Tgba, build_tgba
 from planner.buchi.wdba import minimal_wdba, same_language
 from planner.ltl.formula import FALSE, TRUE, And, Formula, Not, Or, operands
+from planner.ltl.semantics import holds
 
 
 ORDERS_LIMIT = 300
@@ -81,12 +82,43 @@ def _without_trivial(f: Formula) -> Formula:
     if f.op not in ("&", "|"):
         return f
     parts = operands(f, f.op)
-    kept = [p for p in parts if not (_is_universal if f.op == "&" else _is_empty)(_translate(p))]
+    kept = [p for p in parts if not _trivial(p, f.op)]
     if len(kept) == len(parts):
         return f
     if not kept:
         return TRUE if f.op == "&" else FALSE
     return nnf(reduce(And if f.op == "&" else Or, kept))
+
+
+def _trivial(part: Formula, op: str) -> bool:
+    """Whether a conjunct (``op`` is ``&``) accepts every word, or a disjunct (``|``) none.
+
+    When each proposition occurs in ``part`` with one sign only, ``part`` (in NNF, so monotone
+    in each proposition) is decided on one word, without an automaton: it is valid iff it holds
+    where every letter is the worst for it (positive propositions false, negative ones true),
+    and satisfiable iff it holds where every letter is the best. So the parts of
+    ``p1 & … & p1000`` cost one evaluation each, not one translation each."""
+    signs = _signs(part)
+    if signs is not None:
+        positive, negative = signs
+        return holds(part, [], [negative]) if op == "&" else not holds(part, [], [positive])
+    return (_is_universal if op == "&" else _is_empty)(_translate(part))
+
+
+def _signs(f: Formula) -> tuple[frozenset[str], frozenset[str]] | None:
+    """The propositions that occur positively and those that occur negatively in ``f`` (NNF),
+    or ``None`` when one occurs both ways."""
+    positive, negative = set(), set()
+    for g in f.unique_subformulas():
+        if g.op == "!":
+            negative.add(g.args[0].name)
+        elif g.op != "ap":
+            positive.update(arg.name for arg in g.args if arg.op == "ap")
+    if f.op == "ap":
+        positive.add(f.name)
+    if positive & negative:
+        return None
+    return frozenset(positive), frozenset(negative)
 
 
 def _loop_at_start(ba: BuchiAutomaton) -> BuchiAutomaton:
@@ -142,6 +174,7 @@ def clear_caches() -> None:
     from planner.buchi import implication, rewrite, tgba
 
     _translate.cache_clear()
-    for cached in (rewrite._nnf, rewrite.is_eventual, rewrite.is_universal, implication.implies,
-                   tgba.key, tgba.state_key, tgba._parts, tgba._is_safety):
+    for cached in (rewrite._nnf, rewrite.is_eventual, rewrite.is_universal, rewrite._key, rewrite.support,
+                   rewrite.has_constant, implication.implies, tgba.key, tgba.state_key, tgba._parts,
+                   tgba._is_safety):
         cached.cache_clear()

@@ -61,14 +61,19 @@ class Formula:
             return False
         if self.op != other.op or self.name != other.name:
             return False
-        pairs = list(zip(self.args, other.args))  # compared without recursion, so on any depth
+        # compared without recursion, so on any depth, and each pair of shared sub-trees once,
+        # so in time linear in the DAG (p0 <-> … <-> p15 in NNF is a tree of 2^16 leaves)
+        pairs = list(zip(self.args, other.args))
+        seen: set[tuple[int, int]] = set()
         while pairs:
             a, b = pairs.pop()
             if a is b:
                 continue
             if a._hash != b._hash or a.op != b.op or a.name != b.name:
                 return False
-            pairs.extend(zip(a.args, b.args))
+            if a.args and (id(a), id(b)) not in seen:
+                seen.add((id(a), id(b)))
+                pairs.extend(zip(a.args, b.args))
         return True
 
     def __reduce__(self) -> tuple:
