@@ -10,6 +10,13 @@ one box and one push come on top. Goals (median replan): lab < 10 ms, office and
 translation (cached per formula), product, search and, when there is no plan, the explanation.
 Both the wall-clock time and the process's CPU time are printed: on a shared machine the wall
 clock also counts the time other processes held the cores.
+
+A second table times the re-localisation after a push: the robot is put down at
+:data:`PUSHES` random points of the map that are not wall (seeded), one after the other, each
+after a few seconds of driving; per push, the search for the ways back through free space
+(:meth:`robot_sim.LiveRun.ways`) and the whole :meth:`robot_sim.LiveRun.apply` (the search and
+the plan from the hub node that picks the node to drive back to), in CPU time. The first push
+also builds the free space's grid graph (kept for the next pushes); its time is apart.
 """
 
 from __future__ import annotations
@@ -19,17 +26,22 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 from planner.maps import load_map
 from planner.maps.autoroadmap import auto_roadmap
 from planner.roadmap import Roadmap
 from real_maps import real_maps
 from robot_sim import BlockEdge, LiveRun, Obstacle, Push, UnblockEdge
+from robot_sim.way_back import free_space
 from robot_sim.world import map_segments
 
 ROOT = Path(__file__).resolve().parent.parent
 DT = 1 / 30
 PERIOD = 4.0
 """Seconds between two door events."""
+PUSHES = 20
+"""Random drop points per map in the re-localisation table."""
 
 
 def cases() -> list[tuple[str, Roadmap, object, str]]:
@@ -83,6 +95,37 @@ def drive(roadmap: Roadmap, occupancy, formula: str, duration: float) -> tuple[L
     return run, time.perf_counter() - began, timed
 
 
+def relocalise(roadmap: Roadmap, occupancy, formula: str) -> tuple[float, list[tuple[float, float, bool]]]:
+    """CPU ms of the first push (it builds the free space), then per push (search ms, apply ms,
+    back on the roadmap)."""
+    free_space.cache_clear()
+    run = LiveRun(roadmap, formula, occupancy_map=occupancy, segments=map_segments(occupancy))
+    rng = np.random.default_rng(0)
+    free = np.argwhere(occupancy.free)
+    first, timed = 0.0, []
+    for k in range(PUSHES + 1):
+        v, u = free[rng.integers(len(free))]
+        x, y = occupancy.pixel_to_world(u, v)
+        cpu = time.process_time()
+        run.apply(Push(run.time, x, y))
+        whole = (time.process_time() - cpu) * 1e3
+        cpu = time.process_time()
+        run.ways(x, y)
+        search = (time.process_time() - cpu) * 1e3
+        if k == 0:
+            first = whole
+        else:
+            timed.append((search, whole, run.stopped is None))
+        for _ in range(int(3 / DT)):
+            run.step(DT)
+    return first, timed
+
+
+def _spread(values: list[float]) -> str:
+    ordered = sorted(values)
+    return f"{statistics.median(ordered):.1f} / {ordered[int(0.9 * (len(ordered) - 1))]:.1f} / {ordered[-1]:.1f}"
+
+
 def _midpoint(roadmap: Roadmap, k: int) -> tuple[float, float]:
     e = roadmap.edges[k]
     a, b = roadmap.node(e.u), roadmap.node(e.v)
@@ -115,6 +158,15 @@ def main() -> None:
               f"{_median(walls)} | {_median(planned)} | {p90} | {top} | {_median(stops)} | "
               f"< {goal:.0f} ms: {met} (CPU) | {run.time:.0f} / {wall:.1f} |")
         print(f"{name}: {formula}", file=sys.stderr)
+    print()
+    print("| roadmap | pushes | back on the roadmap | stopped | search median / p90 / max CPU (ms) | "
+          "re-localisation (apply) median / p90 / max CPU (ms) | first push, with the grid (ms) |")
+    print("|---|---|---|---|---|---|---|")
+    for name, roadmap, occupancy, formula in cases():
+        first, timed = relocalise(roadmap, occupancy, formula)
+        back = sum(ok for _, _, ok in timed)
+        print(f"| {name} | {len(timed)} | {back} | {len(timed) - back} | {_spread([s for s, _, _ in timed])} | "
+              f"{_spread([w for _, w, _ in timed])} | {first:.0f} |")
 
 
 if __name__ == "__main__":

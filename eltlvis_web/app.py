@@ -583,11 +583,15 @@ class App:
 
     def draw_plan(self) -> None:
         """The plan: prefix (orange) then suffix loop (magenta), with arrows showing direction; a
-        suffix that stays at one node (the robot waits there forever) is a magenta ring round it."""
+        suffix that stays at one node (the robot waits there forever) is a magenta ring round it.
+        A live robot pushed off the roadmap drives its way back through free space first: it is
+        drawn as the start of the prefix."""
         st = self.session.state
         live = self.session.live
         plan, r = (st.plan if live is None else live.plan), self.radius
         prefix, suffix = plan_walks(st.roadmap, plan.prefix, plan.suffix) if plan is not None else ([], [])
+        if live is not None and live.way:
+            prefix = list(live.way) + prefix[1:]
         wait = np.array(suffix if len(suffix) == 1 else [], dtype=np.float32).reshape(-1, 2)
         self.view.discs("/plan/wait", wait, np.array([S.SUFFIX] * len(wait), dtype=np.uint8).reshape(-1, 3),
                         3.6 * r, S.LEVEL["plan"], shape="ring")  # outside the LTLvis discs and start ring

@@ -633,7 +633,9 @@ def live_text(run: Any) -> str:
     if run is None:
         return ""
     left = run.states[-1][2] if run.states else str(run.formula)
-    lines = [f"**Live** t = {run.time:.1f} s · at {run.word[-1]} · left to do: `{left}`"]
+    place = f"at {run.word[-1]}" if not run.off_roadmap else (
+        f"off the roadmap, driving back to {run.replans[-1].start}" if run.way else "off the roadmap")
+    lines = [f"**Live** t = {run.time:.1f} s · {place} · left to do: `{left}`"]
     if run.stopped is not None:
         lines.append(f"**Stopped:** {run.stopped}")
     lines += [f"{STATUS_MARKS[c.status]} {c}" for c in run.monitor]

@@ -155,8 +155,8 @@ def event_from_record(record: dict, where: str = "event") -> Event:
 @dataclass(frozen=True)
 class Replan:
     """One (re)plan: when, why, how long it took, from where, and the new run or why it stopped;
-    off the roadmap, ``way`` is the way back to ``start`` (corners, the node last) and ``cost``
-    counts it; ``start`` is ``""`` when there is no way back."""
+    off the roadmap, ``way`` is the way back to ``start`` (where the robot was, the corners, the
+    node last) and ``cost`` counts it; ``start`` is ``""`` when there is no way back."""
 
     time: float
     reason: str
@@ -385,7 +385,7 @@ class LiveRun(Driving):
         (see the module docstring), or stop where the robot is, saying why."""
         clock = time.perf_counter()
         x, y, _ = self.pose
-        ways = self._ways(x, y)
+        ways = self.ways(x, y)
         consumed = len(self.word)
         blocked = self.blocked
         if not ways.lengths:
@@ -418,7 +418,7 @@ class LiveRun(Driving):
         rest = plan.model_copy(update={
             "start": node, "prefix": plan.prefix[1:], "formula": str(self.left[consumed]),
             "cost": plan.cost.model_copy(update={"prefix": plan.cost.prefix - back, "total": plan.cost.total - back})})
-        way = tuple(ways.route(node))
+        way = ((x, y), *ways.route(node))
         self._follow(rest, consumed, way)
         ms = (time.perf_counter() - clock) * 1e3
         self.replans.append(Replan(self.time, f"{reason}; back to the roadmap at {node}, {back:.2f} m through free space",
@@ -432,9 +432,9 @@ class LiveRun(Driving):
         self.replans.append(Replan(self.time, reason, (time.perf_counter() - clock) * 1e3, node,
                                    str(self.left[consumed]), stopped=why))
 
-    def _ways(self, x: float, y: float) -> Ways:
-        """The ways back to the roadmap from (x, y): through the map's free space with the boxes
-        (built once per set of boxes), or straight without a map."""
+    def ways(self, x: float, y: float) -> Ways:
+        """The ways back to the roadmap from (x, y) now: through the map's free space with the
+        boxes (:mod:`robot_sim.way_back`, built once per set of boxes), or straight without a map."""
         keep = max(self.clearance, self.turtlebot.radius + FIT_MARGIN)
         boxes = tuple((b.x, b.y, b.radius) for b in self.boxes)
         if not isinstance(self.occupancy_map, OccupancyMap):
@@ -444,12 +444,14 @@ class LiveRun(Driving):
 
     def _follow(self, plan: Plan, consumed: int, way: tuple[tuple[float, float], ...] = ()) -> None:
         """Drive ``plan`` (its first letter is word position ``consumed``), after the corners of
-        ``way`` (the way back, whose last point is the plan's first node), which read no letter."""
+        ``way`` (the way back: where the robot is, its corners, then the plan's first node), which
+        read no letter."""
         self.plan = plan
         self.stops = []
         self._extend()
-        self.stops[:0] = [Stop(self.stops[0].node, x, y) for x, y in way[:-1]]
-        self.base = consumed - max(len(way) - 1, 0)
+        corners = [Stop(self.stops[0].node, x, y) for x, y in way[1:-1]]
+        self.stops[:0] = corners
+        self.base = consumed - len(corners)
         self._start_leg()
 
     def _hold(self) -> None:
@@ -493,6 +495,11 @@ class LiveRun(Driving):
             if target != last and not at_last and not leg_blocked and len(self.word) < self.base + self.index + 1:
                 return [(target, len(self.word)), (last, len(self.word) - 1)]
         return [(last, len(self.word) - 1)]
+
+    @property
+    def way(self) -> tuple[tuple[float, float], ...]:
+        """The way back being driven (where it began, its corners, the node last); () on the roadmap."""
+        return self.replans[-1].way if self.off_roadmap and self.replans else ()
 
     @property
     def leg(self) -> tuple[str, str] | None:

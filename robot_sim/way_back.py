@@ -57,6 +57,7 @@ from planner.maps.autoroadmap import pixel_graph, robot_space
 from planner.maps.clearance import nearest_obstacle
 from planner.maps.occupancy import OccupancyMap
 from planner.roadmap import Node
+from robot_sim.world import pool_factor, pooled
 
 FIT_MARGIN = 0.03
 """Metres beyond its radius the robot needs from every obstacle to drive off at all: the follower
@@ -64,6 +65,10 @@ keeps within about 2 cm of its path (docs/sim.md), and the way back may start th
 NEAR = 2
 """A node's way ends at a robot-space pixel at most this many pixels from the node (a node that
 keeps the clearance may sit on a pixel just below the robot space's threshold)."""
+MAX_CELLS = 400_000
+"""The search runs on cells of k × k pixels, a cell in the robot space when all its pixels are,
+with the least k that keeps the map within this many cells (k = 3 on the 1006 × 1674 px
+warehouse: a push there searched 1.3 million pixels in 0.4 s)."""
 MAX_ESCAPE = 200_000
 """The escape explores at most this many pixels (a long passage narrower than the clearance)."""
 
@@ -150,23 +155,31 @@ class FreeSpace:
         self.map = with_boxes(occupancy_map, boxes)
         self.keep, self.radius, self.fits = keep, radius, radius + FIT_MARGIN
         self.field = self.map.distance_to_obstacle
-        self.space = robot_space(self.map, keep)
-        self.pixels = np.flatnonzero(self.space)
-        self.graph, self.number, _, _ = pixel_graph(self.space, self.pixels)
+        self.k = pool_factor(self.map.height, self.map.width, MAX_CELLS)
+        self.cells = ~pooled(~robot_space(self.map, keep), self.k)
+        self.flat = np.flatnonzero(self.cells)
+        self.graph, self.number, _, _ = pixel_graph(self.cells, self.flat)
         self.nodes = {node.id: (node.x, node.y) for node in nodes}
         self.ends = {node.id: self._ends(node.x, node.y) for node in nodes}
 
+    def _cell(self, pixel: int) -> int:
+        """The flat index of the cell that holds the pixel of flat index ``pixel``."""
+        v, u = divmod(pixel, self.map.width)
+        return (v // self.k) * self.cells.shape[1] + u // self.k
+
+    def _centres(self, cells: Sequence[int]) -> np.ndarray:
+        """(K, 2) world centres of the cells with flat indices ``cells``."""
+        v, u = np.divmod(np.asarray(cells, dtype=np.int64), self.cells.shape[1])
+        centre = (self.k - 1) / 2
+        return np.column_stack(self.map.pixel_to_world(u * self.k + centre, v * self.k + centre)).reshape(-1, 2)
+
     def _ends(self, x: float, y: float) -> list[tuple[int, float]]:
-        """(graph number, metres to the node) of the robot-space pixels within NEAR pixels of (x, y)."""
-        u, v = (int(a) for a in self.map.pixel_of(x, y))
-        out = []
-        for dv in range(-NEAR, NEAR + 1):
-            for du in range(-NEAR, NEAR + 1):
-                pu, pv = u + du, v + dv
-                if 0 <= pu < self.map.width and 0 <= pv < self.map.height and self.space[pv, pu]:
-                    px, py = self.map.pixel_to_world(pu, pv)
-                    out.append((int(self.number[pv * self.map.width + pu]), math.hypot(px - x, py - y)))
-        return out
+        """(flat cell index, metres to the node) of the robot-space cells within NEAR cells of (x, y)."""
+        u, v = (int(a) // self.k for a in self.map.pixel_of(x, y))
+        height, width = self.cells.shape
+        near = [(cv * width + cu) for cv in range(v - NEAR, v + NEAR + 1) for cu in range(u - NEAR, u + NEAR + 1)
+                if 0 <= cu < width and 0 <= cv < height and self.cells[cv, cu]]
+        return [(cell, math.hypot(cx - x, cy - y)) for cell, (cx, cy) in zip(near, self._centres(near))]
 
     def ways(self, x: float, y: float) -> Ways:
         """The ways from (x, y) to every node it can reach (see the module docstring)."""
@@ -186,13 +199,16 @@ class FreeSpace:
         if escape is None:
             return Ways((x, y), {}, f"from {where} no way that keeps clear of the obstacles reaches a place "
                                     f"{self.keep:.2f} m from them")
-        lengths, predecessors = dijkstra(self.graph, directed=False, indices=int(self.number[escape[-1]]),
-                                         return_predecessors=True)
         res = self.map.resolution
-        out_of = _steps(escape, self.map.width) * res
+        end = self._points(escape[-1:])
+        cell = self._cell(escape[-1])
+        lengths, predecessors = dijkstra(self.graph, directed=False, indices=int(self.number[cell]),
+                                         return_predecessors=True)
+        out_of = _steps(escape, self.map.width) * res + float(np.hypot(*(self._centres([cell]) - end)[0]))
         best = {}
         for node, ends in self.ends.items():
-            reached = [(lengths[k] * res + hop, k) for k, hop in ends if np.isfinite(lengths[k])]
+            reached = [(lengths[self.number[c]] * self.k * res + hop, int(self.number[c])) for c, hop in ends
+                       if np.isfinite(lengths[self.number[c]])]
             if reached:
                 best[node] = min(reached)
         if not best:
@@ -203,7 +219,7 @@ class FreeSpace:
             path = [best[node][1]]
             while predecessors[path[-1]] >= 0:
                 path.append(int(predecessors[path[-1]]))
-            inside = np.vstack([self._points(self.pixels[path[::-1]]), [self.nodes[node]]])
+            inside = np.vstack([end, self._centres(self.flat[path[::-1]]), [self.nodes[node]]])
             return self._corners(self._points(escape), start)[1:] + self._corners(inside, self.keep + res)[1:]
 
         return Ways((x, y), {node: float(out_of + length) for node, (length, _) in best.items()}, routes=route)
@@ -223,14 +239,14 @@ class FreeSpace:
         decreases, the shortest such way (``[begin]`` when it is in already); None if there is none."""
         width, height = self.map.width, self.map.height
         field_ = self.field.ravel()
-        space = self.space.ravel()
+        cells = self.cells.ravel()
         came, best, done = {begin: -1}, {begin: 0.0}, set()
         queue = [(0.0, begin)]
         while queue and len(done) < MAX_ESCAPE:
             length, p = heapq.heappop(queue)
             if p in done:
                 continue
-            if space[p]:
+            if cells[self._cell(p)]:
                 path = [p]
                 while came[path[-1]] >= 0:
                     path.append(came[path[-1]])
