@@ -30,10 +30,9 @@ import viser
 from eltlvis_web import scene as S
 from eltlvis_web.automaton_view import automaton_svg, states_after
 from eltlvis_web.jobs import Jobs
-from eltlvis_web.geometry import edge_anchor
 from eltlvis_web.guard import Guard, page_url
 from eltlvis_web.panel import LAYERS, SECTION, Panel
-from eltlvis_web.picture import edge_label, png_bytes, session_picture
+from eltlvis_web.picture import png_bytes, session_picture
 from eltlvis_web.run_view import entry_times, progress_html, speed_svg
 from eltlvis_web.scene import SceneView, lane, plan_walks, polyline, segments
 from eltlvis_web.session import PLAN_INPUTS, Session
@@ -55,6 +54,8 @@ LABELS_UP_TO = 50
 """Label every roadmap node up to this many; beyond, only the start, the selected node and its
 neighbours. Each label is a few instanced quads, about 0.13 ms of every frame under software
 WebGL: the warehouse's 179 labels took 24 of its 37 ms per frame (docs/interface.md)."""
+LABELS_REPLACED = 0.1
+"""Labels are placed again when a zoom changes the metres per pixel by more than this fraction."""
 PANEL_EVERY = 0.2
 """During playback the panel (time cursor, speed plot, progress bar) is redrawn this often (s):
 each redraw re-renders the panel, which costs more than a frame of the scene."""
@@ -258,6 +259,7 @@ class App:
         self._automaton: tuple[str, Any] | None = None
         self._spacing: tuple[Any, float] | None = None
         self._node_px: float | None = None
+        self._labels_mpp: float | None = None
         self._drawing = threading.RLock()
         """Held while drawing, so that a redraw on zoom never interleaves with one on an edit."""
         self.view = SceneView(server, self._bind_mesh)
@@ -408,6 +410,8 @@ class App:
                 self.draw_stroke()
             if changed & {"map", "spec", "spec_selected", "mode"}:
                 self.draw_spec()
+            if changed & {"map", "roadmap", "selected", "mode", "spec", "spec_selected"}:
+                self.draw_labels()
             if changed & {"map", "roadmap", "plan", "live"}:
                 self.draw_plan()
             if changed & {"map", "roadmap", "live"}:
@@ -466,7 +470,9 @@ class App:
         self.panel.spec_progress.content = progress_html(statuses)
 
     def draw_roadmap(self, moving: tuple[str, float, float] | None = None) -> None:
-        """Nodes (selected green, its neighbours red), edges and labels; ``moving`` previews a drag."""
+        """Nodes (selected green, its neighbours red; red where they break the clearance), edges
+        (red where they break it, with a red line to the obstacle); ``moving`` previews a drag
+        (its labels too, :meth:`draw_labels`)."""
         st = self.session.state
         rm, r = st.roadmap, self.node_disc()
         self._node_px = r
@@ -476,13 +482,10 @@ class App:
         if moving is not None and moving[0] in index:
             xy[index[moving[0]]] = moving[1:]
         colors = np.tile(np.array(S.NODE, dtype=np.uint8), (len(ids), 1))
-        focus: set[str] = {rm.start} if rm.start is not None else set()
         if st.mode == "roadmap" and st.selected in index:
-            neighbours = {e.v if e.u == st.selected else e.u for e in rm.edges if st.selected in (e.u, e.v)}
-            for q in neighbours:
+            for q in {e.v if e.u == st.selected else e.u for e in rm.edges if st.selected in (e.u, e.v)}:
                 colors[index[q]] = S.NEIGHBOUR
             colors[index[st.selected]] = S.SELECTED
-            focus |= neighbours | {st.selected}
         breaches = self.session.breaches
         for breach in breaches:
             if breach.kind == "node" and breach.ids[0] in index:
@@ -493,11 +496,54 @@ class App:
         self.view.band("/roadmap/edges", segments(xy, pairs, S.LEVEL["edges"]), S.EDGE, width)
         bad = [(index[b.ids[0]], index[b.ids[1]]) for b in breaches if b.kind == "edge" and set(b.ids) <= index.keys()]
         self.view.band("/roadmap/breaches", segments(xy, bad, S.LEVEL["edges"] + 0.0005), S.RED, width)
-        shown = ids if len(ids) <= LABELS_UP_TO else [q for q in ids if q in focus]
-        self.view.texts("nodes", {
-            q: (q + (" ▸" if q == rm.start else ""), (float(xy[index[q], 0] + 0.8 * r), float(xy[index[q], 1] + 0.8 * r)))
-            for q in shown
-        }, S.LEVEL["nodes"])
+        leaders = np.array([[[*b.at, S.LEVEL["nodes"] + 0.0005], [*b.obstacle, S.LEVEL["nodes"] + 0.0005]] for b in breaches],
+                           dtype=np.float32).reshape(-1, 2, 3)
+        self.view.band("/roadmap/breach_leaders", leaders, S.RED, width * 0.5)
+        self.view.dots("/roadmap/obstacles", np.array([b.obstacle for b in breaches], dtype=np.float32).reshape(-1, 2),
+                       S.RED, r * 0.6, S.LEVEL["nodes"] + 0.0005)
+        if moving is not None:
+            self.draw_labels(moving)
+
+    def label_mpp(self) -> float:
+        """Map metres per screen pixel for placing labels: the current zoom, or before a browser
+        has connected, the map fitted into 800 pixels."""
+        mpp = self.metres_per_pixel()
+        if mpp is not None:
+            return mpp
+        x0, y0, x1, y1 = self.session.bounds
+        return max(x1 - x0, y1 - y0) / 800
+
+    def draw_labels(self, moving: tuple[str, float, float] | None = None) -> None:
+        """Every label on the map, placed so that none overlaps another or covers a node disc at
+        the current zoom (:func:`eltlvis_web.labels.place`, as the exported picture places its
+        own): roadmap ids (all up to :data:`LABELS_UP_TO` nodes, beyond only the start, the
+        selected node and its neighbours), the LTLvis graph in LTL mode, and beside each red
+        item the reason it breaks the clearance. Where an edge's operators went is told to the
+        session, so that a click on them selects the edge. ``moving`` previews a drag."""
+        st = self.session.state
+        rm = st.roadmap
+        if moving is not None and moving[0] in rm.ids:
+            rm = rm.model_copy(update={"nodes": [n.model_copy(update={"x": moving[1], "y": moving[2]}) if n.id == moving[0]
+                                                 else n for n in rm.nodes]})
+        focus: set[str] = {rm.start} if rm.start is not None else set()
+        if st.mode == "roadmap" and st.selected in rm.ids:
+            focus |= {e.v if e.u == st.selected else e.u for e in rm.edges if st.selected in (e.u, e.v)} | {st.selected}
+        ids = rm.ids if len(rm.ids) <= LABELS_UP_TO else [q for q in rm.ids if q in focus]
+        spec = st.spec if st.mode == "ltl" else None
+        selected = st.spec_selected[1] if st.spec_selected is not None and st.spec_selected[0] == "edge" else None
+        breaches = [b for b in self.session.breaches if set(b.ids) <= set(rm.ids)] if moving is None else []
+        mpp = self.label_mpp()
+        self._labels_mpp = mpp
+        labels = S.scene_labels(rm, spec, breaches, node_r=self.node_disc(), spec_r=2 * self.radius, ids=ids,
+                                selected_edge=selected)
+        placed = labels.place(1 / mpp)
+        groups: dict[str, dict[str, tuple[str, tuple[float, float]]]] = {group: {} for group in S.LABEL_ROOTS}
+        for key, text in labels.texts.items():
+            groups[labels.groups[key]][key.split(":", 1)[1].replace(" ", "_")] = (text, placed[key].centre)
+        for group, items in groups.items():
+            self.view.texts(group, items, S.LEVEL["spec"] + 0.001 if group in ("spec", "ops") else S.LEVEL["nodes"])
+        self.session.edge_labels = {tuple(key.split(":", 1)[1].split("-", 1)): placed[key].centre  # type: ignore[misc]
+                                    for key, group in labels.groups.items() if group == "ops"}
 
     def _walk_points(self, path: Any) -> list[tuple[float, float]]:
         rm = self.session.state.roadmap
@@ -556,8 +602,8 @@ class App:
         self.view.discs("/spec/rings", np.array([p for p, _, _ in rings], dtype=np.float32).reshape(-1, 2),
                         np.array([c for _, c, _ in rings], dtype=np.uint8).reshape(-1, 3),
                         np.array([d for _, _, d in rings], dtype=np.float32), S.LEVEL["spec"] - 0.0005, shape="ring")
-        arrows, loops, labels = [], [], {}
-        for i, e in enumerate(spec.edges if visible else ()):
+        arrows, loops = [], []
+        for e in spec.edges if visible else ():
             a, b = spec.node(e.u), spec.node(e.v)
             if e.u == e.v:
                 angles = np.linspace(-0.3 * np.pi, 1.3 * np.pi, 13)
@@ -572,14 +618,8 @@ class App:
                 p0 = np.array([a.x, a.y]) + unit * 2 * r + normal
                 p1 = np.array([b.x, b.y]) - unit * 2.2 * r + normal
                 arrows.append([[*p0, S.LEVEL["spec_edges"]], [*p1, S.LEVEL["spec_edges"]]])
-            selected = st.spec_selected == ("edge", (e.u, e.v))
-            text = ("▶ " if selected else "") + (edge_label(spec, i) or "·")
-            labels[f"{e.u}-{e.v}"] = (text, edge_anchor(spec, e.u, e.v, r))
         self.view.arrows("/spec/arrows", np.array(arrows, dtype=np.float32).reshape(-1, 2, 3), S.SPEC_EDGE, r * 0.5)
         self.view.band("/spec/loops", np.concatenate(loops) if loops else np.zeros((0, 2, 3)), S.SPEC_EDGE, r * 0.2)
-        self.view.texts("spec", {n.id: (n.label if n.color == "green" else f"!{n.label}", (n.x, n.y)) for n in nodes},
-                        S.LEVEL["spec"] + 0.001)
-        self.view.texts("ops", labels, S.LEVEL["spec_edges"] + 0.001)
 
     def draw_plan(self) -> None:
         """The plan: prefix (orange) then suffix loop (magenta), with arrows showing direction; a
@@ -686,6 +726,9 @@ class App:
             with self._drawing:
                 if self._node_px is not None and abs(self.node_disc() - self._node_px) > 0.2 * self._node_px:
                     self.draw_roadmap()  # zoomed: the discs keep their least size on screen
+                mpp = self.metres_per_pixel()
+                if mpp is not None and (self._labels_mpp is None or abs(mpp - self._labels_mpp) > LABELS_REPLACED * self._labels_mpp):
+                    self.draw_labels()  # zoomed: labels keep their pixel size, so they are placed again
 
     # ------------------------------------------------------------------ pointer events
 

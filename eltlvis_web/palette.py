@@ -46,6 +46,7 @@ TEAM: tuple[RGB, ...] = ((31, 119, 180), (140, 86, 75), (23, 160, 180), (150, 15
 LEGEND: dict[str, tuple[str, RGB, str]] = {
     "node": ("disc", NODE, "roadmap node (ringed: start)"),
     "edge": ("line", EDGE, "roadmap edge"),
+    "breach": ("line", RED, "breaks the clearance (why beside it)"),
     "stroke": ("line", STROKE, "sketch stroke"),
     "sample": ("dot", SAMPLE, "samples p^0"),
     "bmp": ("band", BMP, "best matching path"),

@@ -27,18 +27,19 @@ from __future__ import annotations
 
 import io
 import math
-from functools import lru_cache
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
 import numpy as np
-from PIL import Image, ImageDraw, ImageFont
+from PIL import Image, ImageDraw
 
-from eltlvis_web.geometry import edge_anchor, node_radius, padded_bounds
+from eltlvis_web.geometry import node_radius, padded_bounds
+from eltlvis_web.labels import MapLabels, Placed, font, map_labels
 from eltlvis_web.palette import BMP, EDGE, GREEN, INK, LEGEND, NODE, PAPER, PREFIX, RED, RGB, SAMPLE, STROKE, SUFFIX, TEAM, TRAIL
 from planner.atomic import write_bytes_atomic
-from planner.ltlvis import SYMBOL, SpecGraph
+from planner.ltlvis import SpecGraph
 from planner.maps import OccupancyMap
+from planner.maps.clearance import Breach
 from planner.plan import Plan
 from planner.roadmap import Roadmap
 from planner.sketch import Match
@@ -70,11 +71,6 @@ class _Frame:
 
     def size(self) -> tuple[int, int]:
         return (round((self.x1 - self.x0) * self.scale), round((self.y1 - self.y0) * self.scale))
-
-
-@lru_cache(maxsize=8)
-def _font(size: int) -> ImageFont.FreeTypeFont | ImageFont.ImageFont:
-    return ImageFont.load_default(size=size)
 
 
 def _bounds(
@@ -138,27 +134,18 @@ def _lane(a: Point, b: Point, shift: float) -> tuple[Point, Point]:
 
 def _text(draw: ImageDraw.ImageDraw, xy: Point, text: str, size: int, fill: RGB = INK, anchor: str = "la",
           halo: RGB | None = PAPER) -> None:
-    font = _font(size)
+    letters = font(size)
     if halo is not None:
-        draw.text(xy, text, font=font, fill=halo, anchor=anchor, stroke_width=max(2, size // 6), stroke_fill=halo)
-    draw.text(xy, text, font=font, fill=fill, anchor=anchor)
+        draw.text(xy, text, font=letters, fill=halo, anchor=anchor, stroke_width=max(2, size // 6), stroke_fill=halo)
+    draw.text(xy, text, font=letters, fill=fill, anchor=anchor)
 
 
-def edge_label(spec: SpecGraph, index: int) -> str:
-    """An LTLvis edge's operators (the browser shows the same text) as symbols, ε left out; BO1 in brackets where it matters
-    (the source node's second and later edges)."""
-    edge = spec.edges[index]
-    words = [SYMBOL[op] for op in (edge.bo2, edge.to2, edge.to1) if op is not None]
-    earlier = [e for e in spec.edges[:index] if e.u == edge.u]
-    prefix = f"[{SYMBOL[edge.bo1]}] " if earlier else ""
-    return prefix + " ".join(words)
-
-
-def _draw_spec(image: Image.Image, frame: _Frame, spec: SpecGraph, radius_m: float) -> None:
-    """The LTLvis graph: translucent discs, arrows between their rims, operator labels."""
+def _draw_spec(image: Image.Image, frame: _Frame, spec: SpecGraph) -> None:
+    """The LTLvis graph: translucent discs and arrows between their rims (its labels are drawn
+    with the others, :func:`_draw_labels`)."""
     layer = Image.new("RGBA", image.size, (0, 0, 0, 0))
     draw = ImageDraw.Draw(layer)
-    disc = max(2 * radius_m * frame.scale, 12 * SUPER)
+    disc = _spec_px(frame)
     pos = {n.id: frame(n.x, n.y) for n in spec.nodes}
     width = 2 * SUPER
     pairs = {(e.u, e.v) for e in spec.edges}
@@ -187,15 +174,6 @@ def _draw_spec(image: Image.Image, frame: _Frame, spec: SpecGraph, radius_m: flo
             ring = disc + 3 * SUPER
             draw.ellipse((x - ring, y - ring, x + ring, y + ring), outline=colour + (255,), width=width)
     image.alpha_composite(layer)
-    draw = ImageDraw.Draw(image)
-    for node in spec.nodes:
-        x, y = pos[node.id]
-        label = node.label if node.color == "green" else f"!{node.label}"
-        _text(draw, (x, y + disc + 2 * SUPER), label, 13 * SUPER, fill=GREEN if node.color == "green" else RED,
-              anchor="ma")
-    for i, edge in enumerate(spec.edges):
-        ax, ay = edge_anchor(spec, edge.u, edge.v, radius_m)
-        _text(draw, frame(ax, ay), edge_label(spec, i), 12 * SUPER, anchor="mm")
 
 
 def _walk_points(roadmap: Roadmap, walk: Sequence[str], frame: _Frame) -> list[Point]:
@@ -302,21 +280,77 @@ def team_lines(team: Any, team_run: Any) -> list[str]:
     return lines
 
 
-def _draw_roadmap_edges(draw: ImageDraw.ImageDraw, roadmap: Roadmap, frame: _Frame) -> None:
+def _node_px(frame: _Frame) -> float:
+    """A roadmap node's drawn radius in (supersampled) pixels."""
+    return max(node_radius((frame.x0, frame.y0, frame.x1, frame.y1)) * frame.scale, 6 * SUPER)
+
+
+def _spec_px(frame: _Frame) -> float:
+    """An LTLvis node's drawn radius in (supersampled) pixels: twice a roadmap node's."""
+    return max(2 * node_radius((frame.x0, frame.y0, frame.x1, frame.y1)) * frame.scale, 12 * SUPER)
+
+
+def _draw_roadmap_edges(draw: ImageDraw.ImageDraw, roadmap: Roadmap, frame: _Frame, breaches: Sequence[Breach]) -> None:
+    """Roadmap edges, those that break the clearance red (drawn over the others)."""
+    bad = {b.ids for b in breaches if b.kind == "edge"}
     for e in roadmap.edges:
-        draw.line(_walk_points(roadmap, (e.u, e.v), frame), fill=EDGE, width=2 * SUPER)
+        if (e.u, e.v) not in bad:
+            draw.line(_walk_points(roadmap, (e.u, e.v), frame), fill=EDGE, width=2 * SUPER)
+    for e in roadmap.edges:
+        if (e.u, e.v) in bad:
+            draw.line(_walk_points(roadmap, (e.u, e.v), frame), fill=RED, width=3 * SUPER)
 
 
-def _draw_roadmap_nodes(draw: ImageDraw.ImageDraw, roadmap: Roadmap, frame: _Frame, node_px: float) -> None:
+def _draw_roadmap_nodes(draw: ImageDraw.ImageDraw, roadmap: Roadmap, frame: _Frame, node_px: float,
+                        breaches: Sequence[Breach]) -> None:
+    """Roadmap nodes (black, the start ringed; red when they break the clearance), and for each
+    breach a thin red line from where it is closest to the obstacle to a red dot on it."""
+    bad = {b.ids[0] for b in breaches if b.kind == "node"}
     for n in roadmap.nodes:
         x, y = frame(n.x, n.y)
-        draw.ellipse((x - node_px, y - node_px, x + node_px, y + node_px), fill=NODE, outline=PAPER, width=SUPER)
+        draw.ellipse((x - node_px, y - node_px, x + node_px, y + node_px), fill=RED if n.id in bad else NODE,
+                     outline=PAPER, width=SUPER)
         if n.id == roadmap.start:
             ring = node_px + 2 * SUPER
             draw.ellipse((x - ring, y - ring, x + ring, y + ring), outline=NODE, width=SUPER)
-    for n in roadmap.nodes:
-        x, y = frame(n.x, n.y)
-        _text(draw, (x + node_px + 2 * SUPER, y - node_px - 2 * SUPER), n.id, 13 * SUPER, anchor="ld")
+    for breach in breaches:
+        at, (ox, oy) = frame(*breach.at), frame(*breach.obstacle)
+        draw.line([at, (ox, oy)], fill=RED, width=SUPER)
+        dot = 3 * SUPER
+        draw.ellipse((ox - dot, oy - dot, ox + dot, oy + dot), fill=RED)
+
+
+LABEL_PX = 13 * SUPER
+"""The labels' font size on the supersampled canvas."""
+HALO = max(2, LABEL_PX // 6)
+"""The width of the white halo round each label's letters."""
+LABEL_COLOUR = {"nodes": INK, "ops": INK, "breaches": RED}
+
+
+def _measure(text: str) -> tuple[float, float]:
+    """A label's box in supersampled pixels (its letters and their halo)."""
+    scratch = ImageDraw.Draw(Image.new("L", (1, 1)))
+    x0, y0, x1, y1 = scratch.multiline_textbbox((0, 0), text, font=font(LABEL_PX), anchor="mm", stroke_width=HALO)
+    return (x1 - x0 + SUPER, y1 - y0 + SUPER)
+
+
+def picture_labels(roadmap: Roadmap, spec: SpecGraph | None, breaches: Sequence[Breach], frame: _Frame) -> MapLabels:
+    """The picture's labels, sized in its font (:func:`eltlvis_web.labels.map_labels`)."""
+    return map_labels(roadmap, spec, breaches, _measure, node_r=_node_px(frame) / frame.scale,
+                      spec_r=_spec_px(frame) / frame.scale)
+
+
+def _draw_labels(draw: ImageDraw.ImageDraw, labels: MapLabels, placed: dict[str, Placed], spec: SpecGraph | None,
+                 frame: _Frame) -> None:
+    """Every label at its placed spot, over everything else; LTLvis node labels in their node's
+    colour, breach reasons red."""
+    colour = {f"spec:{n.id}": GREEN if n.color == "green" else RED for n in (spec.nodes if spec is not None else ())}
+    letters = font(LABEL_PX)
+    for key, text in labels.texts.items():
+        fill = colour.get(key, LABEL_COLOUR.get(labels.groups[key], INK))
+        xy = frame(*placed[key].centre)
+        draw.multiline_text(xy, text, font=letters, fill=fill, anchor="mm", align="center", stroke_width=HALO,
+                            stroke_fill=PAPER)
 
 
 def _route(walk: Sequence[str]) -> str:
@@ -361,11 +395,13 @@ def caption_lines(formula: str, plan: Plan | None, run: Run | None, sketches: Se
 
 
 def _legend(roadmap: Roadmap, sketches: Sequence[SketchPiece], spec: SpecGraph | None, plan: Plan | None,
-            run: Run | None) -> list[tuple[str, RGB, str]]:
+            run: Run | None, breaches: Sequence[Breach] = ()) -> list[tuple[str, RGB, str]]:
     """(swatch kind, colour, text) for each kind of thing that is drawn."""
     kinds: list[str] = []
     if roadmap.nodes:
         kinds += ["node", "edge"]
+    if breaches:
+        kinds.append("breach")
     if sketches:
         kinds += ["stroke", "sample", "bmp"]
     colours = {n.color for n in spec.nodes} if spec is not None else set()
@@ -395,8 +431,8 @@ def _wrap(text: str, font: Any, width: float) -> list[str]:
 def _footer(width: int, caption: list[str], legend: list[tuple[str, RGB, str]]) -> Image.Image:
     """Caption lines (wrapped), then the legend in columns, on white."""
     size, pad, line = 15 * SUPER, 12 * SUPER, 21 * SUPER
-    font = _font(size)
-    wrapped = [part for text in caption for part in _wrap(text, font, width - 2 * pad)]
+    letters = font(size)
+    wrapped = [part for text in caption for part in _wrap(text, letters, width - 2 * pad)]
     cell = 235 * SUPER
     per_row = max(1, (width - 2 * pad) // cell)
     rows = math.ceil(len(legend) / per_row)
@@ -406,10 +442,10 @@ def _footer(width: int, caption: list[str], legend: list[tuple[str, RGB, str]]) 
     draw.line([(0, SUPER), (width, SUPER)], fill=EDGE, width=SUPER)
     y = pad
     for text in wrapped:
-        draw.text((pad, y), text, font=font, fill=INK)
+        draw.text((pad, y), text, font=letters, fill=INK)
         y += line
     y += pad
-    small = _font(13 * SUPER)
+    small = font(13 * SUPER)
     for i, (kind, colour, text) in enumerate(legend):
         x = pad + (i % per_row) * cell
         top = y + (i // per_row) * line
@@ -438,6 +474,7 @@ def draw_picture(
     formula: str = "",
     team: Any = None,
     team_run: Any = None,
+    breaches: Sequence[Breach] = (),
 ) -> Image.Image:
     """The picture of a session's pieces (any may be missing) as an RGB image.
 
@@ -445,19 +482,19 @@ def draw_picture(
     or ``None`` for a stroke that does not match the roadmap. ``run`` is the robot's
     :class:`robot_sim.Run` (its trajectory, nodes reached, collisions). ``team`` is a
     :class:`planner.team.TeamPlan` and ``team_run`` its :class:`robot_sim.team.TeamRun`, each
-    robot drawn in its colour of :data:`TEAM`.
+    robot drawn in its colour of :data:`TEAM`. ``breaches`` are the roadmap's nodes and edges that
+    break its clearance (:func:`planner.maps.clearance.breaches`): drawn red, each with its reason.
     """
     roadmap = roadmap if roadmap is not None else Roadmap()
     frame, width = _layout(occupancy_map, roadmap, spec, sketches)
     area = Image.new("RGBA", (width, frame.size()[1]), PAPER + (255,))
     if occupancy_map is not None:
         area.paste(_map_layer(occupancy_map, frame.size()), (round(frame.offset[0]), 0))
-    radius_m = node_radius((frame.x0, frame.y0, frame.x1, frame.y1))
-    node_px = max(radius_m * frame.scale, 6 * SUPER)
+    node_px = _node_px(frame)
     if spec is not None and spec.nodes:
-        _draw_spec(area, frame, spec, radius_m)
+        _draw_spec(area, frame, spec)
     draw = ImageDraw.Draw(area)
-    _draw_roadmap_edges(draw, roadmap, frame)
+    _draw_roadmap_edges(draw, roadmap, frame, breaches)
     _draw_sketches(area, roadmap, sketches, frame, node_px)
     draw = ImageDraw.Draw(area)
     if plan is not None:
@@ -466,10 +503,12 @@ def draw_picture(
         _draw_run(draw, run, frame)
     if team is not None:
         _draw_team(draw, roadmap, team, team_run, frame, node_px)
-    _draw_roadmap_nodes(draw, roadmap, frame, node_px)
+    _draw_roadmap_nodes(draw, roadmap, frame, node_px, breaches)
     _draw_samples(draw, sketches, frame)
+    labels = picture_labels(roadmap, spec, breaches, frame)
+    _draw_labels(draw, labels, labels.place(frame.scale), spec, frame)
     caption = caption_lines(formula, plan, run, sketches) + (team_lines(team, team_run) if team is not None else [])
-    legend = _legend(roadmap, sketches, spec, plan, run)
+    legend = _legend(roadmap, sketches, spec, plan, run, breaches)
     if team is not None:
         legend += [("arrow", TEAM[k % len(TEAM)], f"{name}: plan, start, trail") for k, name in enumerate(team.plans)]
     footer = _footer(width, caption, legend)
@@ -495,6 +534,18 @@ def picture_frame(
     return to_pixel
 
 
+def placed_labels(
+    *, occupancy_map: OccupancyMap | None = None, roadmap: Roadmap | None = None, spec: SpecGraph | None = None,
+    sketches: Sequence[SketchPiece] = (), breaches: Sequence[Breach] = (),
+) -> tuple[MapLabels, dict[str, Placed]]:
+    """The labels :func:`draw_picture` draws of these pieces and where (map metres; for checking
+    that they are apart)."""
+    roadmap = roadmap if roadmap is not None else Roadmap()
+    frame, _ = _layout(occupancy_map, roadmap, spec, sketches)
+    labels = picture_labels(roadmap, spec, breaches, frame)
+    return labels, labels.place(frame.scale)
+
+
 def session_picture(session: Any) -> Image.Image:
     """The picture of a :class:`~eltlvis_web.session.Session`'s current state.
 
@@ -511,6 +562,7 @@ def session_picture(session: Any) -> Image.Image:
         formula=session.formula,
         team=st.team_plan,
         team_run=st.team_run,
+        breaches=session.breaches,
     )
 
 

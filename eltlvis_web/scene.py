@@ -33,8 +33,10 @@ from typing import Any, Callable, Sequence
 import numpy as np
 import viser
 
+from planner.ltlvis import SpecGraph
 from planner.roadmap import Roadmap
 
+from eltlvis_web.labels import MapLabels, box_size, font, map_labels
 from eltlvis_web.palette import (  # noqa: F401 (the binding draws with these names)
     BMP, BOX, DOOR, EDGE, GREEN, INK, LIVE, NEIGHBOUR, NODE, PREFIX, RED, ROBOT, SAMPLE, SELECTED, STROKE, SUFFIX,
     TRAIL,
@@ -47,7 +49,13 @@ LABEL_SCALE = 1.1
 LAYER_ROOTS = {"map": "/map", "roadmap": "/roadmap", "sketches": "/sketch", "bmp": "/bmp", "spec": "/spec",
                "plan": "/plan", "trail": "/trail"}
 """The scene frame of each layer the View tab toggles; the robot is always shown."""
-LABEL_ROOTS = {"nodes": "/roadmap/labels", "spec": "/spec/labels", "ops": "/spec/ops"}
+LABEL_ROOTS = {"nodes": "/roadmap/labels", "breaches": "/roadmap/breach_labels", "spec": "/spec/labels",
+               "ops": "/spec/ops"}
+LABEL_PX = 12 * LABEL_SCALE
+"""A label's font size in screen pixels."""
+LABEL_WIDER = 1.1
+"""The browser draws labels in the system's sans-serif; its letters are measured in the
+picture's font (Aileron, as wide as Arial and Liberation Sans) and taken this much wider."""
 
 LEVEL = {
     "edges": 0.002, "bmp": 0.003, "stroke": 0.004, "plan": 0.005, "samples": 0.006,
@@ -160,6 +168,29 @@ def polyline(points: Sequence[Sequence[float]], z: float) -> np.ndarray:
     return segments(pts, [(i, i + 1) for i in range(len(pts) - 1)], z)
 
 
+def measure(text: str) -> tuple[float, float]:
+    """A label's box (width, height) on screen in pixels, as viser draws it: its lines at
+    :data:`LABEL_PX` with a line height of 1.15 em and a fifth of a line of padding.
+
+    >>> [round(v) for v in measure("q0")]
+    [21, 18]
+    """
+    letters = font(round(LABEL_PX))
+    line = 1.15 * LABEL_PX
+    widths = [letters.getlength(part) * LABEL_WIDER for part in text.split("\n")]
+    return box_size(widths, line, 0.1 * line)
+
+
+def scene_labels(
+    roadmap: Roadmap, spec: SpecGraph | None, breaches: Sequence[Any], *, node_r: float, spec_r: float,
+    ids: Sequence[str] | None = None, selected_edge: tuple[str, str] | None = None,
+) -> MapLabels:
+    """The browser's labels (:func:`eltlvis_web.labels.map_labels` measured as viser draws them):
+    roadmap ids (the start marked ▸), the LTLvis graph and the breach reasons."""
+    return map_labels(roadmap, spec, breaches, measure, node_r=node_r, spec_r=spec_r, ids=ids, start_mark=" ▸",
+                      selected_edge=selected_edge)
+
+
 def plan_walks(roadmap: Roadmap, prefix: Sequence[str], suffix: Sequence[str]) -> tuple[list[tuple[float, float]], list[tuple[float, float]]]:
     """The plan's prefix and suffix as point lists, waits dropped; the prefix ends at suffix[0]
     and the suffix closes its loop (suffix[-1] back to suffix[0]).
@@ -211,7 +242,7 @@ class SceneView:
         self.scene.set_up_direction("+z")
         self.map_handle: Any = None
         self.meshes: dict[str, Instances] = {}
-        self.labels: dict[str, dict[str, tuple[Any, str, tuple[float, float]]]] = {"nodes": {}, "spec": {}, "ops": {}}
+        self.labels: dict[str, dict[str, tuple[Any, str, tuple[float, float]]]] = {group: {} for group in LABEL_ROOTS}
         self.lines: dict[str, Any] = {}
         self.bands: dict[str, Band] = {}
         self.points: dict[str, Any] = {}
@@ -361,7 +392,8 @@ class SceneView:
             handle.visible = True
 
     def texts(self, group: str, items: dict[str, tuple[str, tuple[float, float]]], z: float) -> None:
-        """Show one label per item ``{key: (text, (x, y))}``: add, update or remove only what changed."""
+        """Show one label per item ``{key: (text, (x, y))}``, centred on its point: add, update or
+        remove only what changed."""
         shown = self.labels[group]
         for key in [k for k in shown if k not in items]:
             shown.pop(key)[0].remove()
@@ -370,7 +402,7 @@ class SceneView:
             if old is None:
                 handle = self.scene.add_label(
                     f"{LABEL_ROOTS[group]}/{key}", text, position=(xy[0], xy[1], z),
-                    anchor="bottom-left" if group == "nodes" else "center-center", font_screen_scale=LABEL_SCALE,
+                    anchor="center-center", font_screen_scale=LABEL_SCALE,
                 )
                 shown[key] = (handle, text, xy)
                 continue

@@ -117,6 +117,9 @@ class Session(MapIntents, RoadmapIntents, GestureIntents, SketchIntents, LtlInte
         self._matcher: Any = None
         self._ts: tuple[Roadmap, TransitionSystem] | None = None
         self._breaches: tuple[Roadmap, tuple[Breach, ...]] | None = None
+        self.edge_labels: dict[tuple[str, str], Point] = {}
+        """Where the browser drew each LTLvis edge's operators (map metres), set by the binding
+        when it places the labels apart; an edge not in it has its label at :func:`edge_anchor`."""
         self.start_map = str(map_path) if map_path is not None else None
         if map_path is not None:
             with self._lock:
@@ -170,12 +173,13 @@ class Session(MapIntents, RoadmapIntents, GestureIntents, SketchIntents, LtlInte
         return nearest([(n.id, n.x, n.y) for n in spec.nodes], x, y, 2.5 * self.node_radius)
 
     def spec_edge_at(self, x: float, y: float) -> tuple[str, str] | None:
-        """The LTLvis edge whose operator label (see :func:`edge_anchor`) is under the point."""
+        """The LTLvis edge whose operator label (where it is drawn, :attr:`edge_labels`, else at
+        :func:`edge_anchor`) is under the point."""
         spec = self._state.spec
         if spec is None:
             return None
         r = self.node_radius
-        anchors = [(f"{e.u}\t{e.v}", *edge_anchor(spec, e.u, e.v, r)) for e in spec.edges]
+        anchors = [(f"{e.u}\t{e.v}", *self.edge_labels.get((e.u, e.v), edge_anchor(spec, e.u, e.v, r))) for e in spec.edges]
         hit = nearest(anchors, x, y, 2.5 * r)
         return tuple(hit.split("\t")) if hit is not None else None  # type: ignore[return-value]
 
