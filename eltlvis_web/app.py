@@ -495,23 +495,27 @@ class App:
         width = min(r * 0.5, self.radius * 0.3)
         self.view.band("/roadmap/edges", segments(xy, pairs, S.LEVEL["edges"]), S.EDGE, width)
         bad = [(index[b.ids[0]], index[b.ids[1]]) for b in breaches if b.kind == "edge" and set(b.ids) <= index.keys()]
-        self.view.band("/roadmap/breaches", segments(xy, bad, S.LEVEL["edges"] + 0.0005), S.RED, width)
+        self.view.band("/roadmap/breaches", segments(xy, bad, S.LEVEL["plan"] + 0.0005), S.RED, width)  # over paths
         leaders = np.array([[[*b.at, S.LEVEL["nodes"] + 0.0005], [*b.obstacle, S.LEVEL["nodes"] + 0.0005]] for b in breaches],
                            dtype=np.float32).reshape(-1, 2, 3)
-        self.view.band("/roadmap/breach_leaders", leaders, S.RED, width * 0.5)
+        self.view.band("/roadmap/breach_leaders", leaders, S.RED, width * 0.6)
         self.view.dots("/roadmap/obstacles", np.array([b.obstacle for b in breaches], dtype=np.float32).reshape(-1, 2),
                        S.RED, r * 0.6, S.LEVEL["nodes"] + 0.0005)
         if moving is not None:
             self.draw_labels(moving)
 
-    def label_mpp(self) -> float:
-        """Map metres per screen pixel for placing labels: the current zoom, or before a browser
-        has connected, the map fitted into 800 pixels."""
-        mpp = self.metres_per_pixel()
-        if mpp is not None:
-            return mpp
+    def label_view(self) -> tuple[float, tuple[float, float, float, float]]:
+        """Map metres per screen pixel for placing labels and the extent they keep to: the
+        current zoom and the canvas round the map's centre at it, or before a browser has
+        connected, the map fitted into 800 pixels."""
         x0, y0, x1, y1 = self.session.bounds
-        return max(x1 - x0, y1 - y0) / 800
+        mpp = self.metres_per_pixel()
+        for client in self.server.get_clients().values():
+            cam = client.camera
+            if mpp is not None and cam.image_height:
+                cx, cy, w, h = (x0 + x1) / 2, (y0 + y1) / 2, cam.image_width * mpp / 2, cam.image_height * mpp / 2
+                return mpp, (cx - w, cy - h, cx + w, cy + h)
+        return max(x1 - x0, y1 - y0) / 800, (x0, y0, x1, y1)
 
     def draw_labels(self, moving: tuple[str, float, float] | None = None) -> None:
         """Every label on the map, placed so that none overlaps another or covers a node disc at
@@ -532,10 +536,10 @@ class App:
         spec = st.spec if st.mode == "ltl" else None
         selected = st.spec_selected[1] if st.spec_selected is not None and st.spec_selected[0] == "edge" else None
         breaches = [b for b in self.session.breaches if set(b.ids) <= set(rm.ids)] if moving is None else []
-        mpp = self.label_mpp()
+        mpp, within = self.label_view()
         self._labels_mpp = mpp
         labels = S.scene_labels(rm, spec, breaches, node_r=self.node_disc(), spec_r=2 * self.radius, ids=ids,
-                                selected_edge=selected)
+                                selected_edge=selected, within=within)
         placed = labels.place(1 / mpp)
         groups: dict[str, dict[str, tuple[str, tuple[float, float]]]] = {group: {} for group in S.LABEL_ROOTS}
         for key, text in labels.texts.items():

@@ -181,10 +181,12 @@ def _rings(first: np.ndarray, step: float, start: int) -> np.ndarray:
     return (first[None, None, :] + radii[:, None, None] * offsets[None, :, :]).reshape(-1, 2)
 
 
-def place(wanted: Sequence[Wanted], discs: Sequence[Disc], px_per_m: float) -> dict[str, Placed]:
+def place(wanted: Sequence[Wanted], discs: Sequence[Disc], px_per_m: float,
+          within: tuple[float, float, float, float] | None = None) -> dict[str, Placed]:
     """Every label's spot: greedy by priority (then order), first free candidate, else the
     nearest free spot on rings round the first candidate. No two boxes overlap and none
-    covers a disc.
+    covers a disc. With ``within`` (the drawing's extent, map metres), a spot inside it comes
+    before one that would be cut at its border; a label that fits nowhere inside goes outside.
 
     >>> spots = place([Wanted("e", (30.0, 14.0), "edge", ((0.0, 0.0), (1.0, 0.0)), 0.0)], [], 100.0)
     >>> [round(v, 3) for v in spots["e"].centre]          # the middle of the edge, on its left
@@ -192,19 +194,29 @@ def place(wanted: Sequence[Wanted], discs: Sequence[Disc], px_per_m: float) -> d
     """
     scale = float(px_per_m)
     disc_px = np.array([(d.x * scale, d.y * scale, d.r * scale) for d in discs], dtype=float).reshape(-1, 3)
+    area = np.asarray(within if within is not None else (-np.inf,) * 2 + (np.inf,) * 2, dtype=float) * scale
+    reach = float(np.hypot(area[2] - area[0], area[3] - area[1])) if within is not None else 0.0
     boxes = np.zeros((0, 4), dtype=float)
     out: dict[str, Placed] = {}
     for item in sorted(wanted, key=lambda item: item.priority):
         half = np.array(item.size, dtype=float) / 2
         room = half + MARGIN
         spots = candidates(item, scale)
-        free = _free(spots, room, boxes, disc_px)
-        ring = 1
-        while not free.any():
-            spots = _rings(spots[0], max(item.size[1], 1.0), ring)
+        first, step, ring = spots[0], max(item.size[1], 1.0), 1
+        outside: np.ndarray | None = None
+        while True:
             free = _free(spots, room, boxes, disc_px)
+            inside = free & np.all(spots - half >= area[:2], axis=1) & np.all(spots + half <= area[2:], axis=1)
+            if inside.any():
+                centre = spots[int(np.argmax(inside))]
+                break
+            if outside is None and free.any():
+                outside = spots[int(np.argmax(free))]
+            if outside is not None and step * ring > reach:
+                centre = outside
+                break
+            spots = _rings(first, step, ring)
             ring += RINGS_PER_BATCH
-        centre = spots[int(np.argmax(free))]
         boxes = np.vstack([boxes, np.concatenate([centre - room, centre + room])[None]])
         out[item.key] = Placed((float(centre[0] / scale), float(centre[1] / scale)),
                                (float(half[0] / scale), float(half[1] / scale)))
@@ -257,21 +269,26 @@ class MapLabels:
     groups: dict[str, str]
     """Each label's group: ``nodes`` (roadmap ids), ``spec`` (LTLvis nodes), ``ops`` (LTLvis
     edges' operators), ``breaches`` (clearance breach reasons)."""
+    within: tuple[float, float, float, float] | None = None
+    """The drawing's extent (map metres), where labels go when they can."""
 
     def place(self, px_per_m: float) -> dict[str, Placed]:
         """Where each label goes at ``px_per_m`` screen pixels per map metre (:func:`place`)."""
-        return place(self.wanted, self.discs, px_per_m)
+        return place(self.wanted, self.discs, px_per_m, self.within)
 
 
 def map_labels(
     roadmap: Roadmap, spec: SpecGraph | None, breaches: Sequence[Any], measure: Measure, *, node_r: float,
     spec_r: float, ids: Sequence[str] | None = None, start_mark: str = "", selected_edge: tuple[str, str] | None = None,
+    within: tuple[float, float, float, float] | None = None,
 ) -> MapLabels:
     """The labels of a drawing: the roadmap nodes ``ids`` (all by default; the start's id followed
     by ``start_mark``), the LTLvis graph's nodes and edges (``selected_edge`` marked ▶), and each
     :class:`~planner.maps.clearance.Breach`'s reason on its red item, with the discs they keep
     clear: roadmap nodes of radius ``node_r``, LTLvis nodes of ``spec_r`` (metres), and each
-    breach's obstacle point. Priorities: breach reasons, LTLvis nodes, LTLvis edges, roadmap ids.
+    breach's obstacle point and the point of a breaching edge nearest to it. Priorities: breach
+    reasons, LTLvis nodes, LTLvis edges, roadmap ids. Labels stay ``within`` the drawing's
+    extent where they can.
 
     Keys are ``node:<id>``, ``spec:<id>``, ``op:<u>-<v>`` and ``breach:<where>``.
     """
@@ -293,8 +310,9 @@ def map_labels(
             (ux, uy), (vx, vy) = where[breach.ids[0]], where[breach.ids[1]]
             dx, dy = (vx - ux) / 4, (vy - uy) / 4
             ax, ay = breach.at
-            want(f"breach:{breach.where}", "breaches", text, "edge", ((ax - dx, ay - dy), (ax + dx, ay + dy)), 0.0, 0)
-        discs.append(Disc(*breach.obstacle, node_r))
+            want(f"breach:{breach.where}", "breaches", text, "edge", ((ax - dx, ay - dy), (ax + dx, ay + dy)), node_r, 0)
+            discs.append(Disc(ax, ay, node_r))  # where the edge comes closest stays in sight
+        discs.append(Disc(*breach.obstacle, 0.6 * node_r))
     if spec is not None:
         spots = {n.id: (n.x, n.y) for n in spec.nodes}
         for n in spec.nodes:
@@ -310,4 +328,4 @@ def map_labels(
     for q in (roadmap.ids if ids is None else ids):
         text = q + (start_mark if q == roadmap.start else "")
         want(f"node:{q}", "nodes", text, "node", (where[q],), node_r, 3)
-    return MapLabels(texts, wanted, discs, groups)
+    return MapLabels(texts, wanted, discs, groups, within)

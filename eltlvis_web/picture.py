@@ -334,10 +334,13 @@ def _measure(text: str) -> tuple[float, float]:
     return (x1 - x0 + SUPER, y1 - y0 + SUPER)
 
 
-def picture_labels(roadmap: Roadmap, spec: SpecGraph | None, breaches: Sequence[Breach], frame: _Frame) -> MapLabels:
-    """The picture's labels, sized in its font (:func:`eltlvis_web.labels.map_labels`)."""
+def picture_labels(roadmap: Roadmap, spec: SpecGraph | None, breaches: Sequence[Breach], frame: _Frame,
+                   width: int) -> MapLabels:
+    """The picture's labels, sized in its font (:func:`eltlvis_web.labels.map_labels`), kept on
+    its map area (``width`` pixels wide: the map and the margins beside a narrow one)."""
+    left = frame.x0 - frame.offset[0] / frame.scale
     return map_labels(roadmap, spec, breaches, _measure, node_r=_node_px(frame) / frame.scale,
-                      spec_r=_spec_px(frame) / frame.scale)
+                      spec_r=_spec_px(frame) / frame.scale, within=(left, frame.y0, left + width / frame.scale, frame.y1))
 
 
 def _draw_labels(draw: ImageDraw.ImageDraw, labels: MapLabels, placed: dict[str, Placed], spec: SpecGraph | None,
@@ -505,7 +508,7 @@ def draw_picture(
         _draw_team(draw, roadmap, team, team_run, frame, node_px)
     _draw_roadmap_nodes(draw, roadmap, frame, node_px, breaches)
     _draw_samples(draw, sketches, frame)
-    labels = picture_labels(roadmap, spec, breaches, frame)
+    labels = picture_labels(roadmap, spec, breaches, frame, width)
     _draw_labels(draw, labels, labels.place(frame.scale), spec, frame)
     caption = caption_lines(formula, plan, run, sketches) + (team_lines(team, team_run) if team is not None else [])
     legend = _legend(roadmap, sketches, spec, plan, run, breaches)
@@ -541,8 +544,8 @@ def placed_labels(
     """The labels :func:`draw_picture` draws of these pieces and where (map metres; for checking
     that they are apart)."""
     roadmap = roadmap if roadmap is not None else Roadmap()
-    frame, _ = _layout(occupancy_map, roadmap, spec, sketches)
-    labels = picture_labels(roadmap, spec, breaches, frame)
+    frame, width = _layout(occupancy_map, roadmap, spec, sketches)
+    labels = picture_labels(roadmap, spec, breaches, frame, width)
     return labels, labels.place(frame.scale)
 
 

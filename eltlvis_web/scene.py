@@ -184,11 +184,13 @@ def measure(text: str) -> tuple[float, float]:
 def scene_labels(
     roadmap: Roadmap, spec: SpecGraph | None, breaches: Sequence[Any], *, node_r: float, spec_r: float,
     ids: Sequence[str] | None = None, selected_edge: tuple[str, str] | None = None,
+    within: tuple[float, float, float, float] | None = None,
 ) -> MapLabels:
     """The browser's labels (:func:`eltlvis_web.labels.map_labels` measured as viser draws them):
-    roadmap ids (the start marked ▸), the LTLvis graph and the breach reasons."""
+    roadmap ids (the start marked ▸), the LTLvis graph and the breach reasons, on the map
+    ``within`` where they fit."""
     return map_labels(roadmap, spec, breaches, measure, node_r=node_r, spec_r=spec_r, ids=ids, start_mark=" ▸",
-                      selected_edge=selected_edge)
+                      selected_edge=selected_edge, within=within)
 
 
 def plan_walks(roadmap: Roadmap, prefix: Sequence[str], suffix: Sequence[str]) -> tuple[list[tuple[float, float]], list[tuple[float, float]]]:

@@ -62,7 +62,7 @@ def test_the_labels_of_every_bundled_example_are_apart_in_the_browser_and_the_pi
     st_ = session.state
     for spec in (st_.spec, None):  # LTL mode shows the graph; the other modes do not
         labels = S.scene_labels(st_.roadmap, spec, session.breaches, node_r=session.node_radius,
-                                spec_r=2 * session.node_radius)
+                                spec_r=2 * session.node_radius, within=session.bounds)
         for zoom in (0.5, 1.0, 2.0):
             assert_apart(labels, labels.place(zoom * fitted_px_per_m(session.bounds)))
     labels, placed = placed_labels(occupancy_map=session.map, roadmap=st_.roadmap, spec=st_.spec,
@@ -98,7 +98,7 @@ def drawings(draw: st.DrawFn) -> tuple[Roadmap, SpecGraph]:
 @given(drawings(), st.floats(20, 400))
 def test_labels_of_random_graphs_are_apart_at_any_zoom(drawing: tuple[Roadmap, SpecGraph], px_per_m: float) -> None:
     roadmap, spec = drawing
-    labels = S.scene_labels(roadmap, spec, (), node_r=0.06, spec_r=0.12, selected_edge=None)
+    labels = S.scene_labels(roadmap, spec, (), node_r=0.06, spec_r=0.12, within=(-0.2, -0.2, 2.6, 2.6))
     assert_apart(labels, labels.place(px_per_m))
     labels, placed = placed_labels(roadmap=roadmap, spec=spec)
     assert_apart(labels, placed)
@@ -138,8 +138,8 @@ ROADMAP = Roadmap.model_validate({
 def test_each_breached_item_carries_its_reason_beside_it() -> None:
     found = breaches(ROADMAP, MAP)
     assert {b.where for b in found} == {"node e", "edge c–d"}
-    labels = S.scene_labels(ROADMAP, None, found, node_r=0.04, spec_r=0.08)
-    for px_per_m in (120.0, 240.0, 480.0):  # the room (3 m) 360 to 1,440 pixels wide
+    labels = S.scene_labels(ROADMAP, None, found, node_r=0.04, spec_r=0.08, within=MAP.bounds)
+    for px_per_m in (240.0, 480.0):  # the room (3 m) 720 and 1,440 pixels wide, as in the browser
         placed = labels.place(px_per_m)
         assert_apart(labels, placed)
         for b in found:

@@ -1,7 +1,8 @@
 """The interface in a real headless Chromium: what only a browser can show.
 
 The map renders (pixels), a click lands on the clicked map position, a mouse drag sketches a
-stroke with its best matching path, Plan plans and the robot moves. Screenshots of each mode go
+stroke with its best matching path, Plan plans and the robot moves, a clearance breach shows its
+reason beside the red item. Screenshots of each mode go
 to ``out/screenshots/`` (see ``browser_harness.py``).
 """
 
@@ -14,6 +15,8 @@ import numpy as np
 import pytest
 
 from browser_harness import Ui, need_a_browser, open_ui, wait_for
+from eltlvis_web import scene as S
+from eltlvis_web.labels import breach_text
 
 need_a_browser()
 pytestmark = pytest.mark.browser
@@ -116,3 +119,32 @@ def test_plan_button_plans_and_the_robot_moves(ui: Ui) -> None:
     u, v = ui.screen(float(behind[0]), float(behind[1]))
     assert ui.pixels()[int(v), int(u)].mean() < 160  # the dark robot body is drawn where it is
     ui.shot("plan-and-robot.png")
+
+
+def test_a_breach_shows_its_reason_beside_the_red_item(ui: Ui) -> None:
+    s = ui.session
+    s.set_mode("roadmap")
+    ui.settle()
+    before = ui.pixels()
+    s.set_clearance(0.4)  # the lab's roadmap was laid out for 0.25 m: some of it breaks 0.4 m
+    found = s.breaches
+    assert found
+    shown = ui.app.view.labels["breaches"]
+    wait_for(lambda: len(shown) == len(found))
+    ui.settle()
+    after = ui.pixels()
+    ui.shot("breach-reasons.png")
+    for breach in found:
+        (_, text, (x, y)) = next(v for v in shown.values() if v[1] == breach_text(breach.describe()))
+        assert breach.why.split(";")[0] in text
+        w, h = S.measure(text)
+        u, v = ui.screen(x, y)
+        box = (slice(int(v - h / 2), int(v + h / 2)), slice(int(u - w / 2), int(u + w / 2)))
+        ink = (after[box].max(axis=2) < 90).sum()  # the letters (walls are lightened to 100 and more)
+        changed = (np.abs(after[box] - before[box]).max(axis=2) > 60).sum()
+        assert ink > 40 and changed > 40, f"{breach.where}: its reason is not drawn at {x:.2f}, {y:.2f}"
+        au, av = ui.screen(*breach.at)
+        near = after[int(av) - 3:int(av) + 4, int(au) - 3:int(au) + 4]
+        assert ((near[..., 0] > 170) & (near[..., 1] < 90) & (near[..., 2] < 90)).any(), f"{breach.where} is not red at {au:.0f}, {av:.0f}: {near.tolist()}"
+    s.set_clearance(0.25)
+    wait_for(lambda: not ui.app.view.labels["breaches"])
