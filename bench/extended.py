@@ -16,9 +16,10 @@ The row "5, wall middle" replaces sketch 3 by one from c straight up column 50 t
 through the middle of the wall: the worst case, as the closest allowed walk is 30 columns away
 and the constrained BMP's dynamic program must cover the whole grid.
 
-For each case: product size (edges with the macro transitions), time per phase (translate,
-product, sketches = live states, macro transitions and constrained BMPs; search; other = the
-transition system and matching the strokes), the whole call, the plan's real cost and each
+For each case: the exact search's size (states settled, edges relaxed), time per phase
+(translate; product = the roadmap × automaton pairs and which are live, or the key-node graph and
+prefix search without sketches; sketches = macro transitions and constrained BMPs; search; other =
+the transition system and matching the strokes), the whole call, the plan's real cost and each
 sketch's status. The report gives no timings
 for its extended planner; the plain planner's figures (docs/plan.md) are the 0-sketch rows.
 
@@ -42,7 +43,7 @@ _spec = importlib.util.spec_from_file_location("bench_plan", HERE / "plan.py")
 bench_plan = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(bench_plan)
 
-CASES = {"surveillance": bench_plan.SURVEILLANCE, "sequenced": bench_plan.SEQUENCED}
+CASES = {"surveillance": bench_plan.surveillance(3), "sequenced": "F (a & F (b & F c))"}
 
 
 def stroke(corners: list[tuple[int, int]], step: float = 0.1) -> list[tuple[float, float]]:
@@ -86,9 +87,9 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
     n = args.size
-    roadmap = bench_plan.grid(n)
+    roadmap = bench_plan.grid(n, 3)
     runs = [("0", []), ("1", sketches(n)[:1]), ("5", sketches(n)), ("5, wall middle", sketches(n, wall_middle=True))]
-    print("| case | sketches | product states | product edges (with macros) | translate ms | product ms | "
+    print("| case | sketches | search states | search edges | translate ms | product ms | "
           "sketches ms | search ms | other ms (TS, matching) | plan ms (all) | cost | statuses |")
     print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     for case, formula in CASES.items():
@@ -97,7 +98,7 @@ def main() -> None:
             t = plan.timing_ms
             statuses = ", ".join(r.status for r in plan.sketches) or "–"
             print(f"| {case} | {count} | {plan.product.states:,} | {plan.product.edges:,} | {t['translate']:,.1f} | "
-                  f"{t['product']:,.1f} | {t['sketches']:,.1f} | {t['search']:,.1f} | "
+                  f"{t['product']:,.1f} | {t.get('sketches', 0.0):,.1f} | {t['search']:,.1f} | "
                   f"{wall * 1e3 - sum(t.values()):,.1f} | {wall * 1e3:,.1f} | "
                   f"{plan.cost.total:g} | {statuses} |", flush=True)
 

@@ -42,6 +42,7 @@ import heapq
 import math
 import time
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 from scipy.sparse.csgraph import connected_components, dijkstra
@@ -66,6 +67,21 @@ class Run:
     relaxed: int
     build_ms: float
     """Milliseconds spent on the key-node graph and the prefix search (the rest: the loops)."""
+    taken: tuple[tuple[int, bool, int], ...] = ()
+    """The shortcuts the run drives, in run order: (shortcut index, whether in the loop, the
+    position in ``prefix`` or ``loop`` where its walk starts)."""
+
+
+@dataclass(frozen=True)
+class Shortcut:
+    """An extra move of the search (the extended planner's macro transitions): from ``walk[0]``
+    to ``walk[-1]`` along ``walk`` (TS nodes, waits as repeats) at ``cost``, reading the lap
+    relation ``relation`` (a :class:`~planner.laps.Laps` id: the letters of ``walk[:-1]``, which
+    may be restricted to some automaton states at ``walk[0]``)."""
+
+    walk: tuple[int, ...]
+    cost: float
+    relation: int
 
 
 class _Budget:
@@ -86,9 +102,9 @@ class _Keys:
     """The key-node graph: key nodes, cheapest corridors between them, and corridor distances
     from the key nodes that touch a corridor."""
 
-    def __init__(self, ts: TransitionSystem, gen: list[int], dead: list[bool]) -> None:
+    def __init__(self, ts: TransitionSystem, gen: list[int], dead: list[bool], forced: set[int]) -> None:
         n = ts.num_states
-        neutral = [gen[q] == 0 and not dead[q] for q in range(n)]
+        neutral = [gen[q] == 0 and not dead[q] and q not in forced for q in range(n)]
         neutral[ts.init] = False
         self.keys = [q for q in range(n) if not dead[q] and not neutral[q]]
         self.index = {q: i for i, q in enumerate(self.keys)}
@@ -173,9 +189,11 @@ def _limit(best: float) -> float:
     return best - TIE * max(1.0, abs(best)) if math.isfinite(best) else math.inf
 
 
-def _roots(laps: Laps, keys: list[int], gen: list[int]) -> list[int]:
-    """Key indices that every accepting loop passes one of (per accepting component, the key
-    nodes where its rarest relevant mark is collected, or all of its key nodes)."""
+def _roots(laps: Laps, collectors: list[tuple[int, int]]) -> list[int]:
+    """Key indices that every accepting loop passes one of. ``collectors`` are the moves a loop
+    reads, as (key index, relation): each key node's label, and each shortcut from its source.
+    Per accepting component: the keys whose moves collect its rarest relevant mark, or, when it
+    has none, every key whose moves have an edge inside it."""
     comps: dict[int, list[int]] = {}
     for s in range(laps.num_states):
         if laps.required[s] >= 0:
@@ -185,8 +203,8 @@ def _roots(laps: Laps, keys: list[int], gen: list[int]) -> list[int]:
         inside = set(states)
         need = laps.required[states[0]]
         collected = []
-        for q in keys:
-            rows = laps.relations[gen[q]]
+        for i, relation in collectors:
+            rows = laps.relations[relation]
             marks, enabled = 0, False
             for s in states:
                 for t, masks in rows[s]:
@@ -196,19 +214,28 @@ def _roots(laps: Laps, keys: list[int], gen: list[int]) -> list[int]:
                             marks |= m
             collected.append(marks if enabled else -1)
         if need == 0:
-            roots.update(i for i, m in enumerate(collected) if m >= 0)
+            roots.update(i for (i, _), m in zip(collectors, collected) if m >= 0)
             continue
         bits = [1 << b for b in range(need.bit_length()) if need >> b & 1]
         rarest = min(bits, key=lambda b: (sum(1 for m in collected if m >= 0 and m & b), b))
-        roots.update(i for i, m in enumerate(collected) if m >= 0 and m & rarest)
+        roots.update(i for (i, _), m in zip(collectors, collected) if m >= 0 and m & rarest)
     return sorted(roots)
 
 
+MOVE, KNOT = -1, -2
+"""Kinds of search moves besides shortcut indices: a roadmap move (or wait), a jump to the knot
+on a corridor."""
+
+
 def cheapest_run(
-    ts: TransitionSystem, laps: Laps, *, suffix_weight: float = 1.0, max_states: int | None = None
+    ts: TransitionSystem, laps: Laps, *, suffix_weight: float = 1.0, max_states: int | None = None,
+    shortcuts: Sequence[Shortcut] = (),
 ) -> Run | None:
     """The cheapest lasso of ``ts`` from its start whose word the automaton of ``laps``
-    accepts, or ``None`` when there is none (see the module's docstring for the method)."""
+    accepts, or ``None`` when there is none (see the module's docstring for the method).
+
+    ``shortcuts`` are extra moves (:class:`Shortcut`) the run may take besides the roadmap's;
+    their ends are key nodes, and a lasso's knot is never inside one."""
     lam = float(suffix_weight)
     size = laps.num_states
     if size == 0:
@@ -220,16 +247,25 @@ def cheapest_run(
     dead = [not any(laps.relations[g]) for g in gen]
     if dead[ts.init]:
         return None
-    g = _Keys(ts, gen, dead)
+    usable = [k for k, cut in enumerate(shortcuts)
+              if len(cut.walk) > 1 and not dead[cut.walk[-1]] and any(laps.relations[cut.relation])]
+    g = _Keys(ts, gen, dead, {q for k in usable for q in (shortcuts[k].walk[0], shortcuts[k].walk[-1])})
     keys, K = g.keys, len(g.keys)
     kgen = [gen[q] for q in keys]
     ksucc = [laps.successors(e) for e in kgen]
     adj = [sorted(a.items()) for a in g.adj]
     start = g.index[ts.init]
+    moves: list[list[tuple[int, float, int, int]]] = [
+        [(j, c, kgen[i], MOVE) for j, c in [(i, 0.0), *adj[i]]] for i in range(K)]
+    """Per key: (key, cost, relation read, kind) of each move, the wait first."""
+    for k in usable:
+        cut = shortcuts[k]
+        moves[g.index[cut.walk[0]]].append((g.index[cut.walk[-1]], cut.cost, cut.relation, k))
+    msucc = [[laps.successors(rel) for _, _, rel, _ in out] for out in moves]
 
     # 1. the prefix: (key, state before its label) from (start, initial state)
     d0 = np.full((K, size), np.inf)
-    pred0: dict[tuple[int, int], tuple[int, int]] = {}
+    pred0: dict[tuple[int, int], tuple[int, int, int]] = {}
     d0[start, 0] = 0.0
     heap = [(0.0, start, 0)]
     while heap:
@@ -237,12 +273,12 @@ def cheapest_run(
         if d > d0[i, s]:
             continue
         budget.settle()
-        for t in ksucc[i][s]:
-            for j, c in [(i, 0.0), *adj[i]]:
+        for (j, c, _, kind), succ in zip(moves[i], msucc[i]):
+            for t in succ[s]:
                 budget.relaxed += 1
                 if d + c < d0[j, t]:
                     d0[j, t] = d + c
-                    pred0[(j, t)] = (i, s)
+                    pred0[(j, t)] = (i, s, kind)
                     heapq.heappush(heap, (d + c, j, t))
 
     # prefixes to corridor nodes, after leaving a key node w: pre[w, s0], then the corridor
@@ -285,20 +321,18 @@ def cheapest_run(
     def lower(i: int) -> float:
         return min(1.0, lam) * float(d0[i].min())
 
-    roots = [i for i in _roots(laps, keys, gen) if math.isfinite(d0[i].min())]
+    collectors = [(i, kgen[i]) for i in range(K)] + [(i, rel) for i in range(K) for _, _, rel, kind in moves[i] if kind >= 0]
+    roots = [i for i in _roots(laps, collectors) if math.isfinite(d0[i].min())]
     roots.sort(key=lambda i: (lower(i), i))
-    steps = [[(i, 0.0)] + [(j, lam * c) for j, c in adj[i]] for i in range(K)]
+    steps = [[(j, lam * c, rel, kind) for j, c, rel, kind in out] for out in moves]
     jumps = [[(s0, float(d0[i, s0])) for s0 in range(size) if math.isfinite(d0[i, s0])] for i in range(K)]
     then, valid, push, pop = laps.then, laps.valid, heapq.heappush, heapq.heappop
-    src_k = [i for i in range(K) for _ in adj[i]]
-    dst_k = [j for i in range(K) for j, _ in adj[i]]
-    key_graph = csr(K, np.array(src_k, dtype=np.int64), np.array(dst_k, dtype=np.int64),
-                    np.array([c for i in range(K) for _, c in adj[i]], dtype=float))
-    away = min(1.0, lam) * dijkstra(key_graph, indices=start)
+    sym = _symmetric(K, moves)
+    away = min(1.0, lam) * dijkstra(sym, indices=start)
     for r in roots:
         if not _below(lower(r), best):
             break
-        home = (lam * dijkstra(key_graph, indices=r)).tolist()
+        home = (lam * dijkstra(sym, indices=r)).tolist()
         ahead = np.maximum(away, home).tolist()
         dist: dict[tuple, float] = {(r, 0): 0.0}
         pred: dict[tuple, tuple] = {}
@@ -315,27 +349,27 @@ def cheapest_run(
             budget.settle()
             if len(state) == 2:
                 i, e = state
-                e2 = then(e, kgen[i])
-                out = [((j, e2), d + c, None) for j, c in steps[i]]
-                out += [((i, e, s0), d + c, None) for s0, c in jumps[i]]
+                out = [((j, then(e, rel)), d + c, kind) for j, c, rel, kind in steps[i]]
+                out += [((i, e, s0), d + c, MOVE) for s0, c in jumps[i]]
                 if knots[i]:
+                    e2 = then(e, kgen[i])
                     closes = valid(e2)
                     for z, s0, c in knots[i]:
                         nd = d + c
                         if z == r and closes >> s0 & 1 and nd < limit:
-                            best, closing, limit = nd, (state, (z, e2, s0), "knot"), _limit(nd)
-                        out.append(((z, e2, s0), nd, "knot"))
+                            best, closing, limit = nd, (state, (z, e2, s0), KNOT), _limit(nd)
+                        out.append(((z, e2, s0), nd, KNOT))
             else:
                 i, e, s = state
-                e2 = then(e, kgen[i])
-                closes = valid(e2)
                 out = []
-                for t in ksucc[i][s]:
-                    for j, c in steps[i]:
+                for (j, c, rel, kind), succ in zip(steps[i], msucc[i]):
+                    e2 = then(e, rel)
+                    closes = valid(e2) if j == r else 0
+                    for t in succ[s]:
                         nd = d + c
-                        if j == r and closes >> t & 1 and nd < limit:
-                            best, closing, limit = nd, (state, (j, e2, t), None), _limit(nd)
-                        out.append(((j, e2, t), nd, None))
+                        if closes >> t & 1 and nd < limit:
+                            best, closing, limit = nd, (state, (j, e2, t), kind), _limit(nd)
+                        out.append(((j, e2, t), nd, kind))
             budget.relaxed += len(out)
             for nxt, nd, kind in out:
                 if nd < dist.get(nxt, math.inf):
@@ -347,10 +381,25 @@ def cheapest_run(
             found = ("loop", r, closing, pred)
     if found is None:
         return None
-    parts = _Parts(g, laps, d0, pred0, pre, d0n, lam, ksucc)
-    prefix, loop = parts.assemble(found)
+    parts = _Parts(g, d0, pred0, pre, d0n, lam, ksucc, shortcuts)
+    prefix, loop, taken = parts.assemble(found)
     return Run(prefix=prefix, loop=loop, cost=best, settled=budget.settled, relaxed=budget.relaxed,
-               build_ms=(built - clock) * 1e3)
+               build_ms=(built - clock) * 1e3, taken=tuple(taken))
+
+
+def _symmetric(n: int, moves: list[list[tuple[int, float, int, int]]]):
+    """The key-node graph with every move also reversed, cheapest of parallel moves: its
+    distances are lower bounds of the search's in both directions (shortcuts are one-way)."""
+    cheapest: dict[tuple[int, int], float] = {}
+    for i, out in enumerate(moves):
+        for j, c, _, _ in out:
+            if i != j:
+                for key in ((i, j), (j, i)):
+                    if c < cheapest.get(key, math.inf):
+                        cheapest[key] = c
+    pairs = np.array(sorted(cheapest), dtype=np.int64).reshape(-1, 2)
+    costs = np.array([cheapest[(int(a), int(b))] for a, b in pairs], dtype=float)
+    return csr(n, pairs[:, 0], pairs[:, 1], costs)
 
 
 @dataclass
@@ -358,31 +407,39 @@ class _Parts:
     """What the searches leave behind, to read the lasso's TS nodes back."""
 
     g: _Keys
-    laps: Laps
     d0: np.ndarray
     pred0: dict
     pre: np.ndarray
     d0n: np.ndarray
     lam: float
     ksucc: list
+    shortcuts: Sequence[Shortcut]
 
-    def to_key(self, i: int, s: int) -> list[int]:
-        """The prefix to key i with state s, without i."""
-        chain = [(i, s)]
-        while chain[-1] in self.pred0:
-            chain.append(self.pred0[chain[-1]])
+    def move(self, a: int, b: int, kind: int) -> list[int]:
+        """The TS nodes of a move from key a to key b, without b's."""
+        return list(self.shortcuts[kind].walk[:-1]) if kind >= 0 else self.g.segment(a, b)
+
+    def to_key(self, i: int, s: int) -> tuple[list[int], list[tuple[int, bool, int]]]:
+        """The prefix to key i with state s, without i, and the shortcuts it takes."""
+        chain = [(i, s, MOVE)]
+        while chain[-1][:2] in self.pred0:
+            chain.append(self.pred0[chain[-1][:2]])
         chain.reverse()
         nodes: list[int] = []
-        for (a, _), (b, _) in zip(chain, chain[1:]):
-            nodes += self.g.segment(a, b)
-        return nodes
+        taken: list[tuple[int, bool, int]] = []
+        for (a, _, kind), (b, _, _) in zip(chain, chain[1:]):
+            if kind >= 0:
+                taken.append((kind, False, len(nodes)))
+            nodes += self.move(a, b, kind)
+        return nodes, taken
 
-    def to_corridor(self, x: int, s0: int) -> list[int]:
+    def to_corridor(self, x: int, s0: int) -> tuple[list[int], list[tuple[int, bool, int]]]:
         """The prefix to corridor node x (a TS node) with state s0, without x."""
         g = self.g
         w = min(g.sources, key=lambda k: (self.pre[k, s0] + g.dist[g.row[k], x], k))
         s = min((s for s in range(self.d0.shape[1]) if s0 in self.ksucc[w][s]), key=lambda s: (self.d0[w, s], s))
-        return self.to_key(w, s) + g.path(w, x)[:-1]
+        nodes, taken = self.to_key(w, s)
+        return nodes + g.path(w, x)[:-1], taken
 
     def knot(self, y: int, z: int, s0: int) -> int:
         """The corridor node where the prefix joins a move y → z with state s0."""
@@ -390,13 +447,15 @@ class _Parts:
         ry, rz = g.dist[g.row[y]][g.corridor], g.dist[g.row[z]][g.corridor]
         return int(g.corridor[int(np.argmin(self.lam * (ry + rz) + self.d0n[s0]))])
 
-    def assemble(self, found: tuple) -> tuple[list[int], list[int]]:
+    def assemble(self, found: tuple) -> tuple[list[int], list[int], list[tuple[int, bool, int]]]:
         if found[0] == "stay":
             _, i, s0 = found
-            return self.to_key(i, s0), [self.g.keys[i]]
+            prefix, taken = self.to_key(i, s0)
+            return prefix, [self.g.keys[i]], taken
         if found[0] == "wait":
             _, x, s0 = found
-            return self.to_corridor(x, s0), [x]
+            prefix, taken = self.to_corridor(x, s0)
+            return prefix, [x], taken
         _, r, (last, target, kind), pred = found
         edges = [(last, target, kind)]
         state = last
@@ -407,18 +466,26 @@ class _Parts:
         edges.reverse()
         first: list[int] = []  # the loop from the root to the knot
         second: list[int] = []  # the loop from the knot back to the root
+        in_first: list[tuple[int, int]] = []
+        in_second: list[tuple[int, int]] = []
         prefix: list[int] = []
+        taken: list[tuple[int, bool, int]] = []
         for a, b, kind in edges:
             if len(a) == 3:
-                second += self.g.segment(a[0], b[0])
+                if kind >= 0:
+                    in_second.append((kind, len(second)))
+                second += self.move(a[0], b[0], kind)
             elif len(b) == 2:
-                first += self.g.segment(a[0], b[0])
-            elif kind is None:
-                prefix = self.to_key(b[0], b[2])
+                if kind >= 0:
+                    in_first.append((kind, len(first)))
+                first += self.move(a[0], b[0], kind)
+            elif kind == MOVE:
+                prefix, taken = self.to_key(b[0], b[2])
             else:
                 y, z, s0 = a[0], b[0], b[2]
                 x = self.knot(y, z, s0)
                 first += self.g.path(y, x)[:-1]
                 second += self.g.path(z, x)[::-1][:-1]
-                prefix = self.to_corridor(x, s0)
-        return prefix, second + first
+                prefix, taken = self.to_corridor(x, s0)
+        taken += [(k, True, at) for k, at in in_second] + [(k, True, len(second) + at) for k, at in in_first]
+        return prefix, second + first, taken

@@ -1,31 +1,35 @@
 """The extended planner: the cheapest run that satisfies the specification and follows the
 user's sketches wherever the specification allows (report §"Planning Using E-LTLvis", Alg. 3;
-docs/design/algorithms.md §6; the exact objective and every case are in docs/extended.md).
+docs/design/algorithms.md §6; the objective and every case are in docs/extended.md).
 
-Each sketch is matched to its Best Matching Path π = q_u … q_v (:mod:`planner.sketch`). For
-every Büchi state s the robot can have at q_u, π becomes a *macro transition* of the product
-from (q_u, s) to every live (q_v, s') the automaton can reach by reading π's labels (live: an
-accepting cycle can still be reached from there). Where π cannot be read from s, the macro
-transition follows instead, for ``method="closest"``, the *constrained BMP*: the walk of the same
+It runs on the exact planner's core (:func:`planner.exact.cheapest_run`, docs/design/exact-lasso.md):
+the minimum over *every* robot lasso, where a sketch's walk is one more move of the search (a
+*macro transition*, a :class:`~planner.exact.Shortcut`) with its own lap relation. The automaton is
+the formula's pruned TGBA read as in :mod:`planner.walk_reader` (the state kept at a node is the one
+before its label is read).
+
+Each sketch is matched to its Best Matching Path π = q_u … q_v (:mod:`planner.sketch`). π is a
+macro transition from q_u to q_v that the automaton reads from every state that can read it
+(it ends where a run can still be accepted: *live*). From each state s at q_u that cannot, the
+macro follows instead, for ``method="closest"``, the *constrained BMP*: the walk of the same
 length from q_u of least CWPD among the walks the automaton can read from s and that end live
-(a dynamic program over sample, node, last node left and Büchi state); for ``method="paper"``,
-the report's fallback: the cheapest walk from (q_u, s) to a live state at q_v.
+(a dynamic program over sample, node, last node left and automaton state); for
+``method="paper"``, the report's fallback: the cheapest walk from (q_u, s) to a live state at
+q_v. Such a macro reads its walk from s only.
 
 A sketch drawn as "go there, then go round" (π returns at its end, round a cycle, to a node
 it passed before, q_v … q_v) also gives its *closed loop* π[k:], from where π first leaves q_v,
-as macro transitions from every (q_v, s) that can read it (:func:`loop_start`; no constrained
-walk for it: where it conflicts, it is left out), so the run may drive π once and then the loop
-every round.
+as a macro transition from q_v (:func:`loop_start`; no constrained walk for it: where it
+conflicts, it is not readable), so the run may drive π once and then the loop every round.
 
 A macro transition costs α·(1 + c(walk)/w_min), α = 10⁻⁶·w_min with w_min the smallest edge
 weight, and an adjusted one α·(1 + (c(π) + c(walk))/w_min): the search minimises the cost of
 the run outside the sketches' walks first, then the cost of those walks, an adjusted walk
-counting as π and itself, so that π wins where both are possible (docs/extended.md). It
-passes through a vertex of its own, accepting when a Büchi run along the walk visits an
-accepting state strictly inside it, so a loop drawn for ``G F`` counts as visiting what it
-passes. After the search, a closed sketch loop that starts and ends at a product state of the
-run is driven there (:func:`insert_loops`). The plan reports its real cost, and per sketch
-what it did with it and why.
+counting as π and itself, so that π wins where both are possible (docs/extended.md). Marks
+collected inside a walk count (its relation is the whole walk's), so a loop drawn for ``G F``
+counts as visiting what it passes. After the search, a closed sketch loop that the run passes
+and that keeps the lasso accepted is driven there (:func:`insert_loops`). The plan reports its
+real cost, and per sketch what it did with it and why.
 
 >>> from planner.roadmap import Roadmap
 >>> ring = Roadmap.model_validate({"nodes": [{"id": f"q{i}", "x": x, "y": y} for i, (x, y) in
@@ -49,19 +53,21 @@ from dataclasses import dataclass
 from typing import Literal, Sequence
 
 import numpy as np
-from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
-from planner.buchi.scc import live
 from planner.errors import NoPlanError, PlannerError, SketchError
+from planner.exact import Shortcut, cheapest_run
+from planner.laps import Laps
 from planner.ltl.formula import Formula, conjuncts
 from planner.ltl.parser import parse
-from planner.plan import Plan, SketchReport, Size, cheapest_lasso, explain_no_plan, optimal_plan, plan_from_run
-from planner.product import Product, automaton_for, build_product
+from planner.paths import csr
+from planner.plan import Plan, SketchReport, Size, explain_no_plan, optimal_plan, plan_of_walk
+from planner.product import formula_for
 from planner.roadmap import Roadmap
 from planner.sketch import DEFAULT_ANGLE_DEG, Match, cwpd, match_sketch, segment_distance
 from planner.ts import TransitionSystem
+from planner.walk_reader import WalkReader
 
 ALPHA = 1e-6
 """A macro transition's cost per unit of the smallest edge weight (the report's infinitesimal α)."""
@@ -71,73 +77,22 @@ Stroke = Sequence[Sequence[float]]
 
 @dataclass(frozen=True)
 class Macro:
-    """One macro transition: product state ``source`` → ``target`` along ``walk`` (TS nodes,
-    both ends included, waits as repeats), standing for sketch ``sketch``."""
+    """One macro transition of sketch ``sketch``: ``walk`` (TS nodes, both ends included, waits
+    as repeats), read from the automaton states ``states`` at ``walk[0]`` (``None``: from every
+    state that can read it)."""
 
     sketch: int
     kind: Literal["drawn", "closest", "paper", "loop"]
     """``drawn``: the sketch's BMP; ``closest``: the constrained BMP; ``paper``: the report's
     fallback; ``loop``: the closed loop at the BMP's end (:func:`loop_start`)."""
-    source: int
-    target: int
+    states: tuple[int, ...] | None
     walk: tuple[int, ...]
-    accepting: bool
-    """Some Büchi run along the walk from source to target visits an accepting state inside it."""
     weight: float
     cwpd: float
 
 
 # ---------------------------------------------------------------------------------------------
-# Reading walks with the automaton
-
-
-def live_states(product: Product) -> np.ndarray:
-    """(N,) bool: the product states from which a cycle through an accepting state is reachable."""
-    succ: list[list[int]] = [[] for _ in range(product.num_states)]
-    for u, v in zip(product.src.tolist(), product.dst.tolist()):
-        succ[u].append(v)
-    return np.array(live(succ, product.accepting.tolist()), dtype=bool)
-
-
-class _Reader:
-    """The automaton reading TS walks inside the product: Büchi state sets along a walk,
-    restricted to live product states."""
-
-    def __init__(self, product: Product, live: np.ndarray) -> None:
-        ts, ba = product.ts, product.ba
-        self.ba = ba
-        self.size = ba.num_states
-        self.letters = [ba.letter(label) for label in ts.labels]
-        self.live = np.zeros(ts.num_states * ba.num_states, dtype=bool)
-        self.live[product.codes[live]] = True
-        self.live_somewhere = self.live.reshape(ts.num_states, ba.num_states).any(axis=0)
-        """Büchi states that are live at some node."""
-
-    def ends(self, state: int, walk: Sequence[int], letters: Sequence[int] | None = None) -> tuple[dict[int, bool], int]:
-        """Read ``walk[1:]`` from Büchi state ``state`` (the robot at ``walk[0]``).
-
-        Returns ({live end state: whether a run to it visits an accepting state strictly inside
-        the walk}, the first position at which no live state is left, or ``len(walk)``).
-        ``letters`` overrides the letters read at the walk's positions."""
-        letters = [self.letters[q] for q in walk] if letters is None else letters
-        runs = {state: False}
-        last = len(walk) - 1
-        for k in range(1, len(walk)):
-            q = walk[k]
-            nxt: dict[int, bool] = {}
-            for b, seen in runs.items():
-                for b2 in self.ba.successors(b, letters[k]):
-                    if self.live[q * self.size + b2]:
-                        flag = seen or (k < last and b2 in self.ba.accepting)
-                        nxt[b2] = nxt.get(b2, False) or flag
-            if not nxt:
-                return {}, k
-            runs = nxt
-        return runs, len(walk)
-
-
-# ---------------------------------------------------------------------------------------------
-# The constrained BMP: DP over (sample, node, last node left, Büchi state), docs/design/algorithms.md §6
+# The constrained BMP: DP over (sample, node, last node left, automaton state), docs/design/algorithms.md §6
 
 
 class Segments:
@@ -187,51 +142,57 @@ def _min_plus(values: np.ndarray, penalty: Sequence[np.ndarray]) -> tuple[np.nda
 
 
 def closest_walk(
-    segments: Segments, reader: _Reader, samples: np.ndarray, start: int, end: int, state: int,
+    segments: Segments, reader: WalkReader, samples: np.ndarray, start: int, end: int, state: int,
     *, relaxed: bool = False,
 ) -> tuple[float, list[int]] | None:
     """The walk of ``len(samples)`` nodes from ``start`` of least CWPD to ``samples`` among those
-    on ``segments``' nodes that the automaton can read from Büchi state ``state`` and that end in
-    a live product state: (its CWPD, its node indices), or None when there is none. It may end
+    on ``segments``' nodes that the automaton can read from state ``state`` (at ``start``) and
+    that end live: (its CWPD, its node indices), or None when there is none. It may end
     anywhere; among walks of equal CWPD one that ends at ``end`` (the sketch's end) is preferred.
-    ``relaxed``: among the walks that only pass nodes where some product state is live (a
-    superset, so its CWPD is a lower bound for every ``state``; ``state`` is then ignored).
+    ``relaxed``: among the walks that only pass nodes where some state is live (a superset, so
+    its CWPD is a lower bound for every ``state``; ``state`` is then ignored).
 
-    The DP state is (walk state of :class:`Segments`, Büchi state); a wait or a move reads the
-    label of the node it arrives at, as in the product. Ties: a wait before a move, then the
-    lowest state. O(N·E·|S|²) time, O(N·E·|S|) back-pointers."""
-    ts, ba, size = segments.ts, reader.ba, reader.size
+    The DP state is (walk state of :class:`Segments`, automaton state), every pair on the walk
+    live; a wait or a move reads the label of the node it leaves (:mod:`planner.walk_reader`).
+    Ties: a wait before a move, then the lowest state. O(N·E·|S|²) time, O(N·E·|S|)
+    back-pointers."""
+    ts, laps, size = segments.ts, reader.laps, reader.size
     if segments.local[start] < 0:
         return None
-    live_at = reader.live.reshape(ts.num_states, size)
+    live_at = reader.live
     if relaxed:
         size, state, live_at = 1, 0, live_at.any(axis=1)[:, None]
         letter_of_node, table = np.zeros(ts.num_states, dtype=np.int64), np.ones((1, 1, 1), dtype=bool)
     else:
         letter_ids: dict[int, int] = {}
-        letter_of_node = np.array([letter_ids.setdefault(x, len(letter_ids)) for x in reader.letters])
+        letter_of_node = np.array([letter_ids.setdefault(g, len(letter_ids)) for g in reader.gen])
         table = np.zeros((len(letter_ids), size, size), dtype=bool)
-        for letter, k in letter_ids.items():
-            for b in range(size):
-                table[k, b, list(ba.successors(b, letter))] = True
+        for relation, k in letter_ids.items():
+            for b, targets in enumerate(laps.successors(relation)):
+                table[k, b, list(targets)] = True
     node, left, order, first, d = segments.node, segments.left, segments.order, segments.first[:-1], segments.moves
     where = segments.nodes[node]
-    allow = table[letter_of_node[where]] & live_at[where][:, None, :]
-    penalty = [np.where(allow[:, b, :], 0.0, np.inf) for b in range(size)]
-    """penalty[b][st, b2]: 0 when reading the label at st's node takes b to a live b2, else ∞."""
+    arrive = live_at[where][:, None, :]
+    stay = table[letter_of_node[where]] & arrive
+    go = table[letter_of_node[segments.nodes[left[:d]]]] & arrive[:d]
+    wait_penalty = [np.where(stay[:, b, :], 0.0, np.inf) for b in range(size)]
+    move_penalty = [np.where(go[:, b, :], 0.0, np.inf) for b in range(size)]
+    """penalty[b][st, b2]: 0 when the label read on the way into walk state st (its node's for a
+    wait, the node left's for a move) takes b to b2, live at st's node, else ∞."""
     num = len(node)
     values = np.full((num, size), np.inf)
-    values[d + segments.local[start], state] = 0.0
+    if live_at[start, state]:
+        values[d + segments.local[start], state] = 0.0
     rows = []
     keep = np.arange(num)[:, None] * size
     for sample in samples[1:]:
-        new, came_b = _min_plus(values, penalty)
+        new, came_b = _min_plus(values, wait_penalty)
         back = keep + came_b
         ordered = values[order]
         low = np.minimum.reduceat(ordered, first, axis=0)
         pick = np.where(ordered == low[node[order]], np.arange(num)[:, None], num)
         best_state = order[np.minimum.reduceat(pick, first, axis=0)]
-        move, move_b = _min_plus(low[left[:d]], [pen[:d] for pen in penalty])
+        move, move_b = _min_plus(low[left[:d]], move_penalty)
         better = move < new[:d]
         came = best_state[left[:d, None], move_b] * size + move_b
         new[:d] = np.where(better, move, new[:d])
@@ -252,9 +213,9 @@ def closest_walk(
 
 
 def constrained_bmp(
-    ts: TransitionSystem, reader: _Reader, samples: np.ndarray, start: int, end: int, states: Sequence[int]
+    ts: TransitionSystem, reader: WalkReader, samples: np.ndarray, start: int, end: int, states: Sequence[int]
 ) -> dict[int, tuple[float, list[int]] | None]:
-    """:func:`closest_walk` on the whole TS for each Büchi state in ``states``, exactly, but
+    """:func:`closest_walk` on the whole TS for each automaton state in ``states``, exactly, but
     computed on the nodes near the samples, and once for all states where possible.
 
     The relaxed walk (``relaxed=True``) is solved first: where the automaton can read it from a
@@ -359,54 +320,40 @@ def loop_start(path: Sequence[object]) -> int | None:
     return k if k < len(path) - 1 and len(edges) >= len(set(closed)) else None
 
 
-def sketch_macros(
-    product: Product,
-    reader: _Reader,
-    match: Match,
-    index: int,
-    method: Literal["closest", "paper"],
-) -> list[Macro]:
-    """The macro transitions of one sketch, from every product state at its start node, and
-    those of its closed loop (:func:`loop_start`) from every product state at its end node."""
-    ts = product.ts
+def sketch_macros(reader: WalkReader, match: Match, index: int, method: Literal["closest", "paper"]) -> list[Macro]:
+    """The macro transitions of one sketch: its BMP, a constrained (or fallback) walk per
+    automaton state at its start that cannot read the BMP, and its closed loop
+    (:func:`loop_start`). A walk no state can read, or one that does not move, is left out."""
+    ts = reader.ts
     walk = [ts.index[q] for q in match.path]
     samples = np.asarray(match.samples, dtype=float)
     positive = ts.weights[ts.weights > 0]
     w_min = float(positive.min()) if len(positive) else 1.0
-    starts = [(x, product.pair(x)[1]) for x in product.states_at(walk[0]).tolist()]
-    drawn = {x: reader.ends(state, walk)[0] for x, state in starts}
-    blocked = [state for x, state in starts if not drawn[x]]
-    closest = constrained_bmp(ts, reader, samples, walk[0], walk[-1], blocked) if method == "closest" and blocked else {}
+    starts = np.flatnonzero(reader.live[walk[0]]).tolist()
+    blocked = [s for s in starts if not reader.ends(s, walk)[0]]
     macros = []
-    for x, state in starts:
-        ends = drawn[x]
-        kind, used, value = "drawn", walk, match.cwpd
-        if not ends:
-            kind = method
-            if method == "closest":
-                found = closest[state]
-                if found is None:
-                    continue
-                value, used = found
-            else:
-                fallback = _cheapest_walk(product, reader, x, walk[-1])
-                if fallback is None or len(fallback) < 2:
-                    continue  # no walk, or none that moves: a step-less macro would be a fake cycle
-                value, used = aligned_cwpd(ts, samples, _collapse(fallback)), fallback
-            ends, _ = reader.ends(state, used)
-        penalty = 0.0 if kind == "drawn" else _length(ts, walk)
-        weight = ALPHA * (w_min + penalty + _length(ts, used))
-        for b, accepting in sorted(ends.items()):
-            target = product.index(used[-1], b)
-            macros.append(Macro(index, kind, x, target, tuple(used), accepting, weight, value))
+    if len(walk) > 1 and len(blocked) < len(starts):
+        macros.append(Macro(index, "drawn", None, tuple(walk), ALPHA * (w_min + _length(ts, walk)), match.cwpd))
+    found: dict[tuple[int, ...], tuple[float, list[int]]] = {}
+    if method == "closest" and blocked:
+        for s, got in constrained_bmp(ts, reader, samples, walk[0], walk[-1], blocked).items():
+            if got is not None:
+                found.setdefault(tuple(got[1]), (got[0], []))[1].append(s)
+    elif blocked:
+        for s in blocked:
+            fallback = _cheapest_walk(reader, walk[0], s, walk[-1])
+            if fallback is not None:
+                found.setdefault(tuple(fallback), (aligned_cwpd(ts, samples, _collapse(fallback)), []))[1].append(s)
+    penalty = _length(ts, walk)
+    for used, (value, states) in sorted(found.items()):
+        if len(used) > 1:  # a walk that does not move would be a cycle that reads nothing for free
+            macros.append(Macro(index, method, tuple(states), used, ALPHA * (w_min + penalty + _length(ts, used)), value))
     k = loop_start(walk)
     if k is not None:
         loop = walk[k:]
-        value = cwpd(ts, samples[k:], match.path[k:])
-        weight = ALPHA * (w_min + _length(ts, loop))
-        for x in product.states_at(walk[-1]).tolist():
-            for b, accepting in sorted(reader.ends(product.pair(x)[1], loop)[0].items()):
-                macros.append(Macro(index, "loop", x, product.index(walk[-1], b), tuple(loop), accepting, weight, value))
+        if any(reader.ends(s, loop)[0] for s in np.flatnonzero(reader.live[loop[0]]).tolist()):
+            value = cwpd(ts, samples[k:], match.path[k:])
+            macros.append(Macro(index, "loop", None, tuple(loop), ALPHA * (w_min + _length(ts, loop)), value))
     return macros
 
 
@@ -414,39 +361,25 @@ def _length(ts: TransitionSystem, walk: Sequence[int]) -> float:
     return sum(ts.weight(a, b) for a, b in zip(walk, walk[1:]))
 
 
-def _cheapest_walk(product: Product, reader: _Reader, source: int, end: int) -> list[int] | None:
-    """The report's fallback: the nodes of a cheapest product path from ``source`` to a live
-    state at node ``end`` (ties: the lowest state), or None when there is none."""
-    dist, pred = dijkstra(product.graph(), indices=source, return_predecessors=True)
-    targets = [t for t in product.states_at(end).tolist()
-               if reader.live[product.codes[t]] and math.isfinite(dist[t])]
+def _cheapest_walk(reader: WalkReader, start: int, state: int, end: int) -> list[int] | None:
+    """The report's fallback: the nodes of a cheapest walk from ``start`` with the automaton in
+    ``state`` to a live pair at node ``end`` (ties: the lowest state), or None when there is none."""
+    size = reader.size
+    graph = csr(reader.ts.num_states * size, reader.src, reader.dst, reader.weight)
+    source = start * size + state
+    dist, pred = dijkstra(graph, indices=source, return_predecessors=True)
+    targets = [end * size + t for t in range(size) if reader.live[end, t] and math.isfinite(dist[end * size + t])]
     if not targets:
         return None
     t = min(targets, key=lambda k: (dist[k], k))
     path = [t]
     while path[-1] != source:
         path.append(int(pred[path[-1]]))
-    return [product.node(k) for k in reversed(path)]
+    return [k // size for k in reversed(path)]
 
 
 def _collapse(walk: Sequence[int]) -> list[int]:
     return [q for i, q in enumerate(walk) if i == 0 or q != walk[i - 1]]
-
-
-def augmented_graph(product: Product, macros: Sequence[Macro]) -> tuple[csr_matrix, np.ndarray]:
-    """The product graph with one vertex N+k per macro k, joined source → N+k (its cost) → target
-    (cost 0), and the accepting flags of all vertices."""
-    n, k = product.num_states, len(macros)
-    mid = np.arange(n, n + k)
-    src = np.concatenate([product.src, [m.source for m in macros], mid]).astype(np.int64)
-    dst = np.concatenate([product.dst, mid, [m.target for m in macros]]).astype(np.int64)
-    weight = np.concatenate([product.weight, [m.weight for m in macros], np.zeros(k)])
-    order = np.lexsort((dst, src))
-    indptr = np.zeros(n + k + 1, dtype=np.int64)
-    np.cumsum(np.bincount(src, minlength=n + k), out=indptr[1:])
-    graph = csr_matrix((weight[order], dst[order], indptr), shape=(n + k, n + k))
-    accepting = np.concatenate([product.accepting, np.array([m.accepting for m in macros], dtype=bool)])
-    return graph, accepting
 
 
 # ---------------------------------------------------------------------------------------------
@@ -456,32 +389,34 @@ def augmented_graph(product: Product, macros: Sequence[Macro]) -> tuple[csr_matr
 def _rejects(ts: TransitionSystem, part: Formula, history: Sequence[int] | None, walk: Sequence[int]) -> bool:
     """Whether ``part`` alone forbids ``walk`` after the run ``history`` (which ends at walk[0]),
     or, without a history, from every state it can have at walk[0]."""
-    product = build_product(ts, automaton_for(ts, part))
-    reader = _Reader(product, live_states(product))
+    reader = WalkReader(ts, Laps(formula_for(ts, part)))
     if history is None:
-        starts = {product.pair(x)[1] for x in product.states_at(walk[0]).tolist()}
+        starts = set(np.flatnonzero(reader.live[walk[0]]).tolist())
     else:
-        starts = {b for x in product.init.tolist() for b in reader.ends(product.pair(x)[1], history)[0]}
+        starts = reader.ends(0, history)[0] if reader.size else set()
     return not any(reader.ends(s, walk)[0] for s in starts)
 
 
 def conflict_reason(
-    product: Product, reader: _Reader, formula: Formula, states: Sequence[int], walk: Sequence[int],
-    history: Sequence[int] | None,
+    reader: WalkReader, formula: Formula, states: Sequence[int], walk: Sequence[int], history: Sequence[int] | None,
 ) -> str:
-    """Why the automaton cannot read ``walk`` from any Büchi state in ``states``: the proposition
-    at the first node where it fails and the top-level conjunct that forbids it, e.g.
+    """Why the automaton cannot read ``walk`` from any state in ``states``: the proposition at
+    the first node where no live state is left and the top-level conjunct that forbids it, e.g.
     ``"q2 must be avoided: G !q2"``."""
-    ts = product.ts
+    ts, laps = reader.ts, reader.laps
     fail = max(reader.ends(s, walk)[1] for s in states)
     if fail >= len(walk):
         return ""
     node = walk[fail]
+    before = set(states)
+    if fail > 0:
+        succ = laps.successors(reader.gen[walk[fail - 1]])
+        before = {t for s in states for b in reader.ends(s, walk[:fail])[0] for t in succ[b]}
+    somewhere = reader.live.any(axis=0)
     culprit = ""
-    before = {b for s in states for b in reader.ends(s, walk[:fail])[0]}
-    for p in sorted(ts.labels[node] & set(reader.ba.aps)):
-        letter = reader.letters[node] & ~(1 << reader.ba.aps.index(p))
-        if any(reader.live_somewhere[b2] for b in before for b2 in reader.ba.successors(b, letter)):
+    for p in sorted(ts.labels[node] & set(laps.aps)):
+        without = laps.successors(laps.step(laps.letter(ts.labels[node] - {p})))
+        if any(somewhere[t] for b in before for t in without[b]):
             culprit = p
             break
     parts = conjuncts(formula)
@@ -504,17 +439,6 @@ def _check(suffix_weight: float, method: str) -> None:
         raise PlannerError("suffix weight", repr(suffix_weight), "must be a positive number")
     if method not in ("closest", "paper"):
         raise PlannerError("method", repr(method), "must be 'closest' or 'paper'")
-
-
-def _run(product: Product, macros: Sequence[Macro], states: Sequence[int]) -> list[int]:
-    """The TS nodes of a path of the augmented graph (macro vertices expanded)."""
-    nodes: list[int] = []
-    for v in states:
-        if v < product.num_states:
-            nodes.append(product.node(v))
-        else:
-            nodes.extend(macros[v - product.num_states].walk[1:-1])
-    return nodes
 
 
 def _times(count: int, every_round: bool) -> str:
@@ -540,12 +464,12 @@ def _how_driven(ts: TransitionSystem, mine: Sequence[tuple[Macro, bool]]) -> str
 
 
 def _report(
-    product: Product, reader: _Reader, formula: Formula, match: Match, index: int,
+    reader: WalkReader, formula: Formula, match: Match, index: int,
     macros: Sequence[Macro], used: list[tuple[int, list[int], bool]], run_nodes: set[int],
 ) -> SketchReport:
-    """The per-sketch report of docs/design/contracts.md; ``used`` are (macro index, run before it, whether
-    it is in the lasso's loop) in run order."""
-    ts = product.ts
+    """The per-sketch report of docs/design/contracts.md; ``used`` are (macro index, the run up
+    to its start, whether it is in the lasso's loop) in run order."""
+    ts = reader.ts
     walk = [ts.index[q] for q in match.path]
     base = dict(index=index, samples=[tuple(p) for p in match.samples], bmp=list(match.nodes), cwpd_drawn=match.cwpd)
     mine = [(macros[k], history, every) for k, history, every in used if macros[k].sketch == index]
@@ -554,7 +478,8 @@ def _report(
     u, v = match.start, match.end
     if adjusted:
         macro, history = adjusted[0]
-        reason = conflict_reason(product, reader, formula, [product.pair(macro.source)[1]], walk, history)
+        states = sorted(set(macro.states or ()) & reader.ends(0, history)[0]) or list(macro.states or ())
+        reason = conflict_reason(reader, formula, states, walk, history)
         return SketchReport(status="adjusted", used=[ts.ids[q] for q in _collapse(macro.walk)],
                             cwpd_used=macro.cwpd, reason=reason + (f"; {how}" if how else ""), **base)
     if any(m.kind == "drawn" for m, _, _ in mine):
@@ -567,35 +492,43 @@ def _report(
         why = f"the plan does not pass {u}, where the sketch starts"
     else:
         why = f"the plan does not need the stretch from {u} to {v}"
-    states = [product.pair(x)[1] for x in product.states_at(walk[0]).tolist()]
+    states = np.flatnonzero(reader.live[walk[0]]).tolist()
     if states and not any(reader.ends(s, walk)[0] for s in states):
-        why += "; besides, " + conflict_reason(product, reader, formula, states, walk, None)
+        why += "; besides, " + conflict_reason(reader, formula, states, walk, None)
     elif not states:
         why = f"the specification never lets the robot be at {u}"
     return SketchReport(status="unused", reason=why, **base)
 
 
-def insert_loops(path: list[int], loop: list[int], macros: Sequence[Macro], n: int) -> tuple[list[int], list[int]]:
-    """Drive the closed sketch loops the run passes: for each sketch the lasso does not use that
-    has a macro transition from a product state x back to x itself, and x on the run, insert
-    x → loop → x at x's first visit in the lasso's loop (so every round drives it), else in its
-    path. The run stays accepting (a cycle inserted at x leaves the rest unchanged); states
-    ``n`` and up are macro vertices."""
-    used = {macros[v - n].sketch for v in path + loop if v >= n}
+Taken = list[tuple[int, bool, int]]
+"""Macros a run drives: (macro index, whether in the lasso's loop, where its walk starts)."""
+
+
+def insert_loops(
+    reader: WalkReader, prefix: list[int], loop: list[int], taken: Taken, macros: Sequence[Macro]
+) -> tuple[list[int], list[int], Taken]:
+    """Drive the closed sketch walks the run passes: for each sketch the run does not use that
+    has a closed macro (from x back to x, read from every state), insert it at the first visit
+    of x in the lasso's loop where the lasso stays accepted (so every round drives it), else in
+    its prefix. ``prefix`` and ``loop`` are TS nodes, the knot ``loop[0]``."""
+    used = {macros[k].sketch for k, _, _ in taken}
     for k, macro in enumerate(macros):
-        x = macro.source
-        if macro.sketch in used or macro.target != x:
+        walk = list(macro.walk)
+        if macro.sketch in used or macro.states is not None or walk[0] != walk[-1]:
             continue
-        if x in loop:
-            i = loop.index(x) + 1
-            loop = loop[:i] + [n + k, x] + loop[i:]
-        elif x in path[:-1]:
-            i = path.index(x) + 1
-            path = path[:i] + [n + k, x] + path[i:]
-        else:
-            continue
-        used.add(macro.sketch)
-    return path, loop
+        for in_loop, nodes in ((True, loop), (False, prefix)):
+            at = next((i for i, q in enumerate(nodes) if q == walk[0] and reader.accepts(
+                *((prefix, nodes[:i] + walk[:-1] + nodes[i:]) if in_loop else (nodes[:i] + walk[:-1] + nodes[i:], loop)))),
+                None)
+            if at is None:
+                continue
+            grown = nodes[:at] + walk[:-1] + nodes[at:]
+            prefix, loop = (prefix, grown) if in_loop else (grown, loop)
+            taken = [(j, inside, pos + (len(walk) - 1 if inside == in_loop and pos >= at else 0))
+                     for j, inside, pos in taken] + [(k, in_loop, at)]
+            used.add(macro.sketch)
+            break
+    return prefix, loop, taken
 
 
 def plan_with_sketches(
@@ -608,13 +541,15 @@ def plan_with_sketches(
     method: Literal["closest", "paper"] = "closest",
     distance: float | None = None,
     angle_deg: float = DEFAULT_ANGLE_DEG,
+    max_states: int | None = None,
 ) -> Plan:
     """The optimal plan of ``formula`` that follows ``sketches`` wherever the formula allows
     (docs/design/algorithms.md §6, objective in docs/extended.md), with one :class:`SketchReport` per sketch.
 
     ``sketches`` are raw strokes (points in map metres, matched with ``distance`` and
     ``angle_deg`` as in :func:`planner.sketch.match_sketch`) or :class:`Match` objects. The run
-    always satisfies ``formula``; its reported cost is its real cost. Raises
+    always satisfies ``formula``; its reported cost is its real cost. ``max_states`` bounds the
+    exact search as in :func:`planner.plan.optimal_plan`. Raises
     :class:`~planner.errors.NoPlanError` when no run satisfies the formula, and the package's
     other errors on bad input (the sketch named by its index).
     """
@@ -623,39 +558,31 @@ def plan_with_sketches(
     ts = TransitionSystem.from_roadmap(roadmap, start)
     matches = [_as_match(ts, s, i, distance, angle_deg) for i, s in enumerate(sketches)]
     if not matches:
-        return optimal_plan(roadmap, tree, start=start, suffix_weight=suffix_weight)
+        return optimal_plan(roadmap, tree, start=start, suffix_weight=suffix_weight, max_states=max_states)
     clock = time.perf_counter()
-    ba = automaton_for(ts, tree)
+    laps = Laps(formula_for(ts, tree))
     translated = time.perf_counter()
-    product = build_product(ts, ba)
+    reader = WalkReader(ts, laps)
     built = time.perf_counter()
-    macros: list[Macro] = []
-    reader = _Reader(product, live_states(product))
-    for i, match in enumerate(matches):
-        macros.extend(sketch_macros(product, reader, match, i, method))
-    augmented, accepting = augmented_graph(product, macros)
+    macros = [m for i, match in enumerate(matches) for m in sketch_macros(reader, match, i, method)]
+    shortcuts = [Shortcut(m.walk, m.weight, reader.relation(m.walk, m.states)) for m in macros]
     sketched = time.perf_counter()
-    lasso = cheapest_lasso(augmented, product.init, accepting, suffix_weight=suffix_weight)
-    if lasso is None:
+    run = cheapest_run(ts, laps, suffix_weight=suffix_weight, max_states=max_states, shortcuts=shortcuts)
+    if run is None:
         raise NoPlanError(explain_no_plan(ts, tree))
     searched = time.perf_counter()
-    n = product.num_states
-    path, loop = list(lasso.path), list(lasso.loop)
-    if loop[0] >= n:
-        path.append(macros[loop[0] - n].target)
-        loop = loop[1:] + loop[:1]
-    path, loop = insert_loops(path, loop, macros, n)
+    prefix, loop, taken = insert_loops(reader, run.prefix, run.loop, list(run.taken), macros)
     timing = {
         "translate": (translated - clock) * 1e3,
         "product": (built - translated) * 1e3,
         "sketches": (sketched - built) * 1e3,
         "search": (searched - sketched) * 1e3,
     }
-    plan = plan_from_run(product, _run(product, macros, path)[:-1], _run(product, macros, loop),
-                         formula=tree, suffix_weight=suffix_weight, timing_ms=timing)
-    states = path + loop[1:]
-    used = [(v - n, _run(product, macros, states[:i]), i >= len(path)) for i, v in enumerate(states) if v >= n]
+    plan = plan_of_walk(ts, prefix, loop, formula=tree, suffix_weight=suffix_weight, shortest=True, timing_ms=timing,
+                        automaton=Size(states=laps.num_states, edges=len(laps.edges)),
+                        product=Size(states=run.settled, edges=run.relaxed))
+    used = [(k, (prefix + loop[: at + 1]) if in_loop else prefix[: at + 1], in_loop)
+            for k, in_loop, at in sorted(taken, key=lambda x: (x[1], x[2]))]
     run_nodes = {ts.index[q] for q in plan.prefix + plan.suffix}
-    reports = [_report(product, reader, tree, m, i, macros, used, run_nodes) for i, m in enumerate(matches)]
-    size = Size(states=n, edges=product.num_edges + len(macros))
-    return plan.model_copy(update={"sketches": reports, "product": size})
+    reports = [_report(reader, tree, m, i, macros, used, run_nodes) for i, m in enumerate(matches)]
+    return plan.model_copy(update={"sketches": reports})

@@ -164,6 +164,19 @@ class Laps:
             found = self._then[key] = self._intern(tuple(rows))
         return found
 
+    def word(self, letters: Iterable[int]) -> int:
+        """The id of the relation of the word ``letters`` (the identity for the empty word)."""
+        relation = 0
+        for letter in letters:
+            relation = self.then(relation, self.step(letter))
+        return relation
+
+    def restrict(self, relation: int, states: Iterable[int]) -> int:
+        """The id of ``relation`` read from ``states`` only (the other states go nowhere)."""
+        keep = set(states)
+        rows = self.relations[relation]
+        return self._intern(tuple(row if s in keep else () for s, row in enumerate(rows)))
+
     def valid(self, relation: int) -> int:
         """Bit mask of the states s0 from which the lasso loop with this relation is accepting.
 

@@ -42,9 +42,9 @@ def plan_mission(
     ``sketches`` are raw strokes, :class:`~planner.sketch.Match` objects, or ``None`` for a
     sketch that does not match the roadmap (it takes no part); each sketch report's ``index`` is
     the sketch's position in ``sketches``. Without a sketch that takes part: the exact plan
-    (``objective``, ``max_states`` as in :func:`~planner.plan.optimal_plan`); with one, the
-    extended planner (``method``, ``distance``, ``angle_deg`` as in
-    :func:`~planner.extended.plan_with_sketches`), which has the run objective only.
+    (``objective`` as in :func:`~planner.plan.optimal_plan`); with one, the extended planner
+    (``method``, ``distance``, ``angle_deg`` as in :func:`~planner.extended.plan_with_sketches`),
+    which has the run objective only. ``max_states`` bounds the exact search of either.
     Raises :class:`~planner.errors.NoPlanError` when no run satisfies the formula.
     """
     taking_part = [i for i, sketch in enumerate(sketches) if sketch is not None]
@@ -54,6 +54,7 @@ def plan_mission(
     if objective != "run":
         raise PlannerError("objective", repr(objective), "a plan that follows sketches has the 'run' objective only")
     plan = plan_with_sketches(roadmap, formula, [sketches[i] for i in taking_part], start=start,
-                              suffix_weight=suffix_weight, method=method, distance=distance, angle_deg=angle_deg)
+                              suffix_weight=suffix_weight, method=method, distance=distance, angle_deg=angle_deg,
+                              max_states=max_states)
     reports = [r.model_copy(update={"index": taking_part[r.index]}) for r in plan.sketches]
     return plan.model_copy(update={"sketches": reports})

@@ -246,37 +246,18 @@ def plan_from_lasso(
     objective: Literal["run", "classic"] = "run",
     timing_ms: dict[str, float] | None = None,
 ) -> Plan:
-    """The :class:`Plan` of a product lasso: node ids, with extra edges expanded, and its cost.
+    """The :class:`Plan` of a product lasso: node ids and its cost.
 
-    The cost is recomputed on the roadmap walk (docs/design/algorithms.md §3), so an extra edge is charged
-    what its nodes cost. For ``objective="run"`` the lasso is reduced to the shortest one of the
-    same run (:func:`_canonical`), and its waits are left out when the run without them still
-    satisfies ``formula`` (waits cost nothing, so the search has no reason to avoid them);
-    ``"classic"`` keeps Smith et al.'s shape.
+    The cost is recomputed on the roadmap walk (docs/design/algorithms.md §3). For
+    ``objective="run"`` the lasso is reduced to the shortest one of the same run
+    (:func:`_canonical`), and its waits are left out when the run without them still satisfies
+    ``formula`` (waits cost nothing, so the search has no reason to avoid them); ``"classic"``
+    keeps Smith et al.'s shape.
     """
     path_nodes = product.walk(lasso.path)
-    loop_nodes = product.walk(list(lasso.loop) + [lasso.loop[0]])[:-1]
-    return plan_from_run(
-        product, path_nodes[:-1], loop_nodes,
-        formula=formula, suffix_weight=suffix_weight, objective=objective, timing_ms=timing_ms,
-    )
-
-
-def plan_from_run(
-    product: Product,
-    prefix_nodes: Sequence[int],
-    loop_nodes: Sequence[int],
-    *,
-    formula: Formula,
-    suffix_weight: float = 1.0,
-    objective: Literal["run", "classic"] = "run",
-    timing_ms: dict[str, float] | None = None,
-) -> Plan:
-    """The :class:`Plan` of a run given as TS node indices (prefix, then loop forever), as
-    :func:`plan_from_lasso` makes it; ``product`` gives the TS and the sizes reported. For
-    searches on a graph that extends the product (the extended planner's macro transitions)."""
+    loop_nodes = product.walk(lasso.loop)
     return plan_of_walk(
-        product.ts, prefix_nodes, loop_nodes, formula=formula, suffix_weight=suffix_weight,
+        product.ts, path_nodes[:-1], loop_nodes, formula=formula, suffix_weight=suffix_weight,
         shortest=objective == "run", timing_ms=timing_ms,
         automaton=Size(states=product.ba.num_states, edges=product.ba.num_edges),
         product=Size(states=product.num_states, edges=product.num_edges),

@@ -11,8 +11,7 @@ first. A product state is accepting when its Büchi state is.
 The product is built on the fly from the initial states, one breadth-first layer at a time, with
 numpy arrays: the moves of every TS node (waits included) and the Büchi successors of every
 (state, letter) pair are tabulated once (one letter per distinct node label), then each layer is
-expanded by array indexing. Extra edges (the extended planner's macro transitions, docs/design/algorithms.md
-§6) are added with :meth:`Product.with_edges`; each carries the TS nodes it stands for.
+expanded by array indexing.
 
 >>> from planner.roadmap import Roadmap
 >>> from planner.ts import TransitionSystem
@@ -30,8 +29,8 @@ expanded by array indexing. Extra edges (the extended planner's macro transition
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 from scipy.sparse import csr_matrix
@@ -39,7 +38,6 @@ from scipy.sparse import csr_matrix
 from planner.buchi import translate
 from planner.buchi.automaton import BuchiAutomaton
 from planner.budget import check
-from planner.errors import PlannerError
 from planner.ltl.formula import Formula
 from planner.ltl.simplify import assume_false
 from planner.ts import TransitionSystem
@@ -60,8 +58,6 @@ class Product:
     src: np.ndarray
     dst: np.ndarray
     weight: np.ndarray
-    expansion: Mapping[tuple[int, int], tuple[int, ...]] = field(default_factory=dict)
-    """For an extra edge (i, j): the TS nodes the robot passes strictly between i's and j's node."""
 
     @property
     def num_states(self) -> int:
@@ -99,61 +95,8 @@ class Product:
         return csr_matrix((self.weight, self.dst, indptr), shape=(n, n))
 
     def walk(self, states: Sequence[int]) -> list[int]:
-        """The TS nodes of a product path, with the nodes that its extra edges stand for."""
-        nodes: list[int] = []
-        for a, b in zip(states, states[1:]):
-            nodes.append(self.node(a))
-            nodes.extend(self.expansion.get((a, b), ()))
-        if len(states):
-            nodes.append(self.node(states[-1]))
-        return nodes
-
-    def with_edges(
-        self,
-        src: Sequence[int],
-        dst: Sequence[int],
-        weight: Sequence[float],
-        expansion: Sequence[Sequence[int]],
-    ) -> "Product":
-        """A copy with extra edges ``src[k] → dst[k]`` of cost ``weight[k]``, standing for the TS
-        nodes ``expansion[k]`` passed on the way (docs/design/algorithms.md §6, macro transitions).
-
-        Where an edge joins the same two states as another, the cheaper one is kept (on a tie,
-        the existing edge). The extra edges join reachable states, so reachability is unchanged.
-        """
-        src_a = np.asarray(src, dtype=np.int64).reshape(-1)
-        dst_a = np.asarray(dst, dtype=np.int64).reshape(-1)
-        w_a = np.asarray(weight, dtype=float).reshape(-1)
-        if not (len(src_a) == len(dst_a) == len(w_a) == len(expansion)):
-            raise PlannerError("product", "extra edges", "src, dst, weight and expansion differ in length")
-        n = self.num_states
-        if len(src_a) and (min(src_a.min(), dst_a.min()) < 0 or max(src_a.max(), dst_a.max()) >= n):
-            raise PlannerError("product", "extra edges", f"a product state index is outside 0..{n - 1}")
-        if not np.all(np.isfinite(w_a) & (w_a >= 0)):
-            raise PlannerError("product", "extra edges", "edge costs must be finite and not negative")
-        all_src = np.concatenate([self.src, src_a])
-        all_dst = np.concatenate([self.dst, dst_a])
-        all_w = np.concatenate([self.weight, w_a])
-        extra = np.concatenate([np.zeros(self.num_edges, dtype=bool), np.ones(len(src_a), dtype=bool)])
-        order = np.lexsort((extra, all_w, all_dst, all_src))
-        keep = np.ones(len(order), dtype=bool)
-        keep[1:] = (all_src[order][1:] != all_src[order][:-1]) | (all_dst[order][1:] != all_dst[order][:-1])
-        chosen = order[keep]
-        expand = dict(self.expansion)
-        for k in chosen[chosen >= self.num_edges]:
-            j = int(k) - self.num_edges
-            expand[(int(src_a[j]), int(dst_a[j]))] = tuple(int(q) for q in expansion[j])
-        return Product(
-            ts=self.ts,
-            ba=self.ba,
-            codes=self.codes,
-            init=self.init,
-            accepting=self.accepting,
-            src=all_src[chosen],
-            dst=all_dst[chosen],
-            weight=all_w[chosen],
-            expansion=expand,
-        )
+        """The TS nodes of a product path."""
+        return [self.node(a) for a in states]
 
 
 def _moves(ts: TransitionSystem) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

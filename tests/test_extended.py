@@ -16,18 +16,16 @@ from ltl_strategies import formulas
 from test_product import PROPS, roadmaps
 
 from eltlvis_web.cli import main
-from planner.buchi import translate
 from planner.errors import NoPlanError, PlannerError, SketchError
-from planner.extended import (
-    Segments, _Reader, aligned_cwpd, closest_walk, constrained_bmp, live_states, loop_start, plan_with_sketches,
-)
+from planner.extended import Segments, aligned_cwpd, closest_walk, constrained_bmp, loop_start, plan_with_sketches
+from planner.laps import Laps
 from planner.ltl.parser import parse
 from planner.ltl.semantics import holds
 from planner.plan import Plan, optimal_plan
-from planner.product import build_product
 from planner.roadmap import Roadmap
 from planner.sketch import Match, Sketch, cwpd, match_sketch
 from planner.ts import TransitionSystem
+from planner.walk_reader import WalkReader
 
 # --- the ring: q0..q7 on a circle of radius 2, and a chord q0 - q4 (4 m; the ring's half is 6.1 m)
 
@@ -389,17 +387,18 @@ def connected_roadmaps(draw: st.DrawFn, max_nodes: int = 7) -> Roadmap:
 # --- the constrained BMP against enumeration ----------------------------------------------------
 
 
-def readable_walks(ts: TransitionSystem, reader: _Reader, start: int, state: int, n: int):
+def readable_walks(ts: TransitionSystem, reader: WalkReader, start: int, state: int, n: int):
     """Every walk of n nodes from ``start`` that the automaton reads from ``state`` ending live,
-    by brute force over the walks and the automaton's runs, with the product's live table."""
+    by brute force over the walks and the automaton's runs (each move reads the label of the node
+    it leaves), with the reader's live table."""
     walks = [[start]]
     for _ in range(n - 1):
         walks = [w + [q] for w in walks for q in [w[-1]] + ts.neighbors(w[-1]).tolist()]
     for w in walks:
         runs = {state}
-        for q in w[1:]:
-            runs = {t for b in runs for t in reader.ba.successors(b, reader.letters[q])}
-        if any(reader.live[w[-1] * reader.size + b] for b in runs):
+        for q in w[:-1]:
+            runs = {t for b in runs for t in reader.laps.successors(reader.gen[q])[b]}
+        if any(reader.live[w[-1], b] for b in runs):
             yield w
 
 
@@ -419,14 +418,13 @@ def eq1(ts: TransitionSystem, samples: np.ndarray, walk: list[int]) -> float:
 @given(st.one_of(roadmaps(max_nodes=5), connected_roadmaps(max_nodes=5)), formulas(PROPS, max_ops=4), st.integers(2, 5), st.data())
 def test_closest_walk_is_the_least_cwpd_readable_walk(roadmap, formula, n, data) -> None:
     ts = TransitionSystem.from_roadmap(roadmap)
-    product = build_product(ts, translate(formula))
-    reader = _Reader(product, live_states(product))
+    reader = WalkReader(ts, Laps(formula))
     segments = Segments(ts)
     coords = st.tuples(st.floats(-0.5, 3.5), st.floats(-0.5, 3.5))
     samples = np.array(data.draw(st.lists(coords, min_size=n, max_size=n)))
     start = data.draw(st.integers(0, ts.num_states - 1))
     samples[0] = ts.pos[start]
-    states = [product.pair(x)[1] for x in product.states_at(start).tolist()]
+    states = list(range(reader.size))
     near = constrained_bmp(ts, reader, samples, start, start, states)
     bound = closest_walk(segments, reader, samples, start, start, 0, relaxed=True)
     for state in states:
@@ -580,3 +578,21 @@ def test_a_fallback_that_does_not_move_adds_no_fake_cycle() -> None:
         assert (plan.prefix, plan.suffix) == (["q6"], ["q0"])
     assert (closest.sketches[0].status, closest.sketches[0].used) == ("adjusted", ["q6", "q0"])
     assert paper.sketches[0].status == "unused"
+
+
+def test_a_sketched_patrol_is_the_cheapest_run_not_the_cheapest_lap_in_the_automatons_order() -> None:
+    """Four regions round a square in the order a c b d, a sketch from the start s to a. The
+    automaton of ``G F a & G F b & G F c & G F d`` waits for a, b, c, d in turn, so a product
+    search finds a lap in that order (a c b c a d, 6 m); the exact core drives the square (4 m)."""
+    pos = {"a": (0, 0), "c": (1, 0), "b": (1, 1), "d": (0, 1)}
+    roadmap = Roadmap.model_validate({
+        "nodes": [{"id": q, "x": x, "y": y, "props": [q]} for q, (x, y) in pos.items()] + [{"id": "s", "x": -1, "y": 0}],
+        "edges": [{"u": "a", "v": "c"}, {"u": "c", "v": "b"}, {"u": "b", "v": "d"}, {"u": "d", "v": "a"},
+                  {"u": "s", "v": "a"}], "start": "s"})
+    formula = "G F a & G F b & G F c & G F d"
+    match = Match(("s", "a"), ("s", "a"), 0.0, ((-1.0, 0.0), (0.0, 0.0)), "s", "a", "exact")
+    plan = plan_with_sketches(roadmap, formula, [match])
+    check_run(roadmap, formula, plan)
+    assert plan.sketches[0].status == "followed"
+    assert (plan.prefix, collapse(plan.suffix)) == (["s"], ["a", "c", "b", "d"])
+    assert plan.cost.total == optimal_plan(roadmap, formula).cost.total == 5.0

@@ -180,22 +180,6 @@ def test_plans_are_valid_and_no_short_lasso_is_cheaper(roadmap: Roadmap, formula
     assert plan.cost.total <= classic.cost.total + 1e-9
 
 
-def test_macro_edges_are_expanded_and_charged_their_walk() -> None:
-    # The extended planner's use: one cheap product edge standing for the walk q0 q1 q2 q3.
-    line = Roadmap.model_validate({"nodes": [{"id": f"q{i}", "x": float(i), "y": 0.0} for i in range(5)],
-                                   "edges": [{"u": f"q{i}", "v": f"q{i + 1}"} for i in range(4)]})
-    ts = TransitionSystem.from_roadmap(line)
-    f_q3 = BuchiAutomaton(aps=("q3",), num_states=2, initial=(0,), accepting=frozenset({1}),
-                          edges=((0, ((0, 1),), 0), (0, ((1, 0),), 1), (1, ((0, 0),), 1)))
-    product = build_product(ts, f_q3)
-    macro = product.with_edges([product.index(0, 0)], [product.index(3, 1)], [1e-6], [[1, 2]])
-    lasso = cheapest_lasso(macro.graph(), macro.init, macro.accepting)
-    assert lasso.cost == pytest.approx(1e-6)
-    plan = plan_from_lasso(macro, lasso, formula=parse("F q3"))
-    assert (plan.prefix, plan.suffix) == (["q0", "q1", "q2"], ["q3"])
-    assert plan.cost.total == 3.0
-
-
 def test_same_input_same_plan() -> None:
     rm = Roadmap.model_validate({
         "nodes": [{"id": f"q{i}", "x": float(i % 2), "y": float(i // 2)} for i in range(4)],

@@ -3,13 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from conftest import examples
 from planner.buchi.automaton import BuchiAutomaton
-from planner.errors import PlannerError
 from planner.product import build_product
 from planner.roadmap import Roadmap
 from planner.ts import TransitionSystem
@@ -109,30 +107,3 @@ def test_waits_are_zero_cost_self_loops_and_the_start_label_is_read_first() -> N
     starts_in_q1 = BuchiAutomaton(aps=("q1",), num_states=1, initial=(0,), accepting=frozenset({0}),
                                   edges=((0, ((1, 0),), 0),))
     assert build_product(ts, starts_in_q1).num_states == 0
-
-
-def test_extra_edges_keep_the_cheaper_one_and_expand_in_walks() -> None:
-    ts = TransitionSystem.from_roadmap(line(4))
-    p = build_product(ts, TRUE_BA)
-    macro = p.with_edges([0], [3], [1e-6], [[1, 2]])
-    assert macro.num_edges == p.num_edges + 1
-    assert macro.walk([0, 3, 2]) == [0, 1, 2, 3, 2]
-    assert p.walk([0, 1]) == [0, 1] and not p.expansion
-    # A macro edge over an existing edge replaces it only when cheaper.
-    cheaper = p.with_edges([0], [1], [0.5], [[]])
-    assert cheaper.num_edges == p.num_edges and cheaper.graph()[0, 1] == 0.5
-    dearer = p.with_edges([0], [1], [2.0], [[]])
-    assert dearer.graph()[0, 1] == 1.0 and (0, 1) not in dearer.expansion
-    # Stacking: the second call keeps the first call's expansions.
-    both = macro.with_edges([3], [0], [1e-6], [[2, 1]])
-    assert both.walk([0, 3, 0]) == [0, 1, 2, 3, 2, 1, 0]
-
-
-def test_extra_edges_are_checked() -> None:
-    p = build_product(TransitionSystem.from_roadmap(line(2)), TRUE_BA)
-    with pytest.raises(PlannerError, match="outside"):
-        p.with_edges([0], [5], [1.0], [[]])
-    with pytest.raises(PlannerError, match="negative"):
-        p.with_edges([0], [1], [-1.0], [[]])
-    with pytest.raises(PlannerError, match="length"):
-        p.with_edges([0, 1], [1], [1.0], [[]])
