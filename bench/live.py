@@ -162,11 +162,17 @@ def main() -> None:
     print("| roadmap | pushes | back on the roadmap | stopped | search median / p90 / max CPU (ms) | "
           "re-localisation (apply) median / p90 / max CPU (ms) | first push, with the grid (ms) |")
     print("|---|---|---|---|---|---|---|")
-    for name, roadmap, occupancy, formula in cases():
+    pushed = cases()
+    if len(pushed) == 3:  # goals only, no G F: the hub plan's X formula is the exact core's slow case
+        name, roadmap, occupancy, _ = pushed[-1]
+        ids = roadmap.ids
+        pushed.append((f"{name}, goals only", roadmap, occupancy, f"F {ids[50]} & F {ids[120]}"))
+    for name, roadmap, occupancy, formula in pushed:
         first, timed = relocalise(roadmap, occupancy, formula)
         back = sum(ok for _, _, ok in timed)
         print(f"| {name} | {len(timed)} | {back} | {len(timed) - back} | {_spread([s for s, _, _ in timed])} | "
               f"{_spread([w for _, w, _ in timed])} | {first:.0f} |")
+        print(f"{name}: {formula}", file=sys.stderr)
 
 
 if __name__ == "__main__":

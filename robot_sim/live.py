@@ -393,18 +393,9 @@ class LiveRun(Driving):
             return
         nearest = min(ways.lengths, key=lambda n: (ways.lengths[n], n))
         roadmap = self._open_roadmap(blocked, nearest)
-        hub = "hub"
-        while hub in self.nodes or any(hub in node.props for node in self.roadmap.nodes):
-            hub += "_"
-        with_hub = roadmap.replace(
-            nodes=[n.model_dump(exclude_none=True) for n in roadmap.nodes] + [{"id": hub, "x": x, "y": y}],
-            edges=[e.model_dump(exclude_none=True) for e in roadmap.edges]
-            + [{"u": hub, "v": n, "weight": max(length, 1e-6)} for n, length in sorted(ways.lengths.items())],
-            start=hub)
         sketches = self._drivable_sketches(roadmap, nearest) if self.sketches else []
         try:
-            plan = plan_mission(with_hub, Next(And(self.left[consumed], Globally(Not(Prop(hub))))), sketches,
-                                start=hub)
+            plan = self._plan_from_hub(roadmap, ways, consumed, sketches)
         except NoPlanError:
             try:
                 self._plan(nearest, consumed, roadmap)
@@ -424,6 +415,33 @@ class LiveRun(Driving):
         self.replans.append(Replan(self.time, f"{reason}; back to the roadmap at {node}, {back:.2f} m through free space",
                                    ms, node, str(self.left[consumed]), tuple(rest.prefix),
                                    tuple(rest.suffix), plan.cost.total, way=way))
+
+    def _plan_from_hub(self, roadmap: Roadmap, ways: Ways, consumed: int, sketches: list[Match]) -> Plan:
+        """The cheapest run from a hub node at ``ways.origin`` joined to each node n it reaches by
+        an edge weighing the way to n, reading ``left[consumed]`` from n on and never back
+        at the hub: X (φ ∧ G ¬hub). When φ does not care about a first letter that makes every
+        proposition false (progressing it through the empty letter gives φ back), φ itself is
+        planned from a hub of that letter, a plan ~50 times quicker for goals without G F on
+        the exact core (docs/live.md); it is the answer unless its run comes back to the hub."""
+        phi = self.left[consumed]
+        hub = "hub"
+        while hub in self.nodes or any(hub in node.props for node in self.roadmap.nodes):
+            hub += "_"
+        (x, y) = ways.origin
+
+        def joined(props: list[str]) -> Roadmap:
+            return roadmap.replace(
+                nodes=[n.model_dump(exclude_none=True) for n in roadmap.nodes]
+                + [{"id": hub, "x": x, "y": y, "props": props}],
+                edges=[e.model_dump(exclude_none=True) for e in roadmap.edges]
+                + [{"u": hub, "v": n, "weight": max(length, 1e-6)} for n, length in sorted(ways.lengths.items())],
+                start=hub)
+
+        if progress(phi, frozenset()) == phi:
+            plan = plan_mission(joined([]), phi, sketches, start=hub)
+            if plan.prefix and hub not in plan.prefix[1:] + plan.suffix:  # a suffix loop closes at suffix[0]
+                return plan
+        return plan_mission(joined([hub]), Next(And(phi, Globally(Not(Prop(hub))))), sketches, start=hub)
 
     def _stop_off(self, reason: str, clock: float, node: str, consumed: int, why: str) -> None:
         """Off the roadmap and no way on: hold still where the robot is."""

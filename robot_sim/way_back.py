@@ -16,8 +16,10 @@ with the boxes painted in as obstacles, :func:`with_boxes`):
    them keeps ``keep``).
 3. *Search*: Dijkstra over the 8-neighbour graph of the robot space
    (:func:`planner.maps.autoroadmap.pixel_graph`, built once per map and set of boxes) from the
-   escape's end; a node's way ends at the robot-space pixel within :data:`NEAR` pixels of it that
-   makes the way shortest, then goes onto the node.
+   escape's end; on a large map the graph joins cells of k × k pixels, a cell in the robot space
+   when all its pixels are (:data:`MAX_CELLS`, pooled as the physics' walls are,
+   :func:`robot_sim.world.pooled`). A node's way ends at the robot-space cell within
+   :data:`NEAR` cells of it that makes the way shortest, then goes onto the node.
 4. *Corners*: the pixel path is cut into a few straight legs by line of sight (:func:`corners`:
    the field along a leg stays at least ``keep`` + one pixel in the robot space, at least the
    start's value on the escape), which the follower drives stopping at each corner.

@@ -188,7 +188,7 @@ def test_no_plan_stops_with_the_reason_and_a_reopened_door_resumes() -> None:
     assert [c.status for c in ex.monitor] == ["met"]
 
 
-def test_a_push_relocalises_at_the_nearest_node() -> None:
+def test_a_push_without_a_map_drives_straight_back_to_the_node_where_the_run_is_cheapest() -> None:
     ex = execute(LINE, "G F q1 & G F q3", duration=30.0, dt=DT, events=[Push(3.0, 1.8, 1.7)])
     pushed = next(k for k, t in enumerate(ex.times) if t > 3.0)
     assert ex.replans[1].start == "q2" and ex.word[pushed] == "q2"
