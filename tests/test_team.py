@@ -15,6 +15,7 @@ import math
 import random
 import subprocess
 import sys
+from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
@@ -31,7 +32,7 @@ from planner.ltl.semantics import holds
 from planner.plan import optimal_plan
 from planner.roadmap import Roadmap
 from planner.team import Conflicts, allocate, dependencies, plan_team, schedule, schedule_team, split_mission
-from planner.team.schedule import cost, execution
+from planner.team.schedule import _earliest, _Reserved, cost, element, execution
 from robot_sim.team import simulate_team
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -311,6 +312,55 @@ def test_execution_with_random_delays_keeps_apart_and_never_deadlocks(seed: int,
     assert_executes(roadmap, plan, clearance, rng)
 
 
+def earliest_by_search(route: list[str], busy: dict, parked: dict) -> int | None:
+    """The earliest step at which a robot can have driven ``route`` and stay on its last node
+    for good, by breadth-first search over (route position, step): the oracle of ``_earliest``."""
+    def free(e, t):
+        return t not in busy.get(e, ()) and t < parked.get(e, math.inf)
+
+    end = len(route) - 1
+    frontier = {0}
+    last = max((max(steps) for steps in busy.values() if steps), default=-1)
+    for t in range(last + 2 * len(route) + 3):
+        if end in frontier and (route[end],) not in parked and t > max(busy.get((route[end],), {-1})):
+            return t
+        following = {k for k in frontier if free((route[k],), t)}
+        following |= {k + 1 for k in frontier if k < end and free(element(route[k], route[k + 1]), t)}
+        frontier = following
+        if not frontier:
+            return None
+    return None
+
+
+@settings(max_examples=examples(100), deadline=None, derandomize=True)
+@given(st.integers(0, 10**6), st.integers(2, 5))
+def test_earliest_paths_are_those_of_a_breadth_first_search(seed: int, count: int) -> None:
+    """Robots placed one after another: each one's path finishes exactly when the search over
+    every (position, step) says it can, keeps its route, and covers only what is free."""
+    rng = random.Random(seed)
+    roadmap = grid(4)
+    conflicts = Conflicts(roadmap, 0.6)
+    reserved = _Reserved(conflicts)
+    busy: dict = defaultdict(set)
+    parked: dict = {}
+    for route in random_routes(rng, roadmap, count).values():
+        path = _earliest(route, reserved)
+        expected = earliest_by_search(route, busy, parked)
+        assert (path is None) == (expected is None)
+        if path is None:
+            return
+        assert len(path) - 1 == expected and collapsed(path) == collapsed(route)
+        for t in range(len(path) - 1):
+            covered = element(path[t], path[t + 1])
+            assert t not in busy.get(covered, ()) and t < parked.get(covered, math.inf)
+        reserved.add(path)
+        for t in range(len(path) - 1):
+            for e in conflicts.near(element(path[t], path[t + 1])):
+                busy[e].add(t)
+        for e in conflicts.near((path[-1],)):
+            parked[e] = min(parked.get(e, len(path) - 1), len(path) - 1)
+
+
 def patrol_team(rng: random.Random, roadmap: Roadmap, count: int) -> tuple[dict[str, str], dict[str, str]]:
     """``count`` robots on random nodes, each with its own patrol of two other random nodes."""
     places = rng.sample(roadmap.ids, 3 * count)
@@ -411,8 +461,6 @@ def test_robots_that_start_too_close_are_refused() -> None:
     roadmap = grid(3)
     with pytest.raises(NoPlanError, match="start 1.00 m apart"):
         schedule(roadmap, {"a": ["g0_0"], "b": ["g1_0"]}, clearance=1.5)
-    with pytest.raises(PlannerError, match="is not an order of the robots"):
-        schedule(roadmap, {"a": ["g0_0"], "b": ["g2_2"]}, first=["a"])
 
 
 # --- Simulation and command line -------------------------------------------------------------

@@ -32,7 +32,8 @@ from planner.plan import Plan
 from planner.roadmap import Roadmap, check_identifier
 from planner.team.allocate import EXACT_LIMIT, allocate
 from planner.team.mission import split_mission
-from planner.team.schedule import DEFAULT_CLEARANCE, Conflicts, Schedule, cost, element, execution, schedule
+from planner.team.schedule import (DEFAULT_CLEARANCE, Conflicts, Schedule, cost, element, execution, prioritised,
+                                   schedule)
 
 Stroke = Sequence[tuple[float, float]]
 
@@ -203,11 +204,10 @@ def _ends(conflicts: Conflicts, plans: Mapping[str, Plan], routes: Mapping[str, 
     return ends
 
 
-def _timed(roadmap: Roadmap, team: TeamPlan, plans: Mapping[str, Plan], loops: int, conflicts: Conflicts,
-           search: bool, first: Sequence[str] | None = None) -> Schedule:
+def _routes(team: TeamPlan, plans: Mapping[str, Plan], loops: int, conflicts: Conflicts) -> dict[str, list[str]]:
+    """Each robot's route for ``loops`` rounds of ``plans``, its rounds ending where it is least in the way."""
     driven = team.model_copy(update={"plans": dict(plans)})
-    routes = driven.routes(loops, _ends(conflicts, plans, driven.routes(loops)))
-    return schedule(roadmap, routes, conflicts=conflicts, search=search, first=first)
+    return driven.routes(loops, _ends(conflicts, plans, driven.routes(loops)))
 
 
 def schedule_team(
@@ -223,15 +223,15 @@ def schedule_team(
     planned again by :func:`~planner.mission.plan_mission` on the roadmap without the edges it
     waited to enter, kept (in :attr:`Schedule.detours`) when the team's execution then costs
     less (each detour is tried in the best order so far; the order is searched again once the
-    detours are chosen). A detour is a plan of the robot's share like any other, so its run still
-    satisfies the share; robots that follow sketches keep their plans. ``improve=False`` is plain prioritised
-    planning: the first order that lets every robot finish, no detours.
+    detours are chosen). A detour is a plan of the robot's share like any other, so its run
+    still satisfies the share; robots that follow sketches keep their plans. ``improve=False``
+    is plain prioritised planning: the first order that lets every robot finish, no detours.
     """
     if not (isinstance(loops, int) and not isinstance(loops, bool) and loops >= 1):
         raise PlannerError("team", "loops", f"drive each loop at least once (got {loops!r})")
     conflicts = Conflicts(roadmap, clearance)
     plans = dict(team.plans)
-    best = _timed(roadmap, team, plans, loops, conflicts, improve)
+    best = schedule(roadmap, _routes(team, plans, loops, conflicts), conflicts=conflicts, search=improve)
     if not improve:
         return best
     best_cost = cost(best, conflicts)
@@ -244,14 +244,14 @@ def schedule_team(
         try:
             detour = plan_mission(roadmap.model_copy(update={"edges": kept}), team.shares[robot],
                                   start=team.robots[robot], suffix_weight=plans[robot].cost.suffix_weight)
-            trial = _timed(roadmap, team, {**plans, robot: detour}, loops, conflicts, False, best.order)
         except NoPlanError:
             continue
-        trial_cost = cost(trial, conflicts)
-        if trial_cost < best_cost:
+        trial = prioritised(_routes(team, {**plans, robot: detour}, loops, conflicts), best.order, conflicts)
+        trial_cost = cost(trial, conflicts) if trial is not None else best_cost
+        if trial is not None and trial_cost < best_cost:
             plans[robot], best, best_cost = detour, trial, trial_cost
             timing = execution(best, conflicts)
     if plans != team.plans:
-        best = min(best, _timed(roadmap, team, plans, loops, conflicts, True, best.order),
-                   key=lambda s: cost(s, conflicts))
+        again = schedule(roadmap, _routes(team, plans, loops, conflicts), conflicts=conflicts)
+        best = min(best, again, key=lambda s: cost(s, conflicts))
     return replace(best, detours={r: p for r, p in plans.items() if p is not team.plans[r]})

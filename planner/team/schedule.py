@@ -35,6 +35,7 @@ wait instead of colliding however late one of them is.
 
 from __future__ import annotations
 
+import bisect
 import itertools
 import math
 from collections import defaultdict
@@ -148,65 +149,122 @@ class Schedule:
 
 
 class _Reserved:
-    """What the robots scheduled so far cover: per step, and for good once they have parked."""
+    """What the robots scheduled so far cover: the steps at which each element is too close to
+    one of them, and from which step on it is for good (they have parked)."""
 
     def __init__(self, conflicts: Conflicts) -> None:
         self.conflicts = conflicts
-        self.by_step: dict[int, set[Element]] = defaultdict(set)
-        self.last_step: dict[Element, int] = {}
+        self.busy: dict[Element, list[int]] = defaultdict(list)
         self.parked: dict[Element, int] = {}
-        self.last = -1
 
     def add(self, path: Sequence[str]) -> None:
         for t in range(len(path) - 1):
-            near = self.conflicts.near(element(path[t], path[t + 1]))
-            self.by_step[t] |= near
-            for e in near:
-                self.last_step[e] = t
-        self.last = max(self.last, len(path) - 2)
+            for e in self.conflicts.near(element(path[t], path[t + 1])):
+                steps = self.busy[e]
+                i = bisect.bisect_left(steps, t)
+                if i == len(steps) or steps[i] != t:
+                    steps.insert(i, t)
         for e in self.conflicts.near((path[-1],)):
             self.parked[e] = min(self.parked.get(e, len(path) - 1), len(path) - 1)
 
-    def free(self, e: Element, t: int) -> bool:
-        """Whether no robot scheduled so far covers anything too close to ``e`` at step ``t``."""
-        return e not in self.by_step.get(t, ()) and t < self.parked.get(e, t + 1)
+    def next_busy(self, e: Element, t: int) -> float:
+        """The first step from ``t`` on at which ``e`` is not free (``inf`` when it stays free)."""
+        steps = self.busy.get(e, ())
+        i = bisect.bisect_left(steps, t)
+        return min(steps[i] if i < len(steps) else math.inf, self.parked.get(e, math.inf))
 
-    def free_from(self, e: Element, t: int) -> bool:
-        """Whether ``e`` stays free from step ``t`` on, for good (a robot may park there)."""
-        return e not in self.parked and t > self.last_step.get(e, -1)
+    def next_free(self, e: Element, t: int) -> int | None:
+        """The first step from ``t`` on at which ``e`` is free (None when never again)."""
+        steps = self.busy.get(e, ())
+        i = bisect.bisect_left(steps, t)
+        while i < len(steps) and steps[i] == t:
+            i, t = i + 1, t + 1
+        return t if t < self.parked.get(e, math.inf) else None
 
 
 def _earliest(route: Sequence[str], reserved: _Reserved) -> tuple[str, ...] | None:
-    """The route with waits inserted so that it finishes earliest, or None when it cannot."""
+    """The route with waits inserted so that it finishes earliest, or None when it cannot.
+
+    Route position by position, the times the robot can arrive there; a later arrival is dropped
+    when the node stays free from an earlier one until then (the robot may as well wait), so a
+    position keeps one arrival per stretch of time its node is free: safe interval path planning
+    (Phillips and Likhachev, ICRA 2011) along a fixed route. The robot may depart from a position
+    at any step its edge is free, as long as its node has stayed free since it arrived, and it
+    finishes at an arrival at the last node from which that node stays free for good.
+    """
     end = len(route) - 1
-    frontier = {0: None}
-    layers: list[dict[int, int | None]] = []
-    limit = reserved.last + 2 * len(route) + 2
-    for t in range(limit + 1):
-        layers.append(frontier)
-        if end in frontier and reserved.free_from((route[end],), t):
-            k, path = end, []
-            for s in range(t, -1, -1):
-                path.append(route[k])
-                k = layers[s][k] if s > 0 else k
-            return tuple(reversed(path))
-        following: dict[int, int | None] = {}
-        for k in sorted(frontier):
-            if reserved.free((route[k],), t):
-                following.setdefault(k, k)
-            if k < end and reserved.free(element(route[k], route[k + 1]), t):
-                following.setdefault(k + 1, k)
-        if not following:
+    nodes = [(n,) for n in route]
+    layers: list[list[tuple[int, int, int]]] = [[(0, 0, 0)]]
+    for k in range(end):
+        edge = element(route[k], route[k + 1])
+        found = []
+        for index, (t, _, _) in enumerate(layers[k]):
+            stay = reserved.next_busy(nodes[k], t)
+            s = reserved.next_free(edge, t)
+            while s is not None and s <= stay:
+                found.append((s + 1, index, s))
+                later = reserved.next_busy(nodes[k + 1], s + 1)
+                s = None if later == math.inf else reserved.next_free(edge, int(later))
+        kept: list[tuple[int, int, int]] = []
+        for arrival in sorted(found):
+            if not kept or reserved.next_busy(nodes[k + 1], kept[-1][0]) < arrival[0]:
+                kept.append(arrival)
+        if not kept:
             return None
-        frontier = following
-    return None
+        layers.append(kept)
+    done = next((i for i, (t, _, _) in enumerate(layers[end]) if reserved.next_busy(nodes[end], t) == math.inf), None)
+    if done is None:
+        return None
+    path: list[str] = []
+    k, depart = end, layers[end][done][0]
+    while True:
+        t, parent, leave = layers[k][done]
+        path[:0] = [route[k]] * (depart - t + 1)
+        if k == 0:
+            return tuple(path)
+        k, done, depart = k - 1, parent, leave
 
 
 #: How many orders of the robots are tried at most.
 MAX_ORDERS = 120
+#: How much the search over orders may schedule: route positions placed, summed over the orders
+#: tried (the first order that lets every robot finish is always had in full).
+MAX_WORK = 30_000
 
 Trial = tuple[tuple[float, float], Schedule]
 """A schedule and what its execution costs (:func:`cost`)."""
+
+
+def _place(routes: Mapping[str, Sequence[str]], order: Sequence[str],
+           conflicts: Conflicts) -> tuple[dict[str, tuple[str, ...]], str | None]:
+    """Each robot's earliest path in ``order``, and the robot that could not finish (or None)."""
+    reserved = _Reserved(conflicts)
+    positions: dict[str, tuple[str, ...]] = {}
+    for robot in order:
+        path = _earliest(routes[robot], reserved)
+        if path is None:
+            return positions, robot
+        positions[robot] = path
+        reserved.add(path)
+    return positions, None
+
+
+def prioritised(routes: Mapping[str, Sequence[str]], order: Sequence[str], conflicts: Conflicts) -> Schedule | None:
+    """Prioritised planning in one ``order``: each robot, in turn, follows its route with the
+    waits that let it finish earliest around the robots before it; None when one cannot finish.
+
+    >>> from planner.roadmap import Roadmap
+    >>> line = Roadmap.model_validate({"nodes": [{"id": f"q{i}", "x": i, "y": 0} for i in range(3)],
+    ...     "edges": [{"u": "q0", "v": "q1"}, {"u": "q1", "v": "q2"}]})
+    >>> prioritised({"a": ["q0", "q1"], "b": ["q2"]}, ["a", "b"], Conflicts(line, 0.5)).positions
+    {'a': ('q0', 'q1'), 'b': ('q2',)}
+    >>> prioritised({"a": ["q0", "q1", "q2"], "b": ["q2"]}, ["b", "a"], Conflicts(line, 0.5)) is None
+    True
+    """
+    positions, stuck = _place(routes, order, conflicts)
+    if stuck is not None:
+        return None
+    return Schedule({r: positions[r] for r in routes}, tuple(order), conflicts.clearance)
 
 
 def schedule(
@@ -216,16 +274,14 @@ def schedule(
     clearance: float = DEFAULT_CLEARANCE,
     conflicts: Conflicts | None = None,
     search: bool = True,
-    first: Sequence[str] | None = None,
 ) -> Schedule:
     """A schedule on which the robots never cover elements closer than ``clearance`` at once.
 
     ``routes`` maps each robot to the nodes it drives (module docstring). Of the priority orders
     tried (:func:`_orders`), the one whose execution costs least (:func:`cost`) wins; with
     ``search=False``, the first that lets every robot finish (plain prioritised planning, the
-    baseline bench/team.py measures against). ``first`` is the order tried first (by default,
-    longest route first). Raises :class:`~planner.errors.NoPlanError` when two robots start too
-    close, or when no order of the robots lets every one finish its route with waits alone.
+    baseline bench/team.py measures against). Raises :class:`~planner.errors.NoPlanError` when
+    two robots start too close, or when no order tried lets every robot finish with waits alone.
     """
     conflicts = conflicts or Conflicts(roadmap, clearance)
     names = list(routes)
@@ -237,65 +293,66 @@ def schedule(
                                   f"{routes[b][0]}; they need {conflicts.clearance:.2f} m", where="team")
     stuck = names[0]
 
-    def trial(order: Sequence[str]) -> Trial | None:
+    def trial(order: Sequence[str]) -> tuple[Trial | None, int]:
         nonlocal stuck
-        reserved = _Reserved(conflicts)
-        positions: dict[str, tuple[str, ...]] = {}
-        for robot in order:
-            path = _earliest(routes[robot], reserved)
-            if path is None:
-                stuck = robot
-                return None
-            positions[robot] = path
-            reserved.add(path)
+        positions, blocked = _place(routes, order, conflicts)
+        work = sum(map(len, positions.values())) + (len(routes[blocked]) if blocked is not None else 0)
+        if blocked is not None:
+            stuck = blocked
+            return None, work
         plan = Schedule({r: positions[r] for r in names}, tuple(order), conflicts.clearance)
-        return cost(plan, conflicts), plan
+        return (cost(plan, conflicts), plan), work
 
     driving = sum(math.dist(conflicts.position[a], conflicts.position[b])
                   for route in routes.values() for a, b in zip(route, route[1:]))
-    if first is None:
-        first = sorted(names, key=lambda r: (-len(routes[r]), names.index(r)))
-    elif sorted(first) != sorted(names):
-        raise PlannerError("team", "order", f"{list(first)} is not an order of the robots {names}")
-    found = _orders(list(first), trial, round(driving, 6) if search else math.inf)
+    first = sorted(names, key=lambda r: (-len(routes[r]), names.index(r)))
+    found = _orders(first, trial, round(driving, 6) if search else math.inf)
     if found is None:
         raise NoPlanError(f"robot {stuck} cannot drive its route while the others drive theirs, in any order "
                           "tried: another robot stays on its way", where="team")
     return found
 
 
-def _orders(first: list[str], trial: Callable[[Sequence[str]], Trial | None], bound: float) -> Schedule | None:
+def _orders(first: list[str], trial: Callable[[Sequence[str]], tuple[Trial | None, int]],
+            bound: float) -> Schedule | None:
     """The cheapest schedule over priority orders, ``first`` tried first.
 
-    Up to :data:`MAX_ORDERS` orders: every one when there are that few (five robots or fewer),
-    else permutations until one lets every robot finish, then pairwise swaps of the best order
-    while one costs less (the hill climbing over priority schemes of Bennewitz, Burgard and
-    Thrun, "Finding and optimizing solvable priority schemes for decoupled path planning
-    techniques for teams of mobile robots", 2002). The search ends at a schedule whose robots'
-    finishes sum to ``bound`` (nobody waits; ``inf`` ends it at the first that finishes).
+    Every order when there are few (five robots or fewer), else permutations until one lets
+    every robot finish, then pairwise swaps of the best order while one costs less (the hill
+    climbing over priority schemes of Bennewitz, Burgard and Thrun, "Finding and optimizing
+    solvable priority schemes for decoupled path planning techniques for teams of mobile robots",
+    2002); at most :data:`MAX_ORDERS` orders, and once one lets every robot finish, no more than
+    :data:`MAX_WORK`. The search ends at a schedule whose robots' finishes sum to ``bound``
+    (nobody waits; ``inf`` ends it at the first that finishes).
     """
     tried: dict[tuple[str, ...], Trial | None] = {}
+    work = 0
+    best: Trial | None = None
 
     def run(order: Sequence[str]) -> Trial | None:
+        nonlocal work
         key = tuple(order)
         if key not in tried:
-            tried[key] = trial(key)
+            tried[key], done = trial(key)
+            work += done
         return tried[key]
 
+    def spent() -> bool:
+        return len(tried) >= MAX_ORDERS or (best is not None and work >= MAX_WORK)
+
     every = math.factorial(len(first)) <= MAX_ORDERS
-    best: Trial | None = None
     for order in itertools.chain([first], itertools.permutations(first)):
-        if len(tried) >= MAX_ORDERS or (best is not None and (best[0][0] <= bound + 1e-6 or not every)):
+        if spent() or (best is not None and (best[0][0] <= bound + 1e-6 or not every)):
             break
         result = run(order)
         if result is not None and (best is None or result[0] < best[0]):
             best = result
     improved = best is not None
-    while improved and bound + 1e-6 < best[0][0] and len(tried) < MAX_ORDERS:
+    while improved and best is not None and bound + 1e-6 < best[0][0] and not spent():
         improved = False
         current = list(best[1].order)
         for i, j in itertools.combinations(range(len(current)), 2):
-            if len(tried) >= MAX_ORDERS:
+            if spent():
                 break
             swapped = current[:]
             swapped[i], swapped[j] = swapped[j], swapped[i]
@@ -359,25 +416,21 @@ def dependencies(plan: Schedule, conflicts: Conflicts) -> dict[tuple[str, int], 
     A move of ``robot`` at step t waits for each other robot's last move before t that covered an
     element too close to the one it covers (module docstring). Waits need nothing.
     """
-    uses: dict[str, dict[Element, list[int]]] = {}
+    uses: dict[Element, dict[str, list[int]]] = defaultdict(dict)
     for robot, path in plan.positions.items():
-        table: dict[Element, list[int]] = defaultdict(list)
         for t in range(len(path) - 1):
             if path[t] != path[t + 1]:
-                table[element(path[t], path[t + 1])].append(t)
-        uses[robot] = table
+                uses[element(path[t], path[t + 1])].setdefault(robot, []).append(t)
     out: dict[tuple[str, int], list[tuple[str, int]]] = {}
     for robot, path in plan.positions.items():
         for t in range(len(path) - 1):
             if path[t] == path[t + 1]:
                 continue
-            needs = []
-            for other, table in uses.items():
-                if other == robot:
-                    continue
-                latest = max((s for e in conflicts.near(element(path[t], path[t + 1]))
-                              for s in table.get(e, ()) if s < t), default=None)
-                if latest is not None:
-                    needs.append((other, latest))
-            out[(robot, t)] = needs
+            latest: dict[str, int] = {}
+            for e in conflicts.near(element(path[t], path[t + 1])):
+                for other, steps in uses.get(e, {}).items():
+                    i = bisect.bisect_left(steps, t)
+                    if other != robot and i and steps[i - 1] > latest.get(other, -1):
+                        latest[other] = steps[i - 1]
+            out[(robot, t)] = sorted(latest.items())
     return out
