@@ -10,11 +10,15 @@ Prints markdown tables:
 2. a summary per group against the goals: at most LTL2BA's states everywhere, at most Spot's on
    90 % of the formulas and never more than Spot + 2;
 3. the 22 mission patterns of ``MISSIONS`` for 1 to 5 locations (states and time);
-4. the rest of the corpus (``CORPUS``, no peer figures): totals and the slowest formula.
+4. the rest of the corpus (``CORPUS``, no peer figures): totals and the slowest formula;
+5. long flat chains of distinct propositions (``p0 & … & p999``, ``|``, and the ``F`` / ``G F``
+   variants) of 100, 1,000 and 5,000 parts: CPU time of one cold translation under a deadline of
+   ``--deadline`` seconds, and its outcome (states, or the budget that stopped it).
 
-Times are wall time of ``translate`` in-process with cold caches, best of ``--repeat`` runs.
+Times are CPU time (``time.process_time``) of ``translate`` in-process with cold caches, best of
+``--repeat`` runs (one run for the chains).
 
-Run: ``.venv/bin/python bench/buchi.py [--repeat 3]``
+Run: ``.venv/bin/python bench/buchi.py [--repeat 3] [--deadline 60] [--chains-only]``
 """
 
 from __future__ import annotations
@@ -28,7 +32,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from buchi_corpus import CORPUS, MISSION_PATTERNS, MISSIONS, REFERENCE  # noqa: E402
 
+from planner.budget import BudgetError, limits  # noqa: E402
 from planner.buchi.translate import clear_caches, translate, translate_tgba  # noqa: E402
+
+CHAIN_SIZES = (100, 1000, 5000)
+CHAINS = (("p{}", "&"), ("p{}", "|"), ("F p{}", "&"), ("F p{}", "|"), ("G F p{}", "&"), ("G F p{}", "|"))
+"""The long chains: a part pattern over ``p0``, ``p1``, … and the operator that joins them."""
 
 
 def timed(formula: str, repeat: int):
@@ -98,13 +107,37 @@ def corpus_summary(repeat: int) -> None:
           f"slowest: {slowest[1]} ({slowest[0]:.0f} ms)")
 
 
+def chain_table(deadline: float) -> None:
+    print()
+    print("| chain | " + " | ".join(f"n={n:,}" for n in CHAIN_SIZES) + " |")
+    print("|---|" + "---:|" * len(CHAIN_SIZES))
+    for part, op in CHAINS:
+        cells = []
+        for n in CHAIN_SIZES:
+            formula = f" {op} ".join(part.format(i) for i in range(n))
+            clear_caches()
+            start = time.process_time()
+            try:
+                with limits(seconds=deadline):
+                    outcome = f"{translate(formula).num_states} states"
+            except BudgetError as error:
+                outcome = f"budget: {error.where}" + (" (deadline)" if "longer" in error.why else "")
+            cells.append(f"{time.process_time() - start:.2f} s, {outcome}")
+        label = f"{part.format(0)} {op} {part.format(1)} {op} …"
+        print(f"| {shown(label)} | " + " | ".join(cells) + " |")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3, help="runs per formula, the best is kept")
+    parser.add_argument("--deadline", type=float, default=60.0, help="seconds for one chain (the CLI's default)")
+    parser.add_argument("--chains-only", action="store_true", help="only the table of long chains")
     args = parser.parse_args()
-    reference_tables(args.repeat)
-    mission_table(args.repeat)
-    corpus_summary(args.repeat)
+    if not args.chains_only:
+        reference_tables(args.repeat)
+        mission_table(args.repeat)
+        corpus_summary(args.repeat)
+    chain_table(args.deadline)
 
 
 if __name__ == "__main__":

@@ -72,6 +72,12 @@ def test_reductions_reach_parts_far_apart_in_a_long_chain():
     assert nnf(parse("p1 | p900 | p1 U p900")) == parse("p1 | p900")
 
 
+def test_recurrences_merge_across_a_chain():
+    assert nnf(parse("G F a | c | G F b")) == parse("c | G F (a | b)")
+    assert nnf(parse("F G a & c & F G b")) == parse("c & F G (a & b)")
+    assert translate("G F b | G F a").num_states == 2  # Spot's size (5 before)
+
+
 @pytest.mark.parametrize("op, kind, states", [("&", "{}", 2), ("|", "{}", 2), ("|", "F {}", 2)])
 def test_a_thousand_distinct_parts_translate(op, kind, states):
     names = [f"p{i}" for i in range(1000)]

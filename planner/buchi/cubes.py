@@ -114,6 +114,11 @@ def guard_covers(guard: Guard, cube: Cube) -> bool:
         if any(cube_implies(cube, c) for c in relevant):
             continue
         fixed = cube[0] | cube[1]
+        positive = negative = 0
+        for c in relevant:
+            positive, negative = positive | c[0], negative | c[1]
+        if not (positive & negative & ~fixed):
+            return False  # unate: each literal false at once falsifies every cube (Espresso)
         free = (relevant[0][0] | relevant[0][1]) & ~fixed
         bit = free & -free
         todo.append((tuple(relevant), (cube[0], cube[1] | bit)))
@@ -129,8 +134,12 @@ def guard_implies(a: Guard, b: Guard) -> bool:
     return all(any(_below(cube, index)) or guard_covers(b, cube) for cube in a)
 
 
-def _literals(cube: Cube) -> Iterable[tuple[int, int]]:
-    """The literals of a cube: ``(bit, 0)`` for a positive one, ``(0, bit)`` for a negative one."""
+def literals(cube: Cube) -> list[tuple[int, int]]:
+    """The literals of a cube: ``(bit, 0)`` for a positive one, ``(0, bit)`` for a negative one.
+
+    >>> literals((0b101, 0b010))
+    [(1, 0), (4, 0), (0, 2)]
+    """
     return [*((bit, 0) for bit in _bits(cube[0])), *((0, bit) for bit in _bits(cube[1]))]
 
 
@@ -139,14 +148,14 @@ def _by_literal(cubes: Iterable[Cube]) -> dict[tuple[int, int], list[Cube]]:
     literals are all another's is under one of that other's literals."""
     index: dict[tuple[int, int], list[Cube]] = {}
     for cube in cubes:
-        first = next(iter(_literals(cube)), (0, 0))
+        first = next(iter(literals(cube)), (0, 0))
         index.setdefault(first, []).append(cube)
     return index
 
 
 def _below(cube: Cube, index: dict[tuple[int, int], list[Cube]]) -> Iterable[Cube]:
     """The cubes of ``index`` (:func:`_by_literal`) that have only literals of ``cube``."""
-    for literal in (*_literals(cube), (0, 0)):
+    for literal in (*literals(cube), (0, 0)):
         for d in index.get(literal, ()):
             if cube_implies(cube, d):
                 yield d

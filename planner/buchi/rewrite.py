@@ -8,7 +8,12 @@ universal ``u``, ``G u = u``, ``F e = e``, ``G a | a U b = a W b``, ``F a & a R 
 ``a U (b | G a) = a W b``, ``a R (b & F a) = a M b``;
 ``a & b`` is ``a`` when ``a`` implies ``b`` and false when ``a`` implies ``!b``, dually for ``|``
 (:mod:`planner.buchi.implication`), so tautologies and contradictions that the implication
-check sees are constants before any expansion. Operators kept: ``! & | X F G U R W M``.
+check sees are constants before any expansion; ``G F a | G F b = G F (a | b)`` and
+``F G a & F G b = F G (a & b)``. Operators kept: ``! & | X F G U R W M``.
+
+A chain of ``&`` or ``|`` is simplified at once by :func:`chain`, in a canonical order of its
+parts and comparing each part only with the parts that share a proposition with it, so
+``p0 & … & p999`` takes linear time and a shuffled chain gives the same formula.
 
 Under ``G F`` an eventual conjunct splits off: ``G F (a & e) = G F a & G e`` (``e`` holds
 infinitely often iff always), so the recurring sequence ``G F (p1 & F (p2 & F p3))`` becomes
@@ -121,8 +126,9 @@ def mk_or(a: Formula, b: Formula) -> Formula:
 def chain(parts: Iterable[Formula], op: str) -> Formula:
     """The simplified ``&`` or ``|`` (``op``) of ``parts``, in time near-linear in their number.
 
-    Nested chains of ``op`` are flattened and the parts taken in a canonical order (by their
-    text), so the result does not depend on the order of the parts. Each part is then compared
+    Nested chains of ``op`` are flattened, the ``G F`` parts of a ``|`` (``F G`` of a ``&``)
+    merged into one (:func:`_recurrences_merged`), and the parts taken in a canonical order
+    (:func:`_key`), so the result does not depend on the order of the parts. Each part is then compared
     only with the parts kept so far that can imply or contradict it: syntactic implication
     (:mod:`planner.buchi.implication`) holds only through a sub-formula of one side equal to a
     sub-formula of the other, or a constant, so two parts with no proposition in common and no
@@ -141,7 +147,8 @@ def chain(parts: Iterable[Formula], op: str) -> Formula:
     a & c true
     """
     absorbing, unit = (FALSE, TRUE) if op == "&" else (TRUE, FALSE)
-    todo = sorted({p: None for part in parts for p in operands(part, op)}, key=_key, reverse=True)
+    flat = _recurrences_merged([p for part in parts for p in operands(part, op)], op)
+    todo = sorted(flat, key=_key, reverse=True)
     rank: dict[Formula, int] = {}  # the parts kept so far, in the order kept
     by_prop: dict[str, dict[Formula, None]] = {}
     constant_inside: dict[Formula, None] = {}
@@ -182,6 +189,18 @@ def chain(parts: Iterable[Formula], op: str) -> Formula:
         if merged is not None:
             return merged
     return _build(result, op) if result else unit
+
+
+def _recurrences_merged(parts: list[Formula], op: str) -> dict[Formula, None]:
+    """The parts, each once, with every ``G F x`` of a ``|`` chain merged into one:
+    ``G F a | G F b = G F (a | b)`` (one of them holds infinitely often iff ``a | b`` does); dually
+    ``F G a & F G b = F G (a & b)``."""
+    outer, inner = ("G", "F") if op == "|" else ("F", "G")
+    rest, recurring = _split(parts, lambda p: p.op == outer and p.args[0].op == inner)
+    if len(recurring) > 1:
+        body = chain([p.args[0].args[0] for p in recurring], op)
+        recurring = [mk_globally(mk_finally(body)) if op == "|" else mk_finally(mk_globally(body))]
+    return dict.fromkeys([*rest, *recurring])
 
 
 def _meet(q: Formula, related: list[Formula], op: str) -> tuple[bool, list[Formula], Formula | None]:

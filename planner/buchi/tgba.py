@@ -26,7 +26,7 @@ from functools import lru_cache
 from typing import Iterable
 
 from planner.buchi.automaton import Guard
-from planner.buchi.cubes import simplify_guard
+from planner.buchi.cubes import literals as _literals, simplify_guard
 from planner.buchi.implication import implies
 from planner.buchi.rewrite import has_constant, support
 from planner.budget import check
@@ -320,12 +320,17 @@ def _undominated(terms: list[Term]) -> list[Term]:
     and fewer promises): the dominated term's runs are runs of the dominating one."""
     check("terms", len(terms))
     kept: list[Term] = []
+    by_literal: dict[tuple[int, int], list[Term]] = {}  # kept terms under the first literal of their cube
     for t in _ordered(dict.fromkeys(terms)):
         pos, neg, nxt, prom = t
+        literals = _literals((pos, neg))
         if not any(
-            p & pos == p and n & neg == n and m & prom == m and x <= nxt for p, n, x, m in kept
+            p & pos == p and n & neg == n and m & prom == m and x <= nxt
+            for literal in (*literals, (0, 0))
+            for p, n, x, m in by_literal.get(literal, ())
         ):
             kept.append(t)
+            by_literal.setdefault(literals[0] if literals else (0, 0), []).append(t)
     return kept
 
 

@@ -36,11 +36,37 @@ def _level(f: Formula) -> int:
 
 
 def _bottom_up(f: Formula, show: Callable[[Formula, list[str]], str]) -> str:
-    """``show(node, texts of its children)`` for every node, children first, each node once."""
+    """``show(node, texts of its children)`` for every node, children first, each node once.
+
+    A left-nested chain of ``&`` or ``|`` (``a1 & … & a1000``) is one node whose children are
+    its operands (:func:`_children`), so its text is joined once, not rebuilt at each link."""
     done: dict[Formula, str] = {}
-    for node in f.unique_subformulas():
-        done[node] = show(node, [done[arg] for arg in node.args])
+    stack = [f]
+    while stack:
+        node = stack[-1]
+        if node in done:
+            stack.pop()
+            continue
+        children = _children(node)
+        pending = [child for child in reversed(children) if child not in done]
+        if pending:
+            stack.extend(pending)
+            continue
+        stack.pop()
+        done[node] = show(node, [done[child] for child in children])
     return done[f]
+
+
+def _children(f: Formula) -> list[Formula]:
+    """The arguments of ``f``; for ``&`` and ``|``, the operands of its left spine (a nest on
+    the right is one operand, printed in parentheses)."""
+    if f.op not in ("&", "|"):
+        return list(f.args)
+    op, rights = f.op, []
+    while f.op == op:
+        f, right = f.args
+        rights.append(right)
+    return [f, *reversed(rights)]
 
 
 def _show_spot(f: Formula, texts: list[str]) -> str:
@@ -54,13 +80,11 @@ def _show_spot(f: Formula, texts: list[str]) -> str:
         return f"!{text}" if f.op == "!" else f"{f.op} {text}"
     level = PRECEDENCE[f.op]
     right_assoc = f.op in RIGHT_ASSOCIATIVE
-    left, right = f.args
-    left_text, right_text = texts
-    if _level(left) < level or (_level(left) == level and right_assoc):
-        left_text = f"({left_text})"
-    if _level(right) < level or (_level(right) == level and not right_assoc):
-        right_text = f"({right_text})"
-    return f"{left_text} {f.op} {right_text}"
+    first, *rights = _children(f)
+    out = [texts[0] if not (_level(first) < level or (_level(first) == level and right_assoc)) else f"({texts[0]})"]
+    for right, text in zip(rights, texts[1:]):
+        out.append(text if not (_level(right) < level or (_level(right) == level and not right_assoc)) else f"({text})")
+    return f" {f.op} ".join(out)
 
 
 SPIN_NAMES = {"!": "!", "X": "X", "F": "<>", "G": "[]", "&": "&&", "|": "||", "R": "V"}
@@ -74,6 +98,9 @@ def _show_spin(f: Formula, texts: list[str]) -> str:
     name = SPIN_NAMES.get(f.op, f.op)
     if len(f.args) == 1:
         return f"{name}{texts[0]}" if name in ("!", "<>", "[]") else f"{name} {texts[0]}"
+    if f.op in ("&", "|"):  # a chain: ((a && b) && c), each link in parentheses
+        first, *rest = texts
+        return "(" * len(rest) + first + "".join(f" {name} {text})" for text in rest)
     a, b = texts
     if f.op == "W":
         return f"({b} V ({b} || {a}))"
