@@ -425,7 +425,7 @@ class LiveRun(Driving):
         the exact core (docs/live.md); it is the answer unless its run comes back to the hub."""
         phi = self.left[consumed]
         hub = "hub"
-        while hub in self.nodes or any(hub in node.props for node in self.roadmap.nodes):
+        while hub in self.nodes or hub in self.formula.props() or any(hub in n.props for n in self.roadmap.nodes):
             hub += "_"
         (x, y) = ways.origin
 

@@ -12,6 +12,7 @@ import pytest
 
 from eltlvis_web.app import App
 from eltlvis_web.session import Session
+from planner.geometry import point_segment_distance
 from test_binding import LAB, Browserless, positions, serving, wait_for
 
 
@@ -59,6 +60,17 @@ def test_live_run_doors_boxes_and_push(served: tuple[App, Browserless]) -> None:
     x, y, _ = live.pose
     client.drag("/map/image", [(x, y), (x + 0.1, y + 0.2), (1.2, 2.5)])
     wait_for(lambda: any(r.reason.startswith("pushed to (1.20, 2.50)") for r in live.replans))
+    assert live.stopped is not None and live.off_roadmap  # the door still cuts q0 off: it waits where it is
+    client.click((a.x + b.x) / 2, (a.y + b.y) / 2)
+    wait_for(lambda: (min(u, v), max(u, v)) not in live.closed)
+
+    def way_drawn() -> bool:  # the way back through free space is the start of the drawn route
+        arrows = app.view.lines.get("/plan/prefix_arrows")
+        if arrows is None or len(live.way) < 2 or not len(arrows.points):
+            return False
+        a, b = np.asarray(arrows.points)[0, :, :2]
+        return point_segment_distance(tuple((a + b) / 2), live.way[0], live.way[1]) < 0.1
+    wait_for(way_drawn)
     client.gui(app.panel.live, "End live")
     wait_for(lambda: s.live is None and s.state.execution is not None)
     assert s.script().actions[-1]["do"] == "execute"
