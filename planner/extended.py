@@ -510,22 +510,27 @@ def insert_loops(
     """Drive the closed sketch walks the run passes: for each sketch the run does not use that
     has a closed macro (from x back to x, read from every state), insert it at the first visit
     of x in the lasso's loop where the lasso stays accepted (so every round drives it), else in
-    its prefix. ``prefix`` and ``loop`` are TS nodes, the knot ``loop[0]``."""
+    its prefix; never inside the walk of a macro the run drives. ``prefix`` and ``loop`` are TS
+    nodes, the knot ``loop[0]``."""
     used = {macros[k].sketch for k, _, _ in taken}
     for k, macro in enumerate(macros):
         walk = list(macro.walk)
         if macro.sketch in used or macro.states is not None or walk[0] != walk[-1]:
             continue
         for in_loop, nodes in ((True, loop), (False, prefix)):
-            at = next((i for i, q in enumerate(nodes) if q == walk[0] and reader.accepts(
-                *((prefix, nodes[:i] + walk[:-1] + nodes[i:]) if in_loop else (nodes[:i] + walk[:-1] + nodes[i:], loop)))),
-                None)
+            inside = {i for j, where, at in taken if where == in_loop for i in range(at + 1, at + len(macros[j].walk) - 1)}
+
+            def keeps(i: int) -> bool:
+                grown = nodes[:i] + walk[:-1] + nodes[i:]
+                return reader.accepts(prefix, grown) if in_loop else reader.accepts(grown, loop)
+
+            at = next((i for i, q in enumerate(nodes) if q == walk[0] and i not in inside and keeps(i)), None)
             if at is None:
                 continue
             grown = nodes[:at] + walk[:-1] + nodes[at:]
             prefix, loop = (prefix, grown) if in_loop else (grown, loop)
-            taken = [(j, inside, pos + (len(walk) - 1 if inside == in_loop and pos >= at else 0))
-                     for j, inside, pos in taken] + [(k, in_loop, at)]
+            taken = [(j, where, pos + (len(walk) - 1 if where == in_loop and pos >= at else 0))
+                     for j, where, pos in taken] + [(k, in_loop, at)]
             used.add(macro.sketch)
             break
     return prefix, loop, taken

@@ -99,7 +99,7 @@ class Product:
         return [self.node(a) for a in states]
 
 
-def _moves(ts: TransitionSystem) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def moves_with_waits(ts: TransitionSystem) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The TS moves with a zero-cost wait at every node, in CSR form: (indptr, target, cost)."""
     m = ts.num_states
     src = np.concatenate([np.repeat(np.arange(m), np.diff(ts.indptr)), np.arange(m)])
@@ -133,7 +133,7 @@ def _successor_table(ts: TransitionSystem, ba: BuchiAutomaton) -> tuple[np.ndarr
     return letter_of_node, indptr, np.array(targets, dtype=np.int64)
 
 
-def _expand(starts: np.ndarray, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def expand_ranges(starts: np.ndarray, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """For ranges ``[starts[i], starts[i] + counts[i])``: each position's owner i and the positions."""
     owner = np.repeat(np.arange(len(starts)), counts)
     first = np.cumsum(counts) - counts
@@ -163,7 +163,7 @@ def build_product(ts: TransitionSystem, ba: BuchiAutomaton) -> Product:
     size = ba.num_states
     letter_of_node, succ_ptr, succ_dst = _successor_table(ts, ba)
     num_letters = int(letter_of_node.max()) + 1
-    move_ptr, move_dst, move_cost = _moves(ts)
+    move_ptr, move_dst, move_cost = moves_with_waits(ts)
     check("pairs", ts.num_states * size)
     seen = np.zeros(ts.num_states * size, dtype=bool)
     first = {s2 for s in ba.initial for s2 in ba.successors(s, ba.letter(ts.labels[ts.init]))}
@@ -175,10 +175,10 @@ def build_product(ts: TransitionSystem, ba: BuchiAutomaton) -> Product:
     while len(frontier):
         check("product", reached)
         node, state = np.divmod(frontier, size)
-        owner, move = _expand(move_ptr[node], move_ptr[node + 1] - move_ptr[node])
+        owner, move = expand_ranges(move_ptr[node], move_ptr[node + 1] - move_ptr[node])
         node2 = move_dst[move]
         key = state[owner] * num_letters + letter_of_node[node2]
-        owner2, succ = _expand(succ_ptr[key], succ_ptr[key + 1] - succ_ptr[key])
+        owner2, succ = expand_ranges(succ_ptr[key], succ_ptr[key + 1] - succ_ptr[key])
         src = frontier[owner][owner2]
         dst = node2[owner2] * size + succ_dst[succ]
         parts_src.append(src)

@@ -21,7 +21,7 @@ that stays in one accepting component of the automaton and collects all its rele
 >>> reader.ends(0, [0, 1, 2])
 (set(), 1)
 >>> reader.live[:, 0].tolist()
-[True, False, True, True]
+[True, False, False, True]
 """
 
 from __future__ import annotations
@@ -32,14 +32,20 @@ import numpy as np
 from scipy.sparse.csgraph import breadth_first_order, connected_components
 
 from planner.laps import Laps
+from planner.budget import check
 from planner.paths import csr
+from planner.product import expand_ranges, moves_with_waits
 from planner.ts import TransitionSystem
 
 
 class WalkReader:
     """``laps``' automaton reading walks of ``ts``: per node its label's relation (``gen``),
-    the product graph of (node, state) pairs (``src``, ``dst``, ``weight``: pair q·S + s) and
-    the live pairs (``live``, an (nodes, states) bool array)."""
+    the product graph of the (node, state) pairs reachable from (start, initial state)
+    (``src``, ``dst``, ``weight``: pair q·S + s, waits included) and which of them are live
+    (``live``, an (nodes, states) bool array; unreachable pairs are not live).
+
+    Built breadth first with numpy, as :func:`planner.product.build_product` builds its
+    product, under the same budgets (``pairs``, ``product``)."""
 
     def __init__(self, ts: TransitionSystem, laps: Laps) -> None:
         self.ts, self.laps = ts, laps
@@ -47,25 +53,42 @@ class WalkReader:
         of_label = {label: laps.step(laps.letter(label)) for label in set(ts.labels)}
         self.gen = [of_label[label] for label in ts.labels]
         n = ts.num_states
-        move_src = np.concatenate([np.repeat(np.arange(n), np.diff(ts.indptr)), np.arange(n)])
-        move_dst = np.concatenate([ts.indices, np.arange(n)])
-        move_w = np.concatenate([ts.weights, np.zeros(n)])
+        local = {g: k for k, g in enumerate(sorted(set(self.gen)))}
+        gen_of_node = np.array([local[g] for g in self.gen], dtype=np.int64)
+        counts, targets, marks = [], [], []
+        for g in sorted(local):
+            for row in laps.relations[g] if size else ():
+                counts.append(len(row))
+                targets += [t for t, _ in row]
+                marks += [_union(masks) for _, masks in row]
+        succ_ptr = np.zeros(len(counts) + 1, dtype=np.int64)
+        np.cumsum(counts, out=succ_ptr[1:])
+        succ_dst, succ_marks = np.array(targets, dtype=np.int64), np.array(marks, dtype=np.int64)
+        move_ptr, move_dst, move_cost = moves_with_waits(ts)
+        check("pairs", n * size)
+        seen = np.zeros(n * size, dtype=bool)
+        frontier = np.array([ts.init * size] if size else [], dtype=np.int64)
+        seen[frontier] = True
         parts: list[tuple[np.ndarray, ...]] = []
-        gen = np.array(self.gen, dtype=np.int64)
-        for relation in set(self.gen):
-            pairs = [(s, t, _union(masks)) for s, row in enumerate(laps.relations[relation]) for t, masks in row]
-            if not pairs:
-                continue
-            s, t, m = (np.array(x, dtype=np.int64) for x in zip(*pairs))
-            here = np.flatnonzero(gen[move_src] == relation)
-            a, b = np.repeat(here, len(s)), np.tile(np.arange(len(s)), len(here))
-            parts.append((move_src[a] * size + s[b], move_dst[a] * size + t[b], move_w[a], m[b]))
+        reached = len(frontier)
+        while len(frontier):
+            check("product", reached)
+            node, state = np.divmod(frontier, size)
+            key = gen_of_node[node] * size + state
+            owner, succ = expand_ranges(succ_ptr[key], succ_ptr[key + 1] - succ_ptr[key])
+            owner2, move = expand_ranges(move_ptr[node[owner]], move_ptr[node[owner] + 1] - move_ptr[node[owner]])
+            dst = move_dst[move] * size + succ_dst[succ][owner2]
+            parts.append((frontier[owner][owner2], dst, move_cost[move], succ_marks[succ][owner2]))
+            fresh = np.unique(dst[~seen[dst]])
+            seen[fresh] = True
+            frontier = fresh
+            reached += len(fresh)
         if parts:
-            self.src, self.dst, self.weight, marks = (np.concatenate(x) for x in zip(*parts))
+            self.src, self.dst, self.weight, found = (np.concatenate(x) for x in zip(*parts))
         else:
-            self.src = self.dst = marks = np.zeros(0, dtype=np.int64)
+            self.src = self.dst = found = np.zeros(0, dtype=np.int64)
             self.weight = np.zeros(0)
-        self.live = _live(n * size, self.src, self.dst, marks, laps).reshape(n, size)
+        self.live = _live(n * size, self.src, self.dst, found, laps).reshape(n, size)
 
     def relation(self, walk: Sequence[int], states: Sequence[int] | None = None) -> int:
         """The relation id of ``walk`` (its labels but the last), from ``states`` only if given."""

@@ -388,9 +388,12 @@ def connected_roadmaps(draw: st.DrawFn, max_nodes: int = 7) -> Roadmap:
 
 
 def readable_walks(ts: TransitionSystem, reader: WalkReader, start: int, state: int, n: int):
-    """Every walk of n nodes from ``start`` that the automaton reads from ``state`` ending live,
-    by brute force over the walks and the automaton's runs (each move reads the label of the node
-    it leaves), with the reader's live table."""
+    """Every walk of n nodes from a live pair (``start``, ``state``) that the automaton reads
+    ending live, by brute force over the walks and the automaton's runs (each move reads the label
+    of the node it leaves), with the reader's live table (a walk from a live pair that ends live
+    is live all along)."""
+    if not reader.live[start, state]:
+        return
     walks = [[start]]
     for _ in range(n - 1):
         walks = [w + [q] for w in walks for q in [w[-1]] + ts.neighbors(w[-1]).tolist()]
@@ -596,3 +599,19 @@ def test_a_sketched_patrol_is_the_cheapest_run_not_the_cheapest_lap_in_the_autom
     assert plan.sketches[0].status == "followed"
     assert (plan.prefix, collapse(plan.suffix)) == (["s"], ["a", "c", "b", "d"])
     assert plan.cost.total == optimal_plan(roadmap, formula).cost.total == 5.0
+
+
+def test_a_closed_sketch_is_never_inserted_inside_another_sketchs_walk() -> None:
+    """The fallback walk of sketch 0 passes q1, where the closed sketch 1 starts: inserting it
+    there would cut the fallback walk in two, so that neither is driven as reported."""
+    roadmap = Roadmap.model_validate({
+        "nodes": [{"id": "q0", "x": 0, "y": 0}, {"id": "q1", "x": 0, "y": 1, "props": ["b"]},
+                  {"id": "q2", "x": 0, "y": 2}, {"id": "q3", "x": 1, "y": 0, "props": ["a"]}],
+        "edges": [{"u": "q0", "v": "q1"}, {"u": "q0", "v": "q2"}, {"u": "q2", "v": "q3"}], "start": "q2"})
+    ts = TransitionSystem.from_roadmap(roadmap)
+    strokes = ([(0.0, 2.0), (1.0, 0.0)], [(0.0, 1.0), (0.0, 0.0), (0.0, 1.0)])
+    plan = plan_with_sketches(roadmap, "G F a & (!a U b)", [match_sketch(ts, s, distance=0.4) for s in strokes],
+                              method="paper")
+    check_run(roadmap, "G F a & (!a U b)", plan)
+    assert plan.sketches[0].status == "adjusted" and driven(plan, plan.sketches[0].used)
+    assert plan.sketches[1].status == "unused"
