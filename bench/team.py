@@ -9,6 +9,9 @@ loops in the pymunk world the contacts between robots and with walls, how long r
 for each other (robot·s) and how long the run took. Goals: 3 robots' largest loop ≤ 0.5 × one robot's loop on the office patrol of
 every room, zero contacts, planning < 2 s; 10 robots on the warehouse in < 10 s.
 
+The last row gives the warehouse's 10 robots crossing patrols of their own (each two random
+nodes), where robots meet often and detours pay.
+
 Run: ``.venv/bin/python bench/team.py [--loops 5] [--no-sim]``; the warehouse needs
 ``ELTLVIS_REAL_MAPS``. Prints Markdown tables; docs/team.md keeps them.
 """
@@ -16,6 +19,7 @@ Run: ``.venv/bin/python bench/team.py [--loops 5] [--no-sim]``; the warehouse ne
 from __future__ import annotations
 
 import argparse
+import random
 import sys
 import time
 from pathlib import Path
@@ -40,10 +44,13 @@ STARTS = ["c1", "c5", "c9", "c3"]
 CLEARANCE = 2 * TurtleBot().radius + MARGIN
 
 
-def row(name: str, roadmap: Roadmap, robots: dict[str, str], mission: str, alone_loop: float, occupancy,
-        loops: int, simulate: bool) -> None:
+def row(name: str, roadmap: Roadmap, robots: dict[str, str], mission: str | dict[str, str], alone_loop: float,
+        occupancy, loops: int, simulate: bool) -> None:
     began = time.perf_counter()
-    team = plan_team(roadmap, robots, formula=mission)
+    if isinstance(mission, str):
+        team = plan_team(roadmap, robots, formula=mission)
+    else:
+        team = plan_team(roadmap, robots, tasks=mission)
     planned = time.perf_counter() - began
     largest = max(p.cost.suffix for p in team.plans.values())
     cells = [name, str(len(robots)), f"{team.cost.max:.1f}", f"{largest:.1f}", f"{largest / alone_loop:.2f}",
@@ -102,8 +109,12 @@ def main() -> None:
     alone = optimal_plan(roadmap, mission, start=starts[0]).cost.suffix
     row("warehouse", roadmap, {f"r{i}": s for i, s in enumerate(starts)}, mission, alone, warehouse, args.loops,
         not args.no_sim)
-    print(f"\nwarehouse automatic roadmap: {len(ids)} nodes, {roadmap.graph().number_of_edges()} edges, "
-          "patrol of 10 nodes")
+    places = random.Random(0).sample(ids, 30)
+    patrols = {f"r{i}": f"G F {places[10 + 2 * i]} & G F {places[11 + 2 * i]}" for i in range(10)}
+    row("warehouse, own patrols", roadmap, {f"r{i}": places[i] for i in range(10)}, patrols, alone, warehouse,
+        args.loops, not args.no_sim)
+    print(f"\nwarehouse automatic roadmap: {len(ids)} nodes, {roadmap.graph().number_of_edges()} edges; the team "
+          "patrols 10 nodes; own patrols: 10 robots on random nodes, each patrolling two other random nodes")
 
 
 if __name__ == "__main__":

@@ -457,6 +457,24 @@ def test_four_robots_on_the_office_wait_a_small_fraction_of_plain_prioritised_pl
     assert waits[True] <= 0.1 * waits[False]
 
 
+def test_a_robot_that_cannot_finish_moves_ahead_of_the_robot_that_stops_it() -> None:
+    """Six robots (past trying every order): a, longest route first, drives the line q0 → q3 while b
+    must leave q3 for the siding s against it; b cannot in that order, so it is moved ahead of a
+    and a waits instead. The four others stand far away."""
+    line = Roadmap.model_validate({"nodes": [{"id": f"q{i}", "x": i, "y": 0} for i in range(4)]
+                                   + [{"id": "s", "x": 1, "y": 1}]
+                                   + [{"id": f"far{i}", "x": 10 + 2 * i, "y": 0} for i in range(4)],
+                                   "edges": [{"u": f"q{i}", "v": f"q{i + 1}"} for i in range(3)]
+                                   + [{"u": "q1", "v": "s"}]})
+    routes = {"a": ["q0", "q1", "q2", "q3"], "b": ["q3", "q2", "q1", "s"]}
+    routes |= {f"o{i}": [f"far{i}"] for i in range(4)}
+    plan = schedule(line, routes, clearance=0.5)
+    assert plan.order.index("b") < plan.order.index("a")
+    assert plan.positions["b"] == ("q3", "q2", "q1", "s")
+    assert collapsed(plan.positions["a"]) == routes["a"] and len(plan.positions["a"]) > 4
+    assert_apart(line, plan, 0.5)
+
+
 def test_robots_that_start_too_close_are_refused() -> None:
     roadmap = grid(3)
     with pytest.raises(NoPlanError, match="start 1.00 m apart"):

@@ -291,37 +291,47 @@ def schedule(
                 gap = math.dist(conflicts.position[routes[a][0]], conflicts.position[routes[b][0]])
                 raise NoPlanError(f"robots {a} and {b} start {gap:.2f} m apart at {routes[a][0]} and "
                                   f"{routes[b][0]}; they need {conflicts.clearance:.2f} m", where="team")
-    stuck = names[0]
+    failed: dict[tuple[str, ...], str] = {}
 
     def trial(order: Sequence[str]) -> tuple[Trial | None, int]:
-        nonlocal stuck
         positions, blocked = _place(routes, order, conflicts)
         work = sum(map(len, positions.values())) + (len(routes[blocked]) if blocked is not None else 0)
         if blocked is not None:
-            stuck = blocked
+            failed[tuple(order)] = blocked
             return None, work
         plan = Schedule({r: positions[r] for r in names}, tuple(order), conflicts.clearance)
         return (cost(plan, conflicts), plan), work
 
+    def repair(order: Sequence[str]) -> list[str]:
+        """``order`` with the robot that could not finish moved just before the first robot that
+        alone stops it (to the front when none does alone)."""
+        stuck = failed[tuple(order)]
+        i = order.index(stuck)
+        j = next((j for j, other in enumerate(order[:i]) if _place(routes, [other, stuck], conflicts)[1]), 0)
+        return [*order[:j], stuck, *(r for r in order[j:] if r != stuck)]
+
     driving = sum(math.dist(conflicts.position[a], conflicts.position[b])
                   for route in routes.values() for a, b in zip(route, route[1:]))
     first = sorted(names, key=lambda r: (-len(routes[r]), names.index(r)))
-    found = _orders(first, trial, round(driving, 6) if search else math.inf)
+    found = _orders(first, trial, repair, round(driving, 6) if search else math.inf)
     if found is None:
+        stuck = failed[next(reversed(failed))]
         raise NoPlanError(f"robot {stuck} cannot drive its route while the others drive theirs, in any order "
                           "tried: another robot stays on its way", where="team")
     return found
 
 
 def _orders(first: list[str], trial: Callable[[Sequence[str]], tuple[Trial | None, int]],
-            bound: float) -> Schedule | None:
+            repair: Callable[[Sequence[str]], list[str]], bound: float) -> Schedule | None:
     """The cheapest schedule over priority orders, ``first`` tried first.
 
-    Every order when there are few (five robots or fewer), else permutations until one lets
-    every robot finish, then pairwise swaps of the best order while one costs less (the hill
-    climbing over priority schemes of Bennewitz, Burgard and Thrun, "Finding and optimizing
+    Every order when there are few (five robots or fewer). Else, while an order leaves a robot
+    unable to finish, the order ``repair`` makes of it (that robot moved ahead of the one that
+    stops it, as prioritised planners raise a failing robot's priority), or the next permutation
+    when that order was tried; then pairwise swaps of the best order while one costs less (the
+    hill climbing over priority schemes of Bennewitz, Burgard and Thrun, "Finding and optimizing
     solvable priority schemes for decoupled path planning techniques for teams of mobile robots",
-    2002); at most :data:`MAX_ORDERS` orders, and once one lets every robot finish, no more than
+    2002). At most :data:`MAX_ORDERS` orders, and once one lets every robot finish, no more than
     :data:`MAX_WORK`. The search ends at a schedule whose robots' finishes sum to ``bound``
     (nobody waits; ``inf`` ends it at the first that finishes).
     """
@@ -340,13 +350,21 @@ def _orders(first: list[str], trial: Callable[[Sequence[str]], tuple[Trial | Non
     def spent() -> bool:
         return len(tried) >= MAX_ORDERS or (best is not None and work >= MAX_WORK)
 
-    every = math.factorial(len(first)) <= MAX_ORDERS
-    for order in itertools.chain([first], itertools.permutations(first)):
-        if spent() or (best is not None and (best[0][0] <= bound + 1e-6 or not every)):
-            break
-        result = run(order)
-        if result is not None and (best is None or result[0] < best[0]):
-            best = result
+    if math.factorial(len(first)) <= MAX_ORDERS:
+        for order in itertools.chain([first], itertools.permutations(first)):
+            if spent() or (best is not None and best[0][0] <= bound + 1e-6):
+                break
+            result = run(order)
+            if result is not None and (best is None or result[0] < best[0]):
+                best = result
+    else:
+        following: list[str] | None = first
+        while following is not None and best is None and not spent():
+            best = run(following)
+            if best is None:
+                following = repair(following)
+                if tuple(following) in tried:
+                    following = next((list(p) for p in itertools.permutations(first) if p not in tried), None)
     improved = best is not None
     while improved and best is not None and bound + 1e-6 < best[0][0] and not spent():
         improved = False
