@@ -70,14 +70,15 @@ def sketches(n: int, wall_middle: bool = False) -> list[list[tuple[float, float]
     ]
 
 
-def measure(roadmap: Roadmap, formula: str, strokes: list, repeat: int) -> tuple[float, object]:
+def measure(roadmap: Roadmap, formula: str, strokes: list, repeat: int) -> tuple[float, float, object]:
+    """The best of ``repeat`` calls: (wall s, CPU s, plan)."""
     best = None
     for _ in range(repeat):
-        clock = time.perf_counter()
+        clock, cpu = time.perf_counter(), time.process_time()
         plan = plan_with_sketches(roadmap, formula, strokes)
-        wall = time.perf_counter() - clock
+        wall, cpu = time.perf_counter() - clock, time.process_time() - cpu
         if best is None or wall < best[0]:
-            best = (wall, plan)
+            best = (wall, cpu, plan)
     return best
 
 
@@ -90,16 +91,16 @@ def main() -> None:
     roadmap = bench_plan.grid(n, 3)
     runs = [("0", []), ("1", sketches(n)[:1]), ("5", sketches(n)), ("5, wall middle", sketches(n, wall_middle=True))]
     print("| case | sketches | search states | search edges | translate ms | product ms | "
-          "sketches ms | search ms | other ms (TS, matching) | plan ms (all) | cost | statuses |")
-    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+          "sketches ms | search ms | other ms (TS, matching) | plan ms (all) | plan ms (CPU) | cost | statuses |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     for case, formula in CASES.items():
         for count, strokes in runs:
-            wall, plan = measure(roadmap, formula, strokes, args.repeat if count != "5, wall middle" else 1)
+            wall, cpu, plan = measure(roadmap, formula, strokes, args.repeat if count != "5, wall middle" else 1)
             t = plan.timing_ms
             statuses = ", ".join(r.status for r in plan.sketches) or "–"
             print(f"| {case} | {count} | {plan.product.states:,} | {plan.product.edges:,} | {t['translate']:,.1f} | "
                   f"{t['product']:,.1f} | {t.get('sketches', 0.0):,.1f} | {t['search']:,.1f} | "
-                  f"{wall * 1e3 - sum(t.values()):,.1f} | {wall * 1e3:,.1f} | "
+                  f"{wall * 1e3 - sum(t.values()):,.1f} | {wall * 1e3:,.1f} | {cpu * 1e3:,.1f} | "
                   f"{plan.cost.total:g} | {statuses} |", flush=True)
 
 

@@ -600,7 +600,7 @@ class Panel:
             f"Suffix (forever): {' → '.join(plan.suffix)}",
         ]
         if plan.automaton is not None and plan.product is not None:
-            lines.append(f"Büchi: {plan.automaton.states} states · product: {plan.product.states} states")
+            lines.append(f"Automaton: {plan.automaton.states} states · search: {plan.product.states:,} states")
         if plan.timing_ms:
             lines.append("Time: " + ", ".join(f"{k} {v:.1f} ms" for k, v in plan.timing_ms.items()))
         for report in plan.sketches:
