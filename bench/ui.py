@@ -21,6 +21,14 @@ spacing that sizes the discs (a k-d tree over the nodes, once per roadmap edit).
     .venv/bin/python bench/ui.py               # the three tables (about 4 minutes)
     .venv/bin/python bench/ui.py --no-browser  # the session-model and panel-view tables
     .venv/bin/python bench/ui.py --views       # the panel-view table only
+    .venv/bin/python bench/ui.py --labels      # the label-placement table only
+
+A fourth table, **labels**: placing the map's labels apart (``eltlvis_web.labels``) on every
+bundled example in LTL mode (its LTLvis graph shown), on the lab with its clearance raised to
+0.4 m (ten breaches, each with its reason) and on the grid (only the start labelled), median ms
+of 20: the browser's labels measured and placed at the fitted zoom (CPU time of the thread and
+wall time), the same with the binding sending them to viser (every label moved, as after a
+zoom; wall time), and the exported picture's labels (CPU). One frame is 16.7 ms.
 """
 
 from __future__ import annotations
@@ -143,12 +151,14 @@ def stroke_for(s: Session, hops: int = 6) -> list[tuple[float, float]]:
     return out
 
 
-def median_ms(action: Callable[[], object], undo: Callable[[], object] | None, repeats: int = MODEL_REPEATS) -> float:
+def median_ms(action: Callable[[], object], undo: Callable[[], object] | None, repeats: int = MODEL_REPEATS,
+              clock: Callable[[], float] = time.perf_counter) -> float:
+    """Median milliseconds of ``action`` on ``clock`` (wall time, or ``time.thread_time`` for CPU)."""
     times = []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = clock()
         action()
-        times.append((time.perf_counter() - start) * 1000)
+        times.append((clock() - start) * 1000)
         if undo is not None:
             undo()
     return statistics.median(times)
@@ -307,11 +317,79 @@ def views_row(case: Case) -> list[float]:
     ]
 
 
+SLOW_INTENTS = {"plan", "simulate", "plan_team", "simulate_team", "save_roadmap", "execute"}
+"""What an example does that does not change its labels (left out of the labels table)."""
+
+
+def example_session(path: Path, folder: Path) -> Session:
+    """An example's session after every action that changes what is labelled, in LTL mode."""
+    from eltlvis_web.session.intents import SessionScript, perform
+
+    script = SessionScript.model_validate(json.loads(path.read_text()))
+    s = Session(script.map, roadmap=script.roadmap, sha256=script.sha256, workdir=folder, autosave=False)
+    perform(s, [a for a in script.actions if a["do"] not in SLOW_INTENTS])
+    s.set_mode("ltl")
+    return s
+
+
+def labels_row(s: Session) -> list[float]:
+    """Labels, then median ms of: placing the browser's labels, the binding drawing them all
+    moved, placing the picture's labels."""
+    from eltlvis_web import scene as S
+    from eltlvis_web.picture import placed_labels
+
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    app = App(s, server)
+    try:
+        st = s.state
+        x0, y0, x1, y1 = s.bounds
+        px_per_m = min(800 / (y1 - y0), 1000 / (x1 - x0)) / 1.03
+
+        def browser() -> int:
+            labels = S.scene_labels(st.roadmap, st.spec, s.breaches, node_r=app.node_disc(), spec_r=2 * s.node_radius,
+                                    within=s.bounds)
+            return len(labels.place(px_per_m))
+
+        def binding() -> None:
+            for shown in app.view.labels.values():  # moved: every label gets a new position
+                for key, (handle, text, (x, y)) in shown.items():
+                    shown[key] = (handle, text, (x + 1.0, y))
+            app.draw_labels()
+
+        def picture() -> None:
+            placed_labels(occupancy_map=s.map, roadmap=st.roadmap, spec=st.spec,
+                          sketches=[(k.points, k.match) for k in st.sketches], breaches=s.breaches)
+
+        return [float(browser()), median_ms(browser, None, clock=time.thread_time), median_ms(browser, None),
+                median_ms(binding, None), median_ms(picture, None, clock=time.thread_time)]
+    finally:
+        app.close()
+        server.stop()
+
+
+def labels_table(folder: Path) -> None:
+    print("\nLabels placed apart, median ms of 20 (LTL mode; one frame is 16.7 ms):\n")
+    print("| case | labels | browser: place, CPU | browser: place, wall | browser: place + send to viser, wall | picture: place, CPU |")
+    print("|---|---|---|---|---|---|")
+    rows: list[tuple[str, Session]] = [(p.stem, example_session(p, folder)) for p in sorted((ROOT / "examples").glob("*.json"))]
+    shutil.copytree(ROOT / "maps" / "lab", folder / "breach-lab")
+    lab = Session(folder / "breach-lab" / "lab.yaml", autosave=False)
+    lab.set_clearance(0.4)
+    rows.append((f"lab, clearance 0.4 m ({len(lab.breaches)} breaches)", lab))
+    rows.append(("grid (1,024 nodes)", Session(grid_map(folder), autosave=False)))
+    for name, s in rows:
+        n, *times = labels_row(s)
+        print(f"| {name} | {n:.0f} | " + " | ".join(f"{v:.1f}" for v in times) + " |", flush=True)
+
+
 def main() -> None:
     folder = Path(tempfile.mkdtemp())
     try:
         if "--views" in sys.argv[1:]:
             views_table(cases(folder))
+            return
+        if "--labels" in sys.argv[1:]:
+            labels_table(folder)
             return
         tables(cases(folder), browser="--no-browser" not in sys.argv[1:])
     finally:
@@ -338,6 +416,7 @@ def tables(all_cases: list[Case], browser: bool) -> None:
             size = f"{len(rm.nodes)} / {len(rm.edges)}" if not binding else ""
             print(f"| {case.name if not binding else ''} | {size} | {label} | " + " | ".join(f"{v:.1f}" for v in row) + " |", flush=True)
     views_table(all_cases)
+    labels_table(all_cases[0].map_path.parent.parent)
     if not browser:
         return
     print(f"\nBrowser, ms (median / max of {BROWSER_REPEATS}):\n")

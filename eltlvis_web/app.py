@@ -32,6 +32,7 @@ from eltlvis_web.automaton_view import automaton_svg, states_after
 from eltlvis_web.jobs import Jobs
 from eltlvis_web.guard import Guard, page_url
 from eltlvis_web.panel import LAYERS, SECTION, Panel
+from eltlvis_web.labels import LABELS_UP_TO
 from eltlvis_web.picture import png_bytes, session_picture
 from eltlvis_web.run_view import entry_times, progress_html, speed_svg
 from eltlvis_web.scene import SceneView, lane, plan_walks, polyline, segments
@@ -50,10 +51,6 @@ BUNDLED_MAPS = ROOT / "maps"
 DEFAULT_MAP = BUNDLED_MAPS / "lab" / "lab.yaml"
 SAVE_DELAY = 0.5
 """Seconds after the last roadmap edit at which ``eltlvis serve`` saves the roadmap (so Ctrl-C loses nothing)."""
-LABELS_UP_TO = 50
-"""Label every roadmap node up to this many; beyond, only the start, the selected node and its
-neighbours. Each label is a few instanced quads, about 0.13 ms of every frame under software
-WebGL: the warehouse's 179 labels took 24 of its 37 ms per frame (docs/interface.md)."""
 LABELS_REPLACED = 0.1
 """Labels are placed again when a zoom changes the metres per pixel by more than this fraction."""
 PANEL_EVERY = 0.2

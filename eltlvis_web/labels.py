@@ -30,7 +30,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Any, Callable, Literal, Sequence
+from typing import Any, Callable, Literal, NamedTuple, Sequence
 
 import numpy as np
 from PIL import ImageFont
@@ -48,14 +48,18 @@ RING_ANGLES = 16
 """Directions tried on each fallback ring round a label's first candidate."""
 RINGS_PER_BATCH = 8
 """Fallback rings tested at once."""
+LABELS_UP_TO = 50
+"""Every roadmap node is labelled up to this many; beyond, only the start by default (the
+browser adds the selected node and its neighbours): a dense roadmap's ids would hide it, and in
+the browser each label is a few instanced quads, about 0.13 ms of every frame under software
+WebGL (the warehouse's 179 labels took 24 of its 37 ms per frame, docs/interface.md)."""
 MARGIN = 0.5
 """Pixels added round each box while placing, so that placed labels are at least a pixel apart
 and clear of every disc by half a pixel."""
 
 
-@dataclass(frozen=True)
-class Disc:
-    """A node's disc (map metres) that no label may cover."""
+class Disc(NamedTuple):
+    """A node's disc (map metres) that no label may cover: one row of a discs array."""
 
     x: float
     y: float
@@ -101,29 +105,34 @@ def overlap(a: Placed, b: Placed) -> bool:
     return ax0 < bx1 and bx0 < ax1 and ay0 < by1 and by0 < ay1
 
 
-def covers(p: Placed, disc: Disc) -> bool:
-    """Whether a placed box covers part of a disc."""
+def covers(p: Placed, disc: Disc | Sequence[float]) -> bool:
+    """Whether a placed box covers part of a disc ``(x, y, r)``."""
     x0, y0, x1, y1 = p.box
-    dx, dy = max(x0 - disc.x, 0.0, disc.x - x1), max(y0 - disc.y, 0.0, disc.y - y1)
-    return dx * dx + dy * dy < disc.r * disc.r
+    x, y, r = disc
+    dx, dy = max(x0 - x, 0.0, x - x1), max(y0 - y, 0.0, y - y1)
+    return dx * dx + dy * dy < r * r
 
 
-def _around(c: np.ndarray, r: float, w: float, h: float) -> list[np.ndarray]:
+AROUND = np.array([(1, 1), (1, 0), (1, -1), (0, -1), (-1, -1), (-1, 0), (-1, 1), (0, 1)], dtype=float)
+"""Directions round a disc, upper right first (where the roadmap ids always sat), clockwise."""
+REACH = np.where(np.all(AROUND != 0, axis=1), 0.72, 1.0)[:, None]
+"""How far along each direction the box's nearest corner or side sits, per unit of distance:
+0.72 on a diagonal puts the corner just outside the circle."""
+ALONG = np.array([0.0, -1.0, 1.0])
+"""The middle of an edge, then the label's end at the middle on either side."""
+TS = np.array([0.38, 0.62, 0.26, 0.74])
+"""Then spots nearer an edge's ends (fractions of its length)."""
+
+
+def _around(c: np.ndarray, r: float, w: float, h: float) -> np.ndarray:
     """Box centres just outside a disc of radius ``r`` round ``c``, upper right first, then
     one and two label heights farther."""
-    spots = []
-    for extra in (0.0, h, 2 * h):
-        d = r + GAP + extra
-        diagonal = 0.72 * d
-        for ux, uy in ((1, 1), (1, 0), (1, -1), (0, -1), (-1, -1), (-1, 0), (-1, 1), (0, 1)):
-            if ux and uy:
-                spots.append(c + (ux * (diagonal + w / 2), uy * (diagonal + h / 2)))
-            else:
-                spots.append(c + (ux * (d + w / 2), uy * (d + h / 2)))
-    return spots
+    d = (r + GAP + np.array([0.0, h, 2 * h]))[:, None, None]  # (3, 1, 1)
+    offsets = AROUND[None] * (REACH[None] * d + np.array([w / 2, h / 2])[None, None])
+    return (c + offsets).reshape(-1, 2)
 
 
-def _beside(a: np.ndarray, b: np.ndarray, lane: float, w: float, h: float) -> list[np.ndarray]:
+def _beside(a: np.ndarray, b: np.ndarray, lane: float, w: float, h: float) -> np.ndarray:
     """Box centres beside the segment a→b: left side first (its line is drawn ``lane`` to the
     left), the middle, then the label's end at the middle, then nearer the segment's ends; then
     the right side; then farther out."""
@@ -133,14 +142,10 @@ def _beside(a: np.ndarray, b: np.ndarray, lane: float, w: float, h: float) -> li
     normal = np.array([-unit[1], unit[0]])
     extent = abs(normal[0]) * w / 2 + abs(normal[1]) * h / 2
     along = abs(unit[0]) * w / 2 + abs(unit[1]) * h / 2
-    middle = a + d / 2
-    spots = []
-    for far in (0.0, h, 2 * h):
-        for side, shift in ((1.0, lane), (-1.0, 0.0)):
-            away = normal * side * (shift + GAP + extent + far)
-            spots += [middle + away, middle - unit * along + away, middle + unit * along + away]
-            spots += [a + t * d + away for t in (0.38, 0.62, 0.26, 0.74)]
-    return spots
+    spots = np.concatenate([a + d / 2 + ALONG[:, None] * unit * along, a + TS[:, None] * d])  # (7, 2)
+    away = np.array([side * (shift + GAP + extent + far) for far in (0.0, h, 2 * h)
+                     for side, shift in ((1.0, lane), (-1.0, 0.0))])  # (6,)
+    return (spots[None] + away[:, None, None] * normal).reshape(-1, 2)
 
 
 def candidates(wanted: Wanted, px_per_m: float) -> np.ndarray:
@@ -149,13 +154,11 @@ def candidates(wanted: Wanted, px_per_m: float) -> np.ndarray:
     pts = [np.asarray(p, dtype=float) * px_per_m for p in wanted.points]
     clear = wanted.clear * px_per_m
     if wanted.kind == "node":
-        spots = _around(pts[0], clear, w, h)
-    elif wanted.kind == "edge":
-        spots = _beside(pts[0], pts[1], clear, w, h)
-    else:
-        top = pts[0] + (0.0, clear + GAP + h / 2)
-        spots = [top] + _around(pts[0], clear, w, h)
-    return np.array(spots, dtype=float).reshape(-1, 2)
+        return _around(pts[0], clear, w, h)
+    if wanted.kind == "edge":
+        return _beside(pts[0], pts[1], clear, w, h)
+    top = pts[0] + (0.0, clear + GAP + h / 2)
+    return np.concatenate([top[None], _around(pts[0], clear, w, h)])
 
 
 def _free(centres: np.ndarray, half: np.ndarray, boxes: np.ndarray, discs: np.ndarray) -> np.ndarray:
@@ -181,7 +184,7 @@ def _rings(first: np.ndarray, step: float, start: int) -> np.ndarray:
     return (first[None, None, :] + radii[:, None, None] * offsets[None, :, :]).reshape(-1, 2)
 
 
-def place(wanted: Sequence[Wanted], discs: Sequence[Disc], px_per_m: float,
+def place(wanted: Sequence[Wanted], discs: Sequence[Disc] | np.ndarray, px_per_m: float,
           within: tuple[float, float, float, float] | None = None) -> dict[str, Placed]:
     """Every label's spot: greedy by priority (then order), first free candidate, else the
     nearest free spot on rings round the first candidate. No two boxes overlap and none
@@ -193,20 +196,21 @@ def place(wanted: Sequence[Wanted], discs: Sequence[Disc], px_per_m: float,
     [0.5, 0.1]
     """
     scale = float(px_per_m)
-    disc_px = np.array([(d.x * scale, d.y * scale, d.r * scale) for d in discs], dtype=float).reshape(-1, 3)
+    disc_px = np.asarray(discs, dtype=float).reshape(-1, 3) * scale
     area = np.asarray(within if within is not None else (-np.inf,) * 2 + (np.inf,) * 2, dtype=float) * scale
     reach = float(np.hypot(area[2] - area[0], area[3] - area[1])) if within is not None else 0.0
-    boxes = np.zeros((0, 4), dtype=float)
+    boxes = np.zeros((len(wanted), 4), dtype=float)
     out: dict[str, Placed] = {}
-    for item in sorted(wanted, key=lambda item: item.priority):
+    for k, item in enumerate(sorted(wanted, key=lambda item: item.priority)):
         half = np.array(item.size, dtype=float) / 2
         room = half + MARGIN
         spots = candidates(item, scale)
         first, step, ring = spots[0], max(item.size[1], 1.0), 1
         outside: np.ndarray | None = None
         while True:
-            free = _free(spots, room, boxes, disc_px)
-            inside = free & np.all(spots - half >= area[:2], axis=1) & np.all(spots + half <= area[2:], axis=1)
+            free = _free(spots, room, boxes[:k], disc_px)
+            lo, hi = spots - half, spots + half
+            inside = free & (lo[:, 0] >= area[0]) & (lo[:, 1] >= area[1]) & (hi[:, 0] <= area[2]) & (hi[:, 1] <= area[3])
             if inside.any():
                 centre = spots[int(np.argmax(inside))]
                 break
@@ -217,7 +221,7 @@ def place(wanted: Sequence[Wanted], discs: Sequence[Disc], px_per_m: float,
                 break
             spots = _rings(first, step, ring)
             ring += RINGS_PER_BATCH
-        boxes = np.vstack([boxes, np.concatenate([centre - room, centre + room])[None]])
+        boxes[k, :2], boxes[k, 2:] = centre - room, centre + room
         out[item.key] = Placed((float(centre[0] / scale), float(centre[1] / scale)),
                                (float(half[0] / scale), float(half[1] / scale)))
     return out
@@ -265,7 +269,8 @@ class MapLabels:
 
     texts: dict[str, str]
     wanted: list[Wanted]
-    discs: list[Disc]
+    discs: np.ndarray
+    """(M, 3): x, y, radius of each disc to keep clear (:class:`Disc` rows), map metres."""
     groups: dict[str, str]
     """Each label's group: ``nodes`` (roadmap ids), ``spec`` (LTLvis nodes), ``ops`` (LTLvis
     edges' operators), ``breaches`` (clearance breach reasons)."""
@@ -282,8 +287,9 @@ def map_labels(
     spec_r: float, ids: Sequence[str] | None = None, start_mark: str = "", selected_edge: tuple[str, str] | None = None,
     within: tuple[float, float, float, float] | None = None,
 ) -> MapLabels:
-    """The labels of a drawing: the roadmap nodes ``ids`` (all by default; the start's id followed
-    by ``start_mark``), the LTLvis graph's nodes and edges (``selected_edge`` marked ▶), and each
+    """The labels of a drawing: the roadmap nodes ``ids`` (by default all up to
+    :data:`LABELS_UP_TO`, else the start; the start's id followed by ``start_mark``), the
+    LTLvis graph's nodes and edges (``selected_edge`` marked ▶), and each
     :class:`~planner.maps.clearance.Breach`'s reason on its red item, with the discs they keep
     clear: roadmap nodes of radius ``node_r``, LTLvis nodes of ``spec_r`` (metres), and each
     breach's obstacle point and the point of a breaching edge nearest to it. Priorities: breach
@@ -296,7 +302,8 @@ def map_labels(
     wanted: list[Wanted] = []
     groups: dict[str, str] = {}
     where = {n.id: (n.x, n.y) for n in roadmap.nodes}
-    discs = [Disc(x, y, node_r) for x, y in where.values()]
+    discs = [np.array([(n.x, n.y, node_r) for n in roadmap.nodes], dtype=float).reshape(-1, 3)]
+    extra: list[Disc] = []
 
     def want(key: str, group: str, text: str, kind: Any, points: tuple[Point, ...], clear: float, priority: int) -> None:
         texts[key], groups[key] = text, group
@@ -311,21 +318,24 @@ def map_labels(
             dx, dy = (vx - ux) / 4, (vy - uy) / 4
             ax, ay = breach.at
             want(f"breach:{breach.where}", "breaches", text, "edge", ((ax - dx, ay - dy), (ax + dx, ay + dy)), node_r, 0)
-            discs.append(Disc(ax, ay, node_r))  # where the edge comes closest stays in sight
-        discs.append(Disc(*breach.obstacle, 0.6 * node_r))
+            extra.append(Disc(ax, ay, node_r))  # where the edge comes closest stays in sight
+        extra.append(Disc(*breach.obstacle, 0.6 * node_r))
     if spec is not None:
         spots = {n.id: (n.x, n.y) for n in spec.nodes}
         for n in spec.nodes:
             want(f"spec:{n.id}", "spec", n.label if n.color == "green" else f"!{n.label}", "node", (spots[n.id],),
                  1.3 * spec_r, 1)
-            discs.append(Disc(n.x, n.y, 1.3 * spec_r))
+            extra.append(Disc(n.x, n.y, 1.3 * spec_r))
         for i, e in enumerate(spec.edges):
             text = ("▶ " if selected_edge == (e.u, e.v) else "") + (edge_label(spec, i) or "·")
             if e.u == e.v:
                 want(f"op:{e.u}-{e.v}", "ops", text, "loop", (spots[e.u],), 2 * spec_r, 2)
             else:
                 want(f"op:{e.u}-{e.v}", "ops", text, "edge", (spots[e.u], spots[e.v]), 0.3 * spec_r, 2)
-    for q in (roadmap.ids if ids is None else ids):
+    if ids is None:
+        ids = list(where) if len(where) <= LABELS_UP_TO else [q for q in (roadmap.start,) if q in where]
+    for q in ids:
         text = q + (start_mark if q == roadmap.start else "")
         want(f"node:{q}", "nodes", text, "node", (where[q],), node_r, 3)
-    return MapLabels(texts, wanted, discs, groups, within)
+    discs.append(np.array(extra, dtype=float).reshape(-1, 3))
+    return MapLabels(texts, wanted, np.concatenate(discs), groups, within)

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import io
 import math
+from functools import lru_cache
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
@@ -327,6 +328,7 @@ HALO = max(2, LABEL_PX // 6)
 LABEL_COLOUR = {"nodes": INK, "ops": INK, "breaches": RED}
 
 
+@lru_cache(maxsize=4096)
 def _measure(text: str) -> tuple[float, float]:
     """A label's box in supersampled pixels (its letters and their halo)."""
     scratch = ImageDraw.Draw(Image.new("L", (1, 1)))

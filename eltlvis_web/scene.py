@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Any, Callable, Sequence
 
 import numpy as np
@@ -168,6 +169,7 @@ def polyline(points: Sequence[Sequence[float]], z: float) -> np.ndarray:
     return segments(pts, [(i, i + 1) for i in range(len(pts) - 1)], z)
 
 
+@lru_cache(maxsize=4096)
 def measure(text: str) -> tuple[float, float]:
     """A label's box (width, height) on screen in pixels, as viser draws it: its lines at
     :data:`LABEL_PX` with a line height of 1.15 em and a fifth of a line of padding.
