@@ -30,7 +30,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Any, Callable, Literal, NamedTuple, Sequence
+from typing import Any, Callable, Literal, Mapping, NamedTuple, Sequence
 
 import numpy as np
 from PIL import ImageFont
@@ -273,7 +273,7 @@ class MapLabels:
     """(M, 3): x, y, radius of each disc to keep clear (:class:`Disc` rows), map metres."""
     groups: dict[str, str]
     """Each label's group: ``nodes`` (roadmap ids), ``spec`` (LTLvis nodes), ``ops`` (LTLvis
-    edges' operators), ``breaches`` (clearance breach reasons)."""
+    edges' operators), ``breaches`` (clearance breach reasons), ``robots`` (a team's names)."""
     within: tuple[float, float, float, float] | None = None
     """The drawing's extent (map metres), where labels go when they can."""
 
@@ -285,7 +285,7 @@ class MapLabels:
 def map_labels(
     roadmap: Roadmap, spec: SpecGraph | None, breaches: Sequence[Any], measure: Measure, *, node_r: float,
     spec_r: float, ids: Sequence[str] | None = None, start_mark: str = "", selected_edge: tuple[str, str] | None = None,
-    within: tuple[float, float, float, float] | None = None,
+    within: tuple[float, float, float, float] | None = None, robots: Mapping[str, Point] | None = None,
 ) -> MapLabels:
     """The labels of a drawing: the roadmap nodes ``ids`` (by default all up to
     :data:`LABELS_UP_TO`, else the start; the start's id followed by ``start_mark``), the
@@ -293,10 +293,10 @@ def map_labels(
     :class:`~planner.maps.clearance.Breach`'s reason on its red item, with the discs they keep
     clear: roadmap nodes of radius ``node_r``, LTLvis nodes of ``spec_r`` (metres), and each
     breach's obstacle point and the point of a breaching edge nearest to it. Priorities: breach
-    reasons, LTLvis nodes, LTLvis edges, roadmap ids. Labels stay ``within`` the drawing's
-    extent where they can.
+    reasons, LTLvis nodes and ``robots`` (a team's names at their starts, the picture's), LTLvis
+    edges, roadmap ids. Labels stay ``within`` the drawing's extent where they can.
 
-    Keys are ``node:<id>``, ``spec:<id>``, ``op:<u>-<v>`` and ``breach:<where>``.
+    Keys are ``node:<id>``, ``spec:<id>``, ``op:<u>-<v>``, ``breach:<where>`` and ``robot:<name>``.
     """
     texts: dict[str, str] = {}
     wanted: list[Wanted] = []
@@ -332,6 +332,9 @@ def map_labels(
                 want(f"op:{e.u}-{e.v}", "ops", text, "loop", (spots[e.u],), 2 * spec_r, 2)
             else:
                 want(f"op:{e.u}-{e.v}", "ops", text, "edge", (spots[e.u], spots[e.v]), 0.3 * spec_r, 2)
+    for name, at in (robots or {}).items():  # the picture marks a start with a square round the node
+        want(f"robot:{name}", "robots", name, "node", (at,), 2.6 * node_r, 1)
+        extra.append(Disc(*at, 2.6 * node_r))
     if ids is None:
         ids = list(where) if len(where) <= LABELS_UP_TO else [q for q in (roadmap.start,) if q in where]
     for q in ids:

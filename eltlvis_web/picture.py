@@ -133,14 +133,6 @@ def _lane(a: Point, b: Point, shift: float) -> tuple[Point, Point]:
     return (a[0] + nx_, a[1] + ny_), (b[0] + nx_, b[1] + ny_)
 
 
-def _text(draw: ImageDraw.ImageDraw, xy: Point, text: str, size: int, fill: RGB = INK, anchor: str = "la",
-          halo: RGB | None = PAPER) -> None:
-    letters = font(size)
-    if halo is not None:
-        draw.text(xy, text, font=letters, fill=halo, anchor=anchor, stroke_width=max(2, size // 6), stroke_fill=halo)
-    draw.text(xy, text, font=letters, fill=fill, anchor=anchor)
-
-
 def _draw_spec(image: Image.Image, frame: _Frame, spec: SpecGraph) -> None:
     """The LTLvis graph: translucent discs and arrows between their rims (its labels are drawn
     with the others, :func:`_draw_labels`)."""
@@ -248,7 +240,8 @@ def _draw_trail(draw: ImageDraw.ImageDraw, traj: Any, radius: float, frame: _Fra
 
 def _draw_team(draw: ImageDraw.ImageDraw, roadmap: Roadmap, team: Any, team_run: Any, frame: _Frame,
                node_px: float) -> None:
-    """Each robot's plan and trail in its colour (:data:`TEAM`), its start marked with its name."""
+    """Each robot's plan and trail in its colour (:data:`TEAM`), its start marked with a square
+    (its name is placed with the other labels)."""
     for k, (name, plan) in enumerate(team.plans.items()):
         colour = TEAM[k % len(TEAM)]
         _draw_plan(draw, roadmap, plan, frame, node_px, colours=(colour, colour), lane=k % 3)
@@ -257,7 +250,6 @@ def _draw_team(draw: ImageDraw.ImageDraw, roadmap: Roadmap, team: Any, team_run:
         x, y = frame(roadmap.node(plan.start).x, roadmap.node(plan.start).y)
         r = node_px + 5 * SUPER
         draw.rectangle((x - r, y - r, x + r, y + r), outline=colour, width=3 * SUPER)
-        _text(draw, (x - r, y + r + SUPER), name, 14 * SUPER, fill=colour, anchor="la")
 
 
 def team_lines(team: Any, team_run: Any) -> list[str]:
@@ -337,19 +329,24 @@ def _measure(text: str) -> tuple[float, float]:
 
 
 def picture_labels(roadmap: Roadmap, spec: SpecGraph | None, breaches: Sequence[Breach], frame: _Frame,
-                   width: int) -> MapLabels:
+                   width: int, team: Any = None) -> MapLabels:
     """The picture's labels, sized in its font (:func:`eltlvis_web.labels.map_labels`), kept on
-    its map area (``width`` pixels wide: the map and the margins beside a narrow one)."""
+    its map area (``width`` pixels wide: the map and the margins beside a narrow one); a
+    ``team``'s robots named at their starts."""
     left = frame.x0 - frame.offset[0] / frame.scale
+    robots = {name: (roadmap.node(plan.start).x, roadmap.node(plan.start).y)
+              for name, plan in (team.plans.items() if team is not None else ())}
     return map_labels(roadmap, spec, breaches, _measure, node_r=_node_px(frame) / frame.scale,
-                      spec_r=_spec_px(frame) / frame.scale, within=(left, frame.y0, left + width / frame.scale, frame.y1))
+                      spec_r=_spec_px(frame) / frame.scale, within=(left, frame.y0, left + width / frame.scale, frame.y1),
+                      robots=robots)
 
 
 def _draw_labels(draw: ImageDraw.ImageDraw, labels: MapLabels, placed: dict[str, Placed], spec: SpecGraph | None,
-                 frame: _Frame) -> None:
+                 frame: _Frame, team: Any = None) -> None:
     """Every label at its placed spot, over everything else; LTLvis node labels in their node's
-    colour, breach reasons red."""
+    colour, breach reasons red, a team's robots in theirs."""
     colour = {f"spec:{n.id}": GREEN if n.color == "green" else RED for n in (spec.nodes if spec is not None else ())}
+    colour |= {f"robot:{name}": TEAM[k % len(TEAM)] for k, name in enumerate(team.plans if team is not None else ())}
     letters = font(LABEL_PX)
     for key, text in labels.texts.items():
         fill = colour.get(key, LABEL_COLOUR.get(labels.groups[key], INK))
@@ -510,8 +507,8 @@ def draw_picture(
         _draw_team(draw, roadmap, team, team_run, frame, node_px)
     _draw_roadmap_nodes(draw, roadmap, frame, node_px, breaches)
     _draw_samples(draw, sketches, frame)
-    labels = picture_labels(roadmap, spec, breaches, frame, width)
-    _draw_labels(draw, labels, labels.place(frame.scale), spec, frame)
+    labels = picture_labels(roadmap, spec, breaches, frame, width, team)
+    _draw_labels(draw, labels, labels.place(frame.scale), spec, frame, team)
     caption = caption_lines(formula, plan, run, sketches) + (team_lines(team, team_run) if team is not None else [])
     legend = _legend(roadmap, sketches, spec, plan, run, breaches)
     if team is not None:

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 
 from conftest import examples
 from eltlvis_web import scene as S
-from eltlvis_web.labels import Disc, MapLabels, Placed, Wanted, breach_text, covers, overlap, place
+from eltlvis_web.labels import Disc, MapLabels, Placed, Wanted, breach_text, covers, map_labels, overlap, place
 from eltlvis_web.picture import RED, draw_picture, picture_frame, placed_labels
 from eltlvis_web.session import Session
 from eltlvis_web.session.intents import SessionScript, perform
@@ -95,13 +95,17 @@ def drawings(draw: st.DrawFn) -> tuple[Roadmap, SpecGraph]:
 
 
 @settings(max_examples=examples(150), deadline=None)
-@given(drawings(), st.floats(20, 400))
-def test_labels_of_random_graphs_are_apart_at_any_zoom(drawing: tuple[Roadmap, SpecGraph], px_per_m: float) -> None:
+@given(drawings(), st.floats(20, 400), st.integers(0, 3))
+def test_labels_of_random_graphs_are_apart_at_any_zoom(drawing: tuple[Roadmap, SpecGraph], px_per_m: float,
+                                                       robots: int) -> None:
     roadmap, spec = drawing
     labels = S.scene_labels(roadmap, spec, (), node_r=0.06, spec_r=0.12, within=(-0.2, -0.2, 2.6, 2.6))
     assert_apart(labels, labels.place(px_per_m))
     labels, placed = placed_labels(roadmap=roadmap, spec=spec)
     assert_apart(labels, placed)
+    starts = {f"r{k}": (n.x, n.y) for k, n in enumerate(roadmap.nodes[:robots])}  # a team's names, as the picture has
+    labels = map_labels(roadmap, spec, (), S.measure, node_r=0.06, spec_r=0.12, robots=starts)
+    assert_apart(labels, labels.place(px_per_m))
 
 
 def test_a_label_that_fits_nowhere_near_goes_farther_out() -> None:
