@@ -395,7 +395,7 @@ class LiveRun(Driving):
         roadmap = self._open_roadmap(blocked, nearest)
         sketches = self._drivable_sketches(roadmap, nearest) if self.sketches else []
         try:
-            plan = self._plan_from_hub(roadmap, ways, consumed, sketches)
+            plan = self._plan_from_hub(roadmap, ways, nearest, consumed, sketches)
         except NoPlanError:
             try:
                 self._plan(nearest, consumed, roadmap)
@@ -416,32 +416,45 @@ class LiveRun(Driving):
                                    ms, node, str(self.left[consumed]), tuple(rest.prefix),
                                    tuple(rest.suffix), plan.cost.total, way=way))
 
-    def _plan_from_hub(self, roadmap: Roadmap, ways: Ways, consumed: int, sketches: list[Match]) -> Plan:
+    def _plan_from_hub(self, roadmap: Roadmap, ways: Ways, nearest: str, consumed: int,
+                       sketches: list[Match]) -> Plan:
         """The cheapest run from a hub node at ``ways.origin`` joined to each node n it reaches by
-        an edge weighing the way to n, reading ``left[consumed]`` from n on and never back
-        at the hub: X (φ ∧ G ¬hub). When φ does not care about a first letter that makes every
-        proposition false (progressing it through the empty letter gives φ back), φ itself is
-        planned from a hub of that letter, a plan ~50 times quicker for goals without G F on
-        the exact core (docs/live.md); it is the answer unless its run comes back to the hub."""
+        an edge weighing the way to n, reading φ = ``left[consumed]`` from n on and never back at
+        the hub: X (φ ∧ G ¬hub).
+
+        That formula is the exact core's slow case for goals without G F (docs/live.md), so when
+        φ does not care about a first letter that makes every proposition false (progressing it
+        through the empty letter gives φ back), φ itself is planned first, from a hub of that
+        letter with M, the cost of the run through the nearest node, added to every hub edge: a
+        run that leaves the hub once pays M once, one that comes back pays 3 M > M + (the
+        cheapest), so unless the cheapest penalised run stays at the hub for ever (φ holds
+        there, a safety), it is the answer, M taken off again."""
         phi = self.left[consumed]
         hub = "hub"
         while hub in self.nodes or hub in self.formula.props() or any(hub in n.props for n in self.roadmap.nodes):
             hub += "_"
         (x, y) = ways.origin
 
-        def joined(props: list[str]) -> Roadmap:
+        def joined(props: list[str], extra: float) -> Roadmap:
             return roadmap.replace(
                 nodes=[n.model_dump(exclude_none=True) for n in roadmap.nodes]
                 + [{"id": hub, "x": x, "y": y, "props": props}],
                 edges=[e.model_dump(exclude_none=True) for e in roadmap.edges]
-                + [{"u": hub, "v": n, "weight": max(length, 1e-6)} for n, length in sorted(ways.lengths.items())],
+                + [{"u": hub, "v": n, "weight": max(length, 1e-6) + extra} for n, length in sorted(ways.lengths.items())],
                 start=hub)
 
         if progress(phi, frozenset()) == phi:
-            plan = plan_mission(joined([]), phi, sketches, start=hub)
-            if plan.prefix and hub not in plan.prefix[1:] + plan.suffix:  # a suffix loop closes at suffix[0]
-                return plan
-        return plan_mission(joined([hub]), Next(And(phi, Globally(Not(Prop(hub))))), sketches, start=hub)
+            try:
+                bound = ways.lengths[nearest] + self._plan(nearest, consumed, roadmap).cost.total
+            except NoPlanError:
+                bound = None
+            if bound is not None:
+                plan = plan_mission(joined([], bound), phi, sketches, start=hub)
+                if plan.prefix and hub not in plan.prefix[1:] + plan.suffix:
+                    cost = plan.cost
+                    return plan.model_copy(update={"cost": cost.model_copy(
+                        update={"prefix": cost.prefix - bound, "total": cost.total - bound})})
+        return plan_mission(joined([hub], 0.0), Next(And(phi, Globally(Not(Prop(hub))))), sketches, start=hub)
 
     def _stop_off(self, reason: str, clock: float, node: str, consumed: int, why: str) -> None:
         """Off the roadmap and no way on: hold still where the robot is."""

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, note, settings
+from hypothesis import example, given, note, settings
 from hypothesis import strategies as st
 
 from conftest import ROOT, examples
@@ -86,10 +86,12 @@ SQUARE = Roadmap.model_validate({
               {"id": "q3", "x": 0, "y": 2}, {"id": "q4", "x": 4, "y": 0}],
     "edges": [{"u": "q0", "v": "q1"}, {"u": "q1", "v": "q2"}, {"u": "q2", "v": "q3"}, {"u": "q3", "v": "q0"},
               {"u": "q1", "v": "q4"}]})
-FORMULAS = ["F q4", "G F q1 & G F q3", "F q0 & G !q2", "G F q4 & G !q1", "q2 & F q0", "F (q3 & F q4)", "G !q3"]
+FORMULAS = ["F q4", "G F q1 & G F q3", "F q0 & G !q2", "G F q4 & G !q1", "q2 & F q0", "F (q3 & F q4)", "G !q3",
+            "F q4 & F q3"]
 
 
 @settings(max_examples=examples(60), deadline=None)
+@example(2.0, 1.0, "F q4 & F q3", "q0")  # between the goals: the cheapest run must not come back through the drop point
 @given(st.floats(-0.5, 4.5), st.floats(-0.5, 2.5), st.sampled_from(FORMULAS), st.sampled_from(SQUARE.ids))
 def test_the_node_it_drives_back_to_makes_the_whole_run_cheapest(x: float, y: float, formula: str, start: str) -> None:
     """Oracle: plan from every node on its own and add the straight drive back (no map, no box)."""
