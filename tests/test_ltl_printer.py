@@ -121,3 +121,22 @@ def _read_spin(text: str) -> Formula:
 def test_spin_text_means_the_same_under_spin_precedence(f: Formula, word: tuple) -> None:
     prefix, loop = word
     assert holds(_read_spin(to_spin(f)), prefix, loop) == holds(f, prefix, loop)
+
+
+def test_chains_print_flat_and_keep_their_nesting() -> None:
+    left = parse(" & ".join(f"p{i}" for i in range(5000)))
+    assert to_string(left) == " & ".join(f"p{i}" for i in range(5000))
+    mixed = parse("a & (b & c) & (d | e | f) & g")
+    assert to_string(mixed) == "a & (b & c) & (d | e | f) & g" and parse(to_string(mixed)) == mixed
+    assert to_spin(parse("a & b & c | d")) == "(((a && b) && c) || d)"
+
+
+def test_equal_formulas_built_apart_compare_in_time_linear_in_their_dag() -> None:
+    def ladder(depth: int, leaf: str) -> Formula:
+        f = Formula("ap", name=leaf)
+        for i in range(depth):  # a tree of 2^depth leaves, a DAG of 3 * depth nodes
+            y = Formula("ap", name=f"y{i}")
+            f = Formula("|", (Formula("&", (f, y)), Formula("&", (y, f))))
+        return f
+
+    assert ladder(80, "a") == ladder(80, "a") and ladder(80, "a") != ladder(80, "b")
