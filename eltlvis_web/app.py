@@ -37,7 +37,7 @@ from eltlvis_web.picture import png_bytes, session_picture
 from eltlvis_web.run_view import entry_times, progress_html, speed_svg
 from eltlvis_web.scene import SceneView, lane, plan_walks, polyline, segments
 from eltlvis_web.session import PLAN_INPUTS, Session
-from eltlvis_web.team_panel import TeamControl
+from eltlvis_web.team_panel import TeamControl, colour as team_colour
 from eltlvis_web.ticker import FRAME, Ticker
 from planner.buchi import translate
 from planner.errors import PlannerError
@@ -401,7 +401,7 @@ class App:
                     self.fit(client)
             if changed & {"map", "roadmap", "selected", "mode"}:
                 self.draw_roadmap()
-            if changed & {"map", "roadmap", "sketches"}:
+            if changed & {"map", "roadmap", "sketches", "robots"}:
                 self.draw_sketches()
             if changed & {"map", "stroke"}:
                 self.draw_stroke()
@@ -556,17 +556,25 @@ class App:
         return out
 
     def draw_sketches(self) -> None:
-        """Each stroke (purple), its samples p^0 (blue dots) and its best matching path (gold band)."""
+        """Each stroke (purple, or its team robot's colour), its samples p^0 (blue dots) and its
+        best matching path (gold band)."""
         r = self.radius
+        st = self.session.state
         strokes, bmps, samples = [], [], []
-        for sk in self.session.state.sketches:
-            strokes.append(polyline(sk.points, S.LEVEL["stroke"]))
+        owned: dict[str, list[np.ndarray]] = {name: [] for name, _ in st.robots}
+        for sk in st.sketches:
+            (owned[sk.robot] if sk.robot in owned else strokes).append(polyline(sk.points, S.LEVEL["stroke"]))
             if sk.match is not None:
                 walk = self._walk_points(sk.match.nodes)
                 if len(walk) >= 2:
                     bmps.append(polyline(walk, S.LEVEL["bmp"]))
                 samples.extend(sk.match.samples)
         self.view.band("/sketch/strokes", np.concatenate(strokes) if strokes else np.zeros((0, 2, 3)), S.STROKE, r * 0.25, True)
+        for i, (name, mine) in enumerate(owned.items()):
+            self.view.band(f"/sketch/robot/{name}", np.concatenate(mine) if mine else np.zeros((0, 2, 3)),
+                           team_colour(i), r * 0.35, True)
+        self.view.clear(*(name for name in self.view.bands
+                          if name.startswith("/sketch/robot/") and name.split("/")[-1] not in owned))
         self.view.band("/bmp/paths", np.concatenate(bmps) if bmps else np.zeros((0, 2, 3)), S.BMP, r * 1.6, True)
         self.view.dots("/sketch/samples", np.array(samples, dtype=np.float32).reshape(-1, 2), S.SAMPLE, r * 0.45, S.LEVEL["samples"])
 

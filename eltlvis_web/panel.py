@@ -525,6 +525,8 @@ class Panel:
                 lines.append(f"{i + 1}. *no match:* {sk.error}")
             else:
                 lines.append(f"{i + 1}. {' → '.join(sk.match.nodes)} (CWPD {sk.match.cwpd:.2f} m)")
+            if sk.robot:
+                lines[-1] += f", for robot {sk.robot}"
         _set(self.sketch_list, content="\n".join(lines) if lines else "*No sketches yet: drag across the map.*")
         options = tuple(f"Sketch {i + 1}" for i in range(len(st.sketches))) or (NO_SKETCH,)
         if tuple(self.sketch_pick.options) != options:
@@ -603,13 +605,7 @@ class Panel:
             lines.append(f"Automaton: {plan.automaton.states} states · search: {plan.product.states:,} states")
         if plan.timing_ms:
             lines.append("Time: " + ", ".join(f"{k} {v:.1f} ms" for k, v in plan.timing_ms.items()))
-        for report in plan.sketches:
-            text = f"Sketch {report.index + 1}: **{report.status}**"
-            if report.status == "adjusted":
-                text += f" ({report.reason}; CWPD {report.cwpd_drawn:.2f} → {report.cwpd_used:.2f} m)"
-            elif report.reason:
-                text += f" ({report.reason})"
-            lines.append(text)
+        lines += [sketch_report(report) for report in plan.sketches]
         _set(self.plan_text, content="<br/>".join(lines))
         run = st.run
         for handle in (self.plot, self.time, self.run_buttons, self.progress):
@@ -622,6 +618,17 @@ class Panel:
             f"Run: {run.duration:.1f} s, {run.distance:.2f} m, collisions {run.collisions}, "
             f"reached {' → '.join(run.reached)}; LTL monitor: {run.monitor}"
         ))
+
+
+def sketch_report(report: Any) -> str:
+    """A plan's report on one sketch (:class:`planner.plan.SketchReport`) as the panel says it:
+    ``Sketch 2: **adjusted** (q2 must be avoided: G !q2; CWPD 0.10 → 0.45 m)``."""
+    text = f"Sketch {report.index + 1}: **{report.status}**"
+    if report.status == "adjusted":
+        text += f" ({report.reason}; CWPD {report.cwpd_drawn:.2f} → {report.cwpd_used:.2f} m)"
+    elif report.reason:
+        text += f" ({report.reason})"
+    return text
 
 
 STATUS_MARKS = {"met": "✔", "pending": "…", "violated": "✘"}

@@ -195,7 +195,7 @@ def _draw_plan(draw: ImageDraw.ImageDraw, roadmap: Roadmap, plan: Plan, frame: _
 
 
 def _draw_sketches(image: Image.Image, roadmap: Roadmap, sketches: Sequence[SketchPiece], frame: _Frame,
-                   node_px: float) -> None:
+                   node_px: float, colours: Sequence[RGB | None] = ()) -> None:
     layer = Image.new("RGBA", image.size, (0, 0, 0, 0))
     band = ImageDraw.Draw(layer)
     for _, match in sketches:
@@ -204,10 +204,11 @@ def _draw_sketches(image: Image.Image, roadmap: Roadmap, sketches: Sequence[Sket
                       joint="curve")
     image.alpha_composite(layer)
     draw = ImageDraw.Draw(image)
-    for stroke, _ in sketches:
+    for k, (stroke, _) in enumerate(sketches):
         points = [frame(float(p[0]), float(p[1])) for p in stroke]
+        colour = colours[k] if k < len(colours) else None
         if len(points) > 1:
-            draw.line(points, fill=STROKE, width=2 * SUPER, joint="curve")
+            draw.line(points, fill=colour or STROKE, width=(3 if colour else 2) * SUPER, joint="curve")
 
 
 def _draw_samples(draw: ImageDraw.ImageDraw, sketches: Sequence[SketchPiece], frame: _Frame) -> None:
@@ -267,6 +268,9 @@ def team_lines(team: Any, team_run: Any) -> list[str]:
                 text += f"; took a detour, cost {detour.cost.total:.2f}, repeat {_route(detour.suffix)}"
             text += f"; waited {result.waited:.0f} s, {result.verdict}"
         lines.append(text)
+        for report in plan.sketches:
+            reason = f": {report.reason}" if report.reason else ""
+            lines.append(f"{name} sketch {report.index + 1}: {report.status} by its plan{reason}")
     if team_run is not None:
         lines.append(f"robots: {team_run.robot_contacts} contact(s) between robots, {team_run.wall_contacts} "
                      f"with walls, {'finished' if team_run.finished else 'did not finish'} in {team_run.duration:.0f} s")
@@ -477,6 +481,7 @@ def draw_picture(
     team: Any = None,
     team_run: Any = None,
     breaches: Sequence[Breach] = (),
+    sketch_colours: Sequence[RGB | None] = (),
 ) -> Image.Image:
     """The picture of a session's pieces (any may be missing) as an RGB image.
 
@@ -486,6 +491,7 @@ def draw_picture(
     :class:`planner.team.TeamPlan` and ``team_run`` its :class:`robot_sim.team.TeamRun`, each
     robot drawn in its colour of :data:`TEAM`. ``breaches`` are the roadmap's nodes and edges that
     break its clearance (:func:`planner.maps.clearance.breaches`): drawn red, each with its reason.
+    ``sketch_colours`` gives a sketch given to a team robot that robot's colour (``None``: purple).
     """
     roadmap = roadmap if roadmap is not None else Roadmap()
     frame, width = _layout(occupancy_map, roadmap, spec, sketches)
@@ -497,7 +503,7 @@ def draw_picture(
         _draw_spec(area, frame, spec)
     draw = ImageDraw.Draw(area)
     _draw_roadmap_edges(draw, roadmap, frame, breaches)
-    _draw_sketches(area, roadmap, sketches, frame, node_px)
+    _draw_sketches(area, roadmap, sketches, frame, node_px, sketch_colours)
     draw = ImageDraw.Draw(area)
     if plan is not None:
         _draw_plan(draw, roadmap, plan, frame, node_px)
@@ -512,7 +518,8 @@ def draw_picture(
     caption = caption_lines(formula, plan, run, sketches) + (team_lines(team, team_run) if team is not None else [])
     legend = _legend(roadmap, sketches, spec, plan, run, breaches)
     if team is not None:
-        legend += [("arrow", TEAM[k % len(TEAM)], f"{name}: plan, start, trail") for k, name in enumerate(team.plans)]
+        legend += [("arrow", TEAM[k % len(TEAM)], f"{name}: plan, start, trail, its sketches")
+                   for k, name in enumerate(team.plans)]
     footer = _footer(width, caption, legend)
     canvas = Image.new("RGBA", (width, area.height + footer.height), PAPER + (255,))
     canvas.paste(area, (0, 0))
@@ -554,6 +561,7 @@ def session_picture(session: Any) -> Image.Image:
     The LTLvis graph is drawn when it is the specification, not when a typed formula replaces it.
     """
     st = session.state
+    robots = {name: k for k, (name, _) in enumerate(st.robots)}
     return draw_picture(
         occupancy_map=session.map,
         roadmap=st.roadmap,
@@ -565,6 +573,7 @@ def session_picture(session: Any) -> Image.Image:
         team=st.team_plan,
         team_run=st.team_run,
         breaches=session.breaches,
+        sketch_colours=[TEAM[robots[s.robot] % len(TEAM)] if s.robot in robots else None for s in st.sketches],
     )
 
 

@@ -1,11 +1,24 @@
-"""The Robots tab: place a team on the roadmap, share a mission out or give each robot a task,
-plan the team, and watch every robot drive in its colour.
+"""The Robots tab: place a team on the roadmap, share a mission out or give each robot a task
+(typed, or the LTLvis graph), give sketches to robots, plan the team, and watch every robot
+drive in its colour.
 
 Like the rest of the panel it holds no state: the team is the session's ``robots``,
-``team_mode``, ``team_tasks``, ``team_plan`` and ``team_run``
+``team_mode``, ``team_tasks``, each sketch's ``robot``, ``team_plan`` and ``team_run``
 (:mod:`eltlvis_web.session.team_mode`). Robots are drawn in the colours of the exported picture
-(:data:`eltlvis_web.picture.TEAM`): a ring on each start node, each robot's plan, and during
-**Run robots** each robot's disc and trail, played back at the panel's speed.
+(:data:`eltlvis_web.picture.TEAM`): a ring on each start node, its sketches' strokes, each
+robot's plan, and during **Run robots** each robot's disc and trail, played back at the panel's
+speed. After **Plan team** each robot lists its sketches' reports as the Plan & run tab does.
+
+>>> from eltlvis_web.session import Session
+>>> s = Session()
+>>> s.add_node(0.0, 0.0), s.add_node(1.0, 0.0)
+('q0', 'q1')
+>>> s.add_edge("q0", "q1"); s.add_robot("q0"); s.sketch([[0.0, 0.1], [1.0, 0.1]])
+'r1'
+Sketch(...)
+>>> s.assign_sketch(0, "r1"); s.set_formula("F q1"); _ = s.plan_team()
+>>> print(team_text(s).splitlines()[1])
+    - Sketch 1: **followed**
 """
 
 from __future__ import annotations
@@ -16,7 +29,7 @@ import numpy as np
 import viser
 
 from eltlvis_web import scene as S
-from eltlvis_web.panel import from_user
+from eltlvis_web.panel import from_user, sketch_report
 from eltlvis_web.picture import TEAM
 from eltlvis_web.scene import SceneView, plan_walks, polyline
 from eltlvis_web.session import Session
@@ -57,6 +70,10 @@ def team_text(session: Session) -> str:
         if run is not None and name in run.runs:
             text += f"; waited {run.runs[name].waited:.0f} s, {run.runs[name].verdict}"
         lines.append(f"- {text}")
+        if plan is not None and name in plan.plans:
+            lines += [f"    - {sketch_report(report)}" for report in plan.plans[name].sketches]
+        else:
+            lines += [f"    - Sketch {i + 1}" for i, sk in enumerate(st.sketches) if sk.robot == name]
     if plan is not None:
         exact = "exact" if plan.cost.exact else f"heuristic, ≥ {plan.cost.lower_bound:.2f}"
         lines.append(f"\nTeam cost: max {plan.cost.max:.2f}, sum {plan.cost.sum:.2f} ({exact}).")
@@ -85,6 +102,11 @@ class TeamControl:
         self.robot = gui.add_dropdown("Robot", (NONE,))
         self.task = gui.add_text("Its task", "", hint="a formula for this robot alone, e.g. G F office1")
         self.set_task = gui.add_button("Set task")
+        self.graph_task = gui.add_button("Task from the LTL graph",
+                                         hint="this robot's task is the formula of the graph built in LTL mode, as it reads now")
+        self.sketch = gui.add_dropdown("Sketch", (NONE,), hint="a sketch drawn in Sketch mode")
+        self.sketch_robot = gui.add_dropdown("For robot", (NONE,),
+                                             hint="the robot that follows this sketch when the team is planned (- for none)")
         self.plan = gui.add_button("Plan team", color="green",
                                    hint="share the tasks out so the slowest robot is as fast as it can be")
         self.rounds = gui.add_number("Rounds", 1, min=1, max=100, step=1, hint="how many times each robot drives its loop")
@@ -102,17 +124,33 @@ class TeamControl:
         self.mode.on_update(user(lambda e: act(e.client, s.set_team_mode, by_text[self.mode.value])))
         self.set_task.on_click(user(lambda e: act(e.client, s.set_robot_task, self.robot.value, self.task.value)
                                     if self.robot.value != NONE else None))
+        self.graph_task.on_click(user(lambda e: act(e.client, s.use_graph_for_robot, self.robot.value)
+                                      if self.robot.value != NONE else None))
+        self.sketch.on_update(user(lambda e: self.show_owner()))
+        self.sketch_robot.on_update(user(lambda e: act(e.client, s.assign_sketch, self.picked(),
+                                                       "" if self.sketch_robot.value == NONE else self.sketch_robot.value)
+                                         if self.picked() is not None else None))
         self.plan.on_click(user(lambda e: act(e.client, s.plan_team)))
         self.run.on_click(user(lambda e: act(e.client, s.simulate_team, int(self.rounds.value))))
 
     # ------------------------------------------------------------------ showing the state
+
+    def picked(self) -> int | None:
+        """The index of the sketch picked in the tab, or ``None``."""
+        return None if self.sketch.value == NONE else int(self.sketch.value.split()[1]) - 1
+
+    def show_owner(self) -> None:
+        """Show the picked sketch's robot in *For robot*."""
+        k, sketches = self.picked(), self.session.state.sketches
+        _set(self.sketch_robot, value=(sketches[k].robot or NONE) if k is not None and k < len(sketches) else NONE,
+             disabled=k is None)
 
     def refresh(self, changed: frozenset[str]) -> None:
         """Show what changed (``changed`` as the session's events name it)."""
         st = self.session.state
         if changed & {"robot_pick"}:
             _set(self.place, value=st.robot_pick)
-        if changed & {"robots", "team_mode", "team_tasks", "team_plan", "team_run", "roadmap", "map"}:
+        if changed & {"robots", "team_mode", "team_tasks", "team_plan", "team_run", "roadmap", "map", "sketches"}:
             _set(self.team, content=team_text(self.session))
             _set(self.mode, value=MODES[st.team_mode])
             names = tuple(name for name, _ in st.robots) or (NONE,)
@@ -122,6 +160,14 @@ class TeamControl:
             _set(self.task, value=dict(st.team_tasks).get(self.robot.value, ""), disabled=st.team_mode != "tasks")
             _set(self.set_task, disabled=st.team_mode != "tasks" or not st.robots)
             _set(self.run, disabled=st.team_plan is None)
+            _set(self.graph_task, disabled=st.team_mode != "tasks" or not st.robots)
+        if changed & {"robots", "sketches", "map"}:
+            sketches = tuple(f"Sketch {i + 1}" for i in range(len(st.sketches))) or (NONE,)
+            _set(self.sketch, options=sketches)
+            if self.sketch.value not in sketches:
+                _set(self.sketch, value=sketches[-1])
+            _set(self.sketch_robot, options=(NONE,) + tuple(name for name, _ in st.robots))
+            self.show_owner()
         if changed & {"robots", "team_plan", "roadmap", "map"}:
             self.draw_team()
         if "team_run" in changed:

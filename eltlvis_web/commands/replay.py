@@ -169,6 +169,7 @@ def summary(session: Session, files: dict[str, str], script_path: Path, saved: l
         "plan": None if plan is None else {"start": plan.start, "prefix": plan.prefix, "suffix": plan.suffix},
         "cost": None if plan is None else plan.cost.model_dump(),
         "sketches": [list(s.match.nodes) if s.match is not None else None for s in st.sketches],
+        "sketch_robots": [s.robot for s in st.sketches],
         "planned": None if run is None else list(run.planned),
         "reached": None if run is None else list(run.reached),
         "collisions": None if run is None else run.collisions,
@@ -190,7 +191,9 @@ def _team_summary(team: Any, run: Any) -> dict[str, Any] | None:
     if team is None:
         return None
     out: dict[str, Any] = {"allocation": team.allocation, "shares": team.shares, "cost": team.cost.model_dump(),
-                           "plans": {r: {"prefix": p.prefix, "suffix": p.suffix} for r, p in team.plans.items()}}
+                           "plans": {r: {"prefix": p.prefix, "suffix": p.suffix} for r, p in team.plans.items()},
+                           "sketches": {r: [[k.index, k.status, k.reason] for k in p.sketches]
+                                        for r, p in team.plans.items()}}
     if run is not None:
         out["run"] = {"robot_contacts": run.robot_contacts, "wall_contacts": run.wall_contacts,
                       "finished": run.finished, "reached": {r: list(x.reached) for r, x in run.runs.items()},

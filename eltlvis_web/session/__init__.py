@@ -200,6 +200,7 @@ class Session(MapIntents, RoadmapIntents, GestureIntents, SketchIntents, LtlInte
                     "points": [list(p) for p in s.points],
                     "nodes": list(s.match.nodes) if s.match is not None else None,
                     "error": s.error,
+                    "robot": s.robot,
                 }
                 for s in st.sketches
             ],
@@ -214,7 +215,8 @@ class Session(MapIntents, RoadmapIntents, GestureIntents, SketchIntents, LtlInte
             "run": _run_summary(st.run),
             "robots": [list(r) for r in st.robots],
             "team": (
-                st.team_plan.model_dump(mode="json", include={"allocation", "shares", "cost"})
+                st.team_plan.model_dump(mode="json", include={"allocation": True, "shares": True, "cost": True, "plans": {
+                    r: {"sketches"} for r in st.team_plan.plans}})
                 if st.team_plan is not None
                 else None
             ),

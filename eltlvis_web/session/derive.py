@@ -4,7 +4,8 @@ After an edit of the roadmap or of d_m / θ_m every sketch is matched again (a s
 longer matches is kept with the reason); the selection forgets a deleted node; while the LTLvis
 graph has no hand edit it is the default specification of the sketches (the report's Fig. 6);
 an edit of any plan input drops the plan and its robot run; robots on deleted nodes leave the
-team, and an edit of any team input drops the team's plan and run.
+team, a robot that leaves the team leaves its sketches to no robot, and an edit of any team
+input drops the team's plan and run.
 
 >>> st = derive(State(), {"formula_text": "F a"}, lambda roadmap: roadmap)
 >>> st.formula_text, st.plan
@@ -29,7 +30,7 @@ from eltlvis_web.session.state import Sketch, State
 PLAN_INPUTS = frozenset({"roadmap", "sketches", "spec", "formula_text", "distance", "angle_deg"})
 """Changing any of these makes the current plan (and its robot run) out of date."""
 
-TEAM_INPUTS = frozenset({"roadmap", "spec", "formula_text", "robots", "team_mode", "team_tasks"})
+TEAM_INPUTS = frozenset({"roadmap", "sketches", "spec", "formula_text", "robots", "team_mode", "team_tasks"})
 """Changing any of these makes the team's plan (and its run) out of date."""
 
 Graph = Roadmap | TransitionSystem
@@ -50,6 +51,11 @@ def derive(before: State, changes: dict[str, Any], graph: Callable[[Roadmap], Gr
         if ("sketches" not in changes) and st.sketches:
             matched_on = graph(st.roadmap)
             st = dataclasses.replace(st, sketches=tuple(rematch(s, matched_on, st) for s in st.sketches))
+    if st.robots is not before.robots:
+        names = {name for name, _ in st.robots}
+        if any(s.robot and s.robot not in names for s in st.sketches):
+            st = dataclasses.replace(st, sketches=tuple(s if not s.robot or s.robot in names
+                                                        else dataclasses.replace(s, robot="") for s in st.sketches))
     if st.spec_auto and st.sketches is not before.sketches:
         st = dataclasses.replace(st, spec=default_spec(st))
     if any(getattr(st, k) is not getattr(before, k) for k in PLAN_INPUTS) and "plan" not in changes:
@@ -76,8 +82,8 @@ def rematch(sketch: Sketch, graph: Graph, st: State) -> Sketch:
     try:
         match = match_sketch(graph, list(sketch.points), distance=st.distance, angle_deg=st.angle_deg)
     except PlannerError as exc:
-        return Sketch(points=sketch.points, match=None, error=str(exc))
-    return Sketch(points=sketch.points, match=match)
+        return Sketch(points=sketch.points, match=None, error=str(exc), robot=sketch.robot)
+    return Sketch(points=sketch.points, match=match, robot=sketch.robot)
 
 
 def default_spec(st: State) -> Any:

@@ -26,12 +26,15 @@ class Sketch:
 
     ``match`` is the stroke's :class:`~planner.sketch.Match` (samples p^0, path, BMP nodes, CWPD), or
     ``None`` with ``error`` saying why when the stroke no longer matches the roadmap (e.g. after
-    its nodes were deleted); such a sketch is kept but takes no part in planning.
+    its nodes were deleted); such a sketch is kept but takes no part in planning. ``robot`` is the
+    team robot the sketch is for (the Robots tab), ``""`` for none: Plan team gives each robot
+    its own sketches (docs/team.md), Plan follows every sketch.
     """
 
     points: tuple[Point, ...]
     match: Match | None = None
     error: str = ""
+    robot: str = ""
 
 
 @dataclass(frozen=True)

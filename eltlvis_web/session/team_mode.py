@@ -4,8 +4,11 @@ Mixed into :class:`~eltlvis_web.session.Session`. While :meth:`TeamIntents.arm_r
 click on a roadmap node (any mode, see :meth:`~eltlvis_web.session.gestures.GestureIntents.click`)
 puts a robot there, or takes away the robot that stands there. In ``"mission"`` mode the
 session's specification (the LTLvis graph or the typed formula) is the team mission, shared out
-by :func:`planner.team.plan_team`; in ``"tasks"`` mode each robot has its own formula. Robots are
-named ``r1``, ``r2``, … (docs/team.md).
+by :func:`planner.team.plan_team`; in ``"tasks"`` mode each robot has its own formula, typed or
+the LTLvis graph's (:meth:`TeamIntents.use_graph_for_robot`). A sketch can be given to a robot
+(:meth:`TeamIntents.assign_sketch`): Plan team has each robot follow its own sketches, and each
+robot's plan reports them numbered as the session's sketches. Robots are named ``r1``, ``r2``, …
+(docs/team.md).
 
 >>> from eltlvis_web.session import Session
 >>> s = Session()
@@ -17,14 +20,21 @@ named ``r1``, ``r2``, … (docs/team.md).
 >>> s.set_formula("G F q1 & G F q2")
 >>> s.plan_team().allocation
 {'G F q1': 'r1', 'G F q2': 'r2'}
+>>> s.sketch([[0.0, 0.1], [0.5, 0.1], [1.0, 0.0]])
+Sketch(...)
+>>> s.assign_sketch(0, "r1")
+>>> [(r.index, r.status) for r in s.plan_team().plans["r1"].sketches]
+[(0, 'followed')]
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Literal
 
-from planner.errors import SpecError
+from planner.errors import SketchError, SpecError
 from planner.ltl import parse
+from planner.ltlvis import to_formula
 from planner.team import TeamPlan, plan_team
 from robot_sim.team import TeamRun, simulate_team
 
@@ -87,19 +97,55 @@ class TeamIntents(IntentMachine):
         self._set(team_tasks=tasks + ((name, formula.strip()),) if formula.strip() else tasks)
 
     @action
+    def use_graph_for_robot(self, name: str) -> str:
+        """Robot ``name``'s own formula is the LTLvis graph's (as it reads now); returns it."""
+        st = self._state
+        if name not in dict(st.robots):
+            raise SessionError("robots", repr(name), "no such robot")
+        if st.spec is None or not st.spec.nodes:
+            raise SpecError("robot task", name, "there is no LTLvis graph yet: build one in LTL mode")
+        formula = to_formula(st.spec)
+        self._set(team_tasks=tuple(t for t in st.team_tasks if t[0] != name) + ((name, formula),))
+        return formula
+
+    @action
+    def assign_sketch(self, index: int, robot: str) -> None:
+        """Sketch number ``index`` (0-based) is for team robot ``robot`` (``""``: for none)."""
+        sketches = self._state.sketches
+        if not (isinstance(index, int) and 0 <= index < len(sketches)):
+            raise SketchError("sketch", f"number {index!r}", f"no such sketch (there are {len(sketches)})")
+        if robot and robot not in dict(self._state.robots):
+            raise SessionError("robots", repr(robot), "no such robot")
+        if sketches[index].robot != robot:
+            given = replace(sketches[index], robot=robot)
+            self._set(sketches=sketches[:index] + (given,) + sketches[index + 1 :])
+
+    @action
     def plan_team(self) -> TeamPlan:
-        """Plan the team: the mission shared out, or each robot's task (docs/team.md)."""
+        """Plan the team: the mission shared out, or each robot's task (docs/team.md), each robot
+        following the sketches given to it. A robot plan's sketch reports are numbered as the
+        session's sketches (``plans[r].sketches[k].index`` is the position in ``state.sketches``);
+        a sketch that no longer matches the roadmap takes no part."""
         st = self._state
         if not st.robots:
             raise SessionError("robots", "", "place robots first: turn on 'click nodes to place robots'")
         robots = dict(st.robots)
+        owned: dict[str, list[int]] = {}
+        for i, sk in enumerate(st.sketches):
+            if sk.robot and sk.match is not None:
+                owned.setdefault(sk.robot, []).append(i)
+        sketches = {r: [st.sketches[i].match for i in idx] for r, idx in owned.items()}
         if st.team_mode == "tasks":
-            made = plan_team(st.roadmap, robots, tasks=dict(st.team_tasks))
+            made = plan_team(st.roadmap, robots, tasks=dict(st.team_tasks), sketches=sketches)
         else:
             formula = self.formula  # type: ignore[attr-defined]
             if not formula:
                 raise SpecError("team mission", "", "there is no specification yet: build a graph or type a formula")
-            made = plan_team(st.roadmap, robots, formula=formula)
+            made = plan_team(st.roadmap, robots, formula=formula, sketches=sketches)
+        plans = {r: p.model_copy(update={"sketches": [s.model_copy(update={"index": owned[r][s.index]})
+                                                      for s in p.sketches]})
+                 for r, p in made.plans.items()}
+        made = made.model_copy(update={"plans": plans})
         self._set(team_plan=made, team_run=None)
         return made
 

@@ -30,6 +30,7 @@ from planner.ltl.parser import parse
 from planner.mission import plan_mission
 from planner.plan import Plan
 from planner.roadmap import Roadmap, check_identifier
+from planner.sketch import Match
 from planner.team.allocate import EXACT_LIMIT, allocate
 from planner.team.mission import split_mission
 from planner.team.schedule import (DEFAULT_CLEARANCE, Conflicts, Schedule, cost, element, execution, prioritised,
@@ -105,14 +106,15 @@ def plan_team(
     *,
     formula: str | Formula | None = None,
     tasks: Mapping[str, str | Formula] | None = None,
-    sketches: Mapping[str, Sequence[Stroke]] | None = None,
+    sketches: Mapping[str, Sequence[Match | Stroke]] | None = None,
     suffix_weight: float = 1.0,
     exact_limit: int = EXACT_LIMIT,
 ) -> TeamPlan:
     """Plan a team: ``robots`` maps each robot's name to its start node.
 
     Give ``formula`` (a team mission, shared out) or ``tasks`` (each robot's own formula; a robot
-    without one stays where it is). ``sketches`` maps a robot to its strokes. Raises
+    without one stays where it is). ``sketches`` maps a robot to its strokes (raw, or matched as
+    :func:`~planner.mission.plan_mission` takes them). Raises
     :class:`~planner.errors.NoPlanError` when a task no robot can do, or a robot's own task, has
     no run, and :class:`~planner.errors.PlannerError` on bad input.
     """
