@@ -19,7 +19,7 @@ from planner.maps.autoroadmap import auto_roadmap
 from planner.maps.clearance import nearest_obstacle
 from planner.plan import optimal_plan
 from planner.roadmap import Roadmap
-from robot_sim import LiveRun, Obstacle, Push, execute
+from robot_sim import BlockEdge, LiveRun, Obstacle, Push, execute
 from robot_sim.world import WALL_RADIUS, map_segments
 
 DT = 1 / 20
@@ -53,6 +53,24 @@ def test_dropped_behind_a_wall_from_every_node_it_drives_round_through_the_doorw
     assert ex.word[-1] == "q0" and ex.collisions == 0 and [c.status for c in ex.monitor] == ["met"]
     after = ex.trajectory[ex.trajectory[:, 0] > 1.0]
     assert np.min(walls.clearance(after[:, 1], after[:, 2])) >= 0.25 - walls.resolution
+
+
+def test_an_event_on_the_way_back_replans_from_where_the_robot_is_then() -> None:
+    walls, roadmap = corridor_and_room()
+    run = LiveRun(roadmap, "F q0", start="q3", occupancy_map=walls)
+    run.step(DT)
+    run.apply(Push(run.time, 3.0, 3.0))
+    for _ in range(int(3.0 / DT)):
+        run.step(DT)
+    assert run.off_roadmap
+    x, y, _ = run.pose
+    run.apply(BlockEdge(run.time, "q1", "q2"))
+    replan = run.replans[-1]
+    assert replan.reason.startswith("q1–q2 closed; back to the roadmap at ") and replan.way[0] == (x, y)
+    while run.monitor[0].status != "met" and run.time < 80:
+        run.step(DT)
+    assert run.monitor[0].status == "met" and run.collisions == 0
+    assert all({a, b} != {"q1", "q2"} for a, b in zip(run.word, run.word[1:]))  # the closed door
 
 
 def test_dropped_in_a_closed_room_it_stops_where_it_is_and_says_why() -> None:
