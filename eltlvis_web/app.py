@@ -543,8 +543,7 @@ class App:
             groups[labels.groups[key]][key.split(":", 1)[1].replace(" ", "_")] = (text, placed[key].centre)
         for group, items in groups.items():
             self.view.texts(group, items, S.LEVEL["spec"] + 0.001 if group in ("spec", "ops") else S.LEVEL["nodes"])
-        self.session.edge_labels = {tuple(key.split(":", 1)[1].split("-", 1)): placed[key].centre  # type: ignore[misc]
-                                    for key, group in labels.groups.items() if group == "ops"}
+        self.session.edge_labels = {(e.u, e.v): placed[f"op:{e.u}-{e.v}"].centre for e in (spec.edges if spec else ())}
 
     def _walk_points(self, path: Any) -> list[tuple[float, float]]:
         rm = self.session.state.roadmap

@@ -174,3 +174,15 @@ def test_the_picture_draws_breaches_red_with_their_reasons_in_red() -> None:
         assert red_in(image, box) > 50 and red_in(bare, box) == 0
         u, v = frame(*b.at)
         assert (np.abs(image[round(v) - 2:round(v) + 3, round(u) - 2:round(u) + 3] - RED).max(axis=2) <= 40).any()
+
+
+def test_a_click_on_an_operator_label_where_it_was_placed_selects_its_edge(tmp_path: Path) -> None:
+    s = example_session(ROOT / "examples" / "office-ordered-patrol.json", tmp_path)
+    s.set_mode("ltl")
+    spec = s.state.spec
+    labels = S.scene_labels(s.state.roadmap, spec, (), node_r=s.node_radius, spec_r=2 * s.node_radius, within=s.bounds)
+    placed = labels.place(fitted_px_per_m(s.bounds))
+    s.edge_labels = {(e.u, e.v): placed[f"op:{e.u}-{e.v}"].centre for e in spec.edges}  # as the binding does
+    for e in spec.edges:
+        s.click(*placed[f"op:{e.u}-{e.v}"].centre)
+        assert s.state.spec_selected == ("edge", (e.u, e.v))
