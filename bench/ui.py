@@ -22,6 +22,7 @@ spacing that sizes the discs (a k-d tree over the nodes, once per roadmap edit).
     .venv/bin/python bench/ui.py --no-browser  # the session-model and panel-view tables
     .venv/bin/python bench/ui.py --views       # the panel-view table only
     .venv/bin/python bench/ui.py --labels      # the label-placement table only
+    .venv/bin/python bench/ui.py --team        # the Robots tab's Plan team with sketches only
 
 A fourth table, **labels**: placing the map's labels apart (``eltlvis_web.labels``) on every
 bundled example in LTL mode (its LTLvis graph shown), on the lab with its clearance raised to
@@ -29,6 +30,12 @@ bundled example in LTL mode (its LTLvis graph shown), on the lab with its cleara
 of 20: the browser's labels measured and placed at the fitted zoom (CPU time of the thread and
 wall time), the same with the binding sending them to viser (every label moved, as after a
 zoom; wall time), and the exported picture's labels (CPU). One frame is 16.7 ms.
+
+A fifth table, **Plan team with sketches**: the session's ``plan_team`` intent on the office
+with three robots (c1, c7, c5), 0, 3 or 6 sketches given to them in turn, a task each (each
+robot's plan once) or a team mission of five patrols shared out (every share the allocation
+tries is planned with that robot's sketches), median ms of 3, with the shares planned and the
+sketch reports.
 """
 
 from __future__ import annotations
@@ -382,9 +389,54 @@ def labels_table(folder: Path) -> None:
         print(f"| {name} | {n:.0f} | " + " | ".join(f"{v:.1f}" for v in times) + " |", flush=True)
 
 
+TEAM_WALKS = (("c1", "c9", "c2"), ("c7", "c6", "lab"), ("c5", "c4", "meeting"), ("c2", "office2"),
+              ("c6", "c5", "storage"), ("c3", "office3"))
+"""The office sketches of the team table, given to r1, r2, r3, r1, … in turn."""
+
+
+def team_session(mode: str, sketches: int) -> Session:
+    """The office with three robots, ``sketches`` of :data:`TEAM_WALKS` given to them, and tasks
+    (``mode == "tasks"``) or a team mission."""
+    s = Session(ROOT / "maps" / "office" / "office.yaml", autosave=False)
+    for node in ("c1", "c7", "c5"):
+        s.add_robot(node)
+    rm = s.state.roadmap
+    for k, walk in enumerate(TEAM_WALKS[:sketches]):
+        points = [(rm.node(a).x + (rm.node(b).x - rm.node(a).x) * t / 6, rm.node(a).y + (rm.node(b).y - rm.node(a).y) * t / 6 + 0.1)
+                  for a, b in zip(walk, walk[1:]) for t in range(6)]
+        s.sketch([list(p) for p in points] + [[rm.node(walk[-1]).x, rm.node(walk[-1]).y + 0.1]])
+        s.assign_sketch(k, f"r{k % 3 + 1}")
+    if mode == "tasks":
+        s.set_team_mode("tasks")
+        for name, task in (("r1", "G F office2"), ("r2", "G F lab"), ("r3", "G F meeting")):
+            s.set_robot_task(name, task)
+    else:
+        s.set_formula("G F office1 & G F office2 & G F lab & G F meeting & G F office4")
+    return s
+
+
+def team_table() -> None:
+    print("\nPlan team with sketches (office, robots at c1, c7, c5), median ms of 3:\n")
+    print("| specification | sketches | Plan team (ms) | shares planned | team cost max (m) | sketch reports |")
+    print("|---|---|---|---|---|---|")
+    for mode in ("tasks", "mission"):
+        for sketches in (0, 3, 6):
+            s = team_session(mode, sketches)
+            ms = median_ms(s.plan_team, None, repeats=3)
+            team = s.plan_team()
+            reports = "; ".join(f"{robot}: " + ", ".join(f"{r.index + 1} {r.status}" for r in p.sketches)
+                                for robot, p in team.plans.items() if p.sketches) or "-"
+            name = "a task each" if mode == "tasks" else "five patrols shared out"
+            print(f"| {name} | {sketches} | {ms:.0f} | {team.planned_shares} | {team.cost.max:.1f} | {reports} |",
+                  flush=True)
+
+
 def main() -> None:
     folder = Path(tempfile.mkdtemp())
     try:
+        if "--team" in sys.argv[1:]:
+            team_table()
+            return
         if "--views" in sys.argv[1:]:
             views_table(cases(folder))
             return
