@@ -12,8 +12,9 @@ Prints markdown tables:
 3. the 22 mission patterns of ``MISSIONS`` for 1 to 5 locations (states and time);
 4. the rest of the corpus (``CORPUS``, no peer figures): totals and the slowest formula;
 5. long flat chains of distinct propositions (``p0 & … & p999``, ``|``, and the ``F`` / ``G F``
-   variants) of 100, 1,000 and 5,000 parts: CPU time of one cold translation under a deadline of
-   ``--deadline`` seconds, and its outcome (states, or the budget that stopped it).
+   variants) of 100, 1,000 and 5,000 parts, and chains of 100 and 300 parts that all share a
+   proposition: CPU time of one cold translation under a deadline of ``--deadline`` seconds,
+   and its outcome (states, or the budget that stopped it).
 
 Times are CPU time (``time.process_time``) of ``translate`` in-process with cold caches, best of
 ``--repeat`` runs (one run for the chains).
@@ -38,6 +39,9 @@ from planner.buchi.translate import clear_caches, translate, translate_tgba  # n
 CHAIN_SIZES = (100, 1000, 5000)
 CHAINS = (("p{}", "&"), ("p{}", "|"), ("F p{}", "&"), ("F p{}", "|"), ("G F p{}", "&"), ("G F p{}", "|"))
 """The long chains: a part pattern over ``p0``, ``p1``, … and the operator that joins them."""
+SHARED_SIZES = (100, 300)
+SHARED = (("(a | p{})", "&"), ("(a & p{})", "|"))
+"""Chains whose parts all share ``a``: every part is compared with every other (quadratic)."""
 
 
 def timed(formula: str, repeat: int):
@@ -107,13 +111,13 @@ def corpus_summary(repeat: int) -> None:
           f"slowest: {slowest[1]} ({slowest[0]:.0f} ms)")
 
 
-def chain_table(deadline: float) -> None:
+def chain_table(deadline: float, chains: tuple, sizes: tuple) -> None:
     print()
-    print("| chain | " + " | ".join(f"n={n:,}" for n in CHAIN_SIZES) + " |")
-    print("|---|" + "---:|" * len(CHAIN_SIZES))
-    for part, op in CHAINS:
+    print("| chain | " + " | ".join(f"n={n:,}" for n in sizes) + " |")
+    print("|---|" + "---:|" * len(sizes))
+    for part, op in chains:
         cells = []
-        for n in CHAIN_SIZES:
+        for n in sizes:
             formula = f" {op} ".join(part.format(i) for i in range(n))
             clear_caches()
             start = time.process_time()
@@ -137,7 +141,8 @@ def main() -> None:
         reference_tables(args.repeat)
         mission_table(args.repeat)
         corpus_summary(args.repeat)
-    chain_table(args.deadline)
+    chain_table(args.deadline, CHAINS, CHAIN_SIZES)
+    chain_table(args.deadline, SHARED, SHARED_SIZES)
 
 
 if __name__ == "__main__":

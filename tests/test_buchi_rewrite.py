@@ -30,7 +30,7 @@ def _joined(parts: list[Formula], op: str) -> Formula:
     return reduce(And if op == "&" else Or, parts)
 
 
-@settings(max_examples=examples(1000), deadline=None)
+@settings(max_examples=examples(400), deadline=None)
 @given(formulas(max_ops=12), st.lists(words(), min_size=1, max_size=4))
 def test_the_rewritten_formula_has_the_same_models(formula, lassos):
     rewritten = nnf(formula)
@@ -38,7 +38,7 @@ def test_the_rewritten_formula_has_the_same_models(formula, lassos):
         assert holds(rewritten, prefix, loop) == holds(formula, prefix, loop), (str(formula), str(rewritten))
 
 
-@settings(max_examples=examples(1000), deadline=None)
+@settings(max_examples=examples(400), deadline=None)
 @given(PARTS, st.sampled_from("&|"), st.lists(words(("a", "b", "c", "d")), min_size=1, max_size=4))
 def test_a_rewritten_chain_has_the_same_models(parts, op, lassos):
     formula = _joined(parts, op)

@@ -155,8 +155,7 @@ def chain(parts: Iterable[Formula], op: str) -> Formula:
     steps = 0
     while todo:
         steps += 1
-        if steps % 256 == 0:
-            check("rewrite")  # a long chain: the deadline and Cancel hold here too
+        check("rewrite")  # a long chain: the deadline and Cancel hold here too (well under 1 µs)
         q = todo.pop()
         if q == absorbing:
             return absorbing
