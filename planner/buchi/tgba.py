@@ -124,11 +124,8 @@ class _Builder:
         by_name = sorted(state, key=key)
         for f in sorted(by_name, key=lambda f: -len(self.delta(f))):
             factor = self.delta(f)
-            support = _support(factor)
-            disjoint = disjoint and not (
-                used[0] & support[0] or used[1] & support[1] or used[2] & support[2]
-            )
-            used = (used[0] | support[0], used[1] | support[1], used[2] | support[2])
+            shared, used = _grown(used, factor)
+            disjoint = disjoint and not shared
             terms = self.product(terms, factor)
             if not disjoint and len(terms) > PRUNE_AT:
                 terms = tuple(_undominated(list(terms)))
@@ -195,11 +192,8 @@ class _Builder:
             used, disjoint = (0, frozenset(), 0), True
             for part in operands(f, "&"):
                 factor = self.delta(part)
-                support = _support(factor)
-                disjoint = disjoint and not (
-                    used[0] & support[0] or used[1] & support[1] or used[2] & support[2]
-                )
-                used = (used[0] | support[0], used[1] | support[1], used[2] | support[2])
+                shared, used = _grown(used, factor)
+                disjoint = disjoint and not shared
                 terms = self.product(terms, factor)
                 # factors that share nothing leave no dominated term (see expand)
                 terms = tuple(_ordered(terms) if disjoint else _undominated(list(terms)))
@@ -313,6 +307,16 @@ def _support(terms: tuple[Term, ...]) -> tuple[int, frozenset[Formula], int]:
         nxt |= x
         prom |= m
     return props, nxt, prom
+
+
+def _grown(
+    used: tuple[int, frozenset[Formula], int], factor: tuple[Term, ...]
+) -> tuple[bool, tuple[int, frozenset[Formula], int]]:
+    """Whether the terms of ``factor`` share a proposition, next obligation or eventuality with
+    ``used`` (what the factors before it mention, :func:`_support`), and ``used`` with them."""
+    support = _support(factor)
+    shared = bool(used[0] & support[0] or used[1] & support[1] or used[2] & support[2])
+    return shared, (used[0] | support[0], used[1] | support[1], used[2] | support[2])
 
 
 def _undominated(terms: list[Term]) -> list[Term]:

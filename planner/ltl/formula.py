@@ -18,7 +18,7 @@ True
 
 from __future__ import annotations
 
-from typing import Iterator
+from typing import Callable, Iterator, Sequence
 
 CONSTANTS = ("true", "false")
 UNARY = ("!", "X", "F", "G")
@@ -26,6 +26,10 @@ BOOLEAN_BINARY = ("&", "|", "->", "<->")
 TEMPORAL_BINARY = ("U", "R", "W", "M")
 BINARY = BOOLEAN_BINARY + TEMPORAL_BINARY
 OPERATORS = ("ap",) + CONSTANTS + UNARY + BINARY
+
+
+LONG_WALK = 4096
+"""Pairs of nodes an equality test expands before it remembers the pairs it has expanded."""
 
 
 class Formula:
@@ -61,19 +65,26 @@ class Formula:
             return False
         if self.op != other.op or self.name != other.name:
             return False
-        # compared without recursion, so on any depth, and each pair of shared sub-trees once,
-        # so in time linear in the DAG (p0 <-> … <-> p15 in NNF is a tree of 2^16 leaves)
+        # compared without recursion, so on any depth; past LONG_WALK pairs each pair of shared
+        # sub-trees is expanded once, so the walk is linear in the DAG (p0 <-> … <-> p15 in NNF
+        # is a tree of 2^16 leaves and a DAG of a few hundred nodes)
         pairs = list(zip(self.args, other.args))
         seen: set[tuple[int, int]] = set()
+        steps = 0
         while pairs:
             a, b = pairs.pop()
             if a is b:
                 continue
             if a._hash != b._hash or a.op != b.op or a.name != b.name:
                 return False
-            if a.args and (id(a), id(b)) not in seen:
+            if not a.args:
+                continue
+            steps += 1
+            if steps > LONG_WALK:
+                if (id(a), id(b)) in seen:
+                    continue
                 seen.add((id(a), id(b)))
-                pairs.extend(zip(a.args, b.args))
+            pairs.extend(zip(a.args, b.args))
         return True
 
     def __reduce__(self) -> tuple:
@@ -115,26 +126,37 @@ class Formula:
         >>> [str(g) for g in And(Prop("a"), Next(Prop("a"))).unique_subformulas()]
         ['a', 'X a', 'a & X a']
         """
-        done: set[Formula] = set()
-        order: list[Formula] = []
-        stack = [self]
-        while stack:
-            node = stack[-1]
-            if node in done:
-                stack.pop()
-                continue
-            pending = [arg for arg in reversed(node.args) if arg not in done]
-            if pending:
-                stack.extend(pending)
-                continue
-            stack.pop()
-            done.add(node)
-            order.append(node)
-        return order
+        return postorder(self, lambda node: node.args)
 
     def props(self) -> frozenset[str]:
         """The names of the atomic propositions that occur in the formula."""
         return frozenset(f.name for f in self.unique_subformulas() if f.op == "ap")
+
+
+def postorder(root: Formula, children: Callable[[Formula], Sequence[Formula]]) -> list[Formula]:
+    """Each distinct node reached from ``root`` through ``children`` once, children before
+    parents, without recursion (:meth:`Formula.unique_subformulas` follows ``args``; the printer
+    follows a chain's operands).
+
+    >>> [str(g) for g in postorder(Next(Prop("a")), lambda node: node.args)]
+    ['a', 'X a']
+    """
+    done: set[Formula] = set()
+    order: list[Formula] = []
+    stack = [root]
+    while stack:
+        node = stack[-1]
+        if node in done:
+            stack.pop()
+            continue
+        pending = [child for child in reversed(children(node)) if child not in done]
+        if pending:
+            stack.extend(pending)
+            continue
+        stack.pop()
+        done.add(node)
+        order.append(node)
+    return order
 
 
 def operands(f: Formula, op: str) -> list[Formula]:

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from typing import Callable
 
-from planner.ltl.formula import Formula
+from planner.ltl.formula import Formula, postorder
 from planner.ltl.parser import PRECEDENCE, RIGHT_ASSOCIATIVE
 
 ATOM_LEVEL = 7
@@ -41,19 +41,8 @@ def _bottom_up(f: Formula, show: Callable[[Formula, list[str]], str]) -> str:
     A left-nested chain of ``&`` or ``|`` (``a1 & … & a1000``) is one node whose children are
     its operands (:func:`_children`), so its text is joined once, not rebuilt at each link."""
     done: dict[Formula, str] = {}
-    stack = [f]
-    while stack:
-        node = stack[-1]
-        if node in done:
-            stack.pop()
-            continue
-        children = _children(node)
-        pending = [child for child in reversed(children) if child not in done]
-        if pending:
-            stack.extend(pending)
-            continue
-        stack.pop()
-        done[node] = show(node, [done[child] for child in children])
+    for node in postorder(f, _children):
+        done[node] = show(node, [done[child] for child in _children(node)])
     return done[f]
 
 
