@@ -9,7 +9,8 @@ whole planning call in wall-clock ms and, in brackets, CPU ms (best of ``--repea
 product objective of the previous planner (a cheapest product lasso, knot anywhere on its
 loop; Smith et al. with that one change), ``classic`` (Smith et al.: knot at an accepting
 product state; LOMAP's and P_MAS_TG's), ``exact`` (``optimal_plan``'s default, the minimum over
-all robot lassos). Then the lab experiments and 300×300 with 3 regions (exact only, once).
+all robot lassos). Then formulas with ``X`` on the grids with 3 regions (classic and exact), the
+lab experiments and 300×300 with 3 regions (exact only, once).
 
 Run: ``.venv/bin/python bench/plan.py [--sizes 10 30 100] [--regions 3 5 8 10] [--repeat 3]``;
 prints Markdown tables.
@@ -31,6 +32,8 @@ from planner.ts import TransitionSystem
 
 ROOT = Path(__file__).resolve().parent.parent
 NAMES = "abcdefghij"
+X_CASES = ["F c & G (a -> X !a)", "G (a -> X !b) & G F a", "F (a & X X !a)", "G (a -> X X !a) & F c"]
+"""Formulas with ``X`` (no unlabelled node is neutral; docs/design/exact-lasso.md § Limits)."""
 LAB_CASES = {"lab experiment 1": "(q0 -> X q1) & (q0 & F q2)", "lab experiment 2": "q0 & G F (q1 & F q2)"}
 
 
@@ -108,6 +111,17 @@ def main() -> None:
             t = plan.timing_ms
             print(f"| {n}×{n} | {regions} | {' | '.join(cells)} | {t['translate']:.1f} / {t['product']:.1f} / "
                   f"{t['search']:.1f} | {plan.product.states:,} |", flush=True)
+    print()
+    print("| grid | formula with X | classic ms (CPU) | classic cost | exact ms (CPU) | exact cost | exact search states |")
+    print("|---|---|---:|---:|---:|---:|---:|")
+    for n in args.sizes:
+        roadmap = grid(n, 3)
+        for formula in X_CASES:
+            cells = []
+            for name in ("classic", "exact"):
+                ms, plan = best_of(args.repeat, PLANNERS[name], roadmap, formula)
+                cells.append(f"{ms} | {plan.cost.total:g}")
+            print(f"| {n}×{n} | `{formula}` | {' | '.join(cells)} | {plan.product.states:,} |", flush=True)
     print()
     print("| case | objective | ms (CPU) | cost | plan |")
     print("|---|---|---:|---:|---|")

@@ -41,6 +41,7 @@ from __future__ import annotations
 import heapq
 import math
 import time
+from collections import Counter
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -100,52 +101,69 @@ class _Budget:
 
 class _Keys:
     """The key-node graph: key nodes, cheapest corridors between them, and corridor distances
-    from the key nodes that touch a corridor."""
+    from the key nodes that touch a corridor, per *layer*: a walk from a key node is in layer
+    L at a corridor node or key node when it has passed L + 1 corridor nodes so far (that node
+    included if it is a corridor node), the last layer counting all further ones too."""
 
-    def __init__(self, ts: TransitionSystem, gen: list[int], dead: list[bool], forced: set[int]) -> None:
+    def __init__(self, ts: TransitionSystem, gen: list[int], dead: list[bool], forced: set[int],
+                 corridor: int, layers: int) -> None:
         n = ts.num_states
-        neutral = [gen[q] == 0 and not dead[q] and q not in forced for q in range(n)]
+        neutral = [gen[q] == corridor and not dead[q] and q not in forced for q in range(n)]
         neutral[ts.init] = False
         self.keys = [q for q in range(n) if not dead[q] and not neutral[q]]
         self.index = {q: i for i, q in enumerate(self.keys)}
         self.corridor = np.array([q for q in range(n) if neutral[q]], dtype=np.int64)
+        self.layers = layers
         src_all = np.repeat(np.arange(n), np.diff(ts.indptr))
         alive = ~np.array(dead)
         keep = alive[src_all] & alive[ts.indices]
         src, dst, w = src_all[keep], ts.indices[keep].astype(np.int64), ts.weights[keep]
         is_key = ~np.array(neutral) & alive
+        neutral_a = np.array(neutral)
         key_of = np.full(n, -1)
         key_of[self.keys] = np.arange(len(self.keys))
-        split_src = np.where(is_key[src], n + key_of[src], src)
-        self.split = (n + len(self.keys), split_src, dst, w)
-        neutral_a = np.array(neutral)
-        touching = np.unique(key_of[src[is_key[src] & neutral_a[dst]]]).tolist()
+        direct = is_key[src] & is_key[dst]
+        enter = is_key[src] & neutral_a[dst]
+        inner = neutral_a[src] & neutral_a[dst]
+        leave = neutral_a[src] & is_key[dst]
+        top = layers - 1
+        parts = [(layers * n + key_of[src[enter]], dst[enter], w[enter])]
+        for layer in range(layers):
+            parts.append((layer * n + src[inner], min(layer + 1, top) * n + dst[inner], w[inner]))
+            parts.append((layer * n + src[leave], layer * n + dst[leave], w[leave]))
+            if layer < top:  # a wait at a corridor node reads its letter once more, for free
+                parts.append((layer * n + self.corridor, (layer + 1) * n + self.corridor, np.zeros(len(self.corridor))))
+        self.split = (layers * n + len(self.keys), *(np.concatenate(c) for c in zip(*parts)))
+        """Node q in layer L is L·n + q, key k's source layers·n + k; no key–key edges, so its
+        distances from a key's source go through corridor nodes only."""
+        touching = np.unique(key_of[src[enter]]).tolist()
         self.sources = touching
         self.row = {k: i for i, k in enumerate(touching)}
-        self.adj: list[dict[int, float]] = [{} for _ in self.keys]
-        direct = is_key[src] & is_key[dst]
+        self.direct: list[dict[int, float]] = [{} for _ in self.keys]
+        """Per key: the cheapest roadmap edge to each other key."""
         for u, v, c in zip(key_of[src[direct]].tolist(), key_of[dst[direct]].tolist(), w[direct].tolist()):
-            if c < self.adj[u].get(v, math.inf):
-                self.adj[u][v] = c
+            if c < self.direct[u].get(v, math.inf):
+                self.direct[u][v] = c
+        self.through: list[list[dict[int, float]]] = [[{} for _ in range(layers)] for _ in self.keys]
+        """Per key and layer: the cheapest walk through corridor nodes to each key (itself too)."""
         if touching:
-            self.dist, self.pred = dijkstra(csr(*self.split), indices=[n + k for k in touching], return_predecessors=True)
+            self.dist, self.pred = dijkstra(csr(*self.split), indices=[layers * n + k for k in touching],
+                                            return_predecessors=True)
             keys = np.array(self.keys)
-            for k, row in zip(touching, self.dist[:, keys].tolist()):
-                for j, c in enumerate(row):
-                    if j != k and c < self.adj[k].get(j, math.inf):
-                        self.adj[k][j] = c
+            for k, row in zip(touching, self.dist.tolist()):
+                for layer in range(layers):
+                    self.through[k][layer] = {j: row[layer * n + q] for j, q in enumerate(keys.tolist())
+                                              if math.isfinite(row[layer * n + q])}
         else:
-            self.dist = np.zeros((0, n + len(self.keys)))
+            self.dist = np.zeros((0, layers * n + len(self.keys)))
         self.n = n
         self.ts = ts
         self.neutral = neutral
-        inner = neutral_a[src] & neutral_a[dst]
         position = np.full(n, -1)
         position[self.corridor] = np.arange(len(self.corridor))
         count, part = connected_components(
             csr(len(self.corridor), position[src[inner]], position[dst[inner]], w[inner]), directed=False)
-        edge = is_key[src] & neutral_a[dst]
-        pairs = sorted(set(zip(part[position[dst[edge]]].tolist(), key_of[src[edge]].tolist())))
+        pairs = sorted(set(zip(part[position[dst[enter]]].tolist(), key_of[src[enter]].tolist())))
         touching_of: dict[int, list[int]] = {}
         for c, k in pairs:
             touching_of.setdefault(c, []).append(k)
@@ -154,29 +172,32 @@ class _Keys:
         self.regions = [(members[bounds[c]:bounds[c + 1]], touching_of[c]) for c in sorted(touching_of)]
         """Per connected corridor region: its positions in ``corridor`` and the key nodes touching it."""
 
-    def path(self, k: int, q: int) -> list[int]:
-        """A cheapest corridor walk from key ``k`` to node ``q`` (a key node or a corridor
-        node), both ends included; ties: read backwards, the lowest node first."""
-        if k not in self.row or not math.isfinite(self.dist[self.row[k], q]):
-            return [self.keys[k], q]
-        dist, pred, origin, ts = self.dist[self.row[k]], self.pred[self.row[k]], self.keys[k], self.ts
-        walk = [q]
-        while walk[-1] < self.n:
-            here = walk[-1]
-            back = None
-            for p, c in zip(ts.neighbors(here).tolist(), ts.neighbor_weights(here).tolist()):
-                node = self.n + k if p == origin else p
-                if (p == origin or self.neutral[p]) and dist[node] < dist[here] and \
-                        dist[node] + c <= dist[here] + TIE * max(1.0, dist[here]):
-                    back = node if back is None else back
-            walk.append(back if back is not None else int(pred[here]))
-        return [origin] + walk[::-1][1:]
+    def to(self, k: int, layer: int) -> np.ndarray:
+        """Corridor distances from key ``k`` in ``layer``, one per node of ``corridor``."""
+        return self.dist[self.row[k], layer * self.n + self.corridor]
 
-    def segment(self, i: int, j: int) -> list[int]:
-        """The TS nodes of the move key i → key j, without j (a wait when i == j)."""
-        if i == j:
-            return [self.keys[i]]
-        return self.path(i, self.keys[j])[:-1]
+    def path(self, k: int, q: int, layer: int) -> list[int]:
+        """A cheapest corridor walk from key ``k`` to node ``q`` (a key node or a corridor
+        node) arriving in ``layer``, both ends included; ties: read backwards, the lowest node first."""
+        n, top = self.n, self.layers - 1
+        dist, pred, origin, ts = self.dist[self.row[k]], self.pred[self.row[k]], self.keys[k], self.ts
+        walk = [layer * n + q]
+        while walk[-1] < self.layers * n:
+            layer, here = divmod(walk[-1], n)
+            at = dist[walk[-1]]
+            back = None
+            steps = [((layer - 1) * n + here, 0.0)] if self.neutral[here] and layer > 0 else []
+            for p, c in zip(ts.neighbors(here).tolist(), ts.neighbor_weights(here).tolist()):
+                if self.neutral[p]:
+                    froms = [layer] if not self.neutral[here] else [layer - 1] * (layer > 0) + [top] * (layer == top)
+                    steps += [(f * n + p, c) for f in froms]
+                elif p == origin and self.neutral[here] and layer == 0:
+                    steps.append((self.layers * n + k, c))
+            for node, c in steps:
+                if back is None and (dist[node] < at or c == 0.0) and dist[node] + c <= at + TIE * max(1.0, at):
+                    back = node
+            walk.append(back if back is not None else int(pred[walk[-1]]))
+        return [origin] + [node % n for node in walk[::-1][1:]]
 
 
 def _below(value: float, best: float) -> bool:
@@ -191,7 +212,8 @@ def _limit(best: float) -> float:
 
 def _roots(laps: Laps, collectors: list[tuple[int, int]]) -> list[int]:
     """Key indices that every accepting loop passes one of. ``collectors`` are the moves a loop
-    reads, as (key index, relation): each key node's label, and each shortcut from its source.
+    reads, as (key index, relation): each move from a key node (its label, then the corridor
+    nodes or the shortcut's walk it takes).
     Per accepting component: the keys whose moves collect its rarest relevant mark, or, when it
     has none, every key whose moves have an edge inside it."""
     comps: dict[int, list[int]] = {}
@@ -222,9 +244,33 @@ def _roots(laps: Laps, collectors: list[tuple[int, int]]) -> list[int]:
     return sorted(roots)
 
 
-MOVE, KNOT = -1, -2
-"""Kinds of search moves besides shortcut indices: a roadmap move (or wait), a jump to the knot
-on a corridor."""
+MOVE, KNOT, CORRIDOR = -1, -2, -3
+"""Kinds of search moves besides shortcut indices: a roadmap edge between key nodes (or a wait),
+a jump to the knot on a corridor; ``CORRIDOR - L``: a walk through corridor nodes between key
+nodes that arrives in layer L (:class:`_Keys`)."""
+
+
+def corridor_relation(laps: Laps, relations: Sequence[int], most: int = 4) -> tuple[int, int]:
+    """The relation E of the corridor nodes and its index p: the most frequent of ``relations``
+    (the lap relations of the labels of the nodes that may be corridor nodes) whose powers
+    settle, E^p = E^(p+1) for the least p ≤ ``most`` (E^0 the identity), so that a walk
+    through p or more corridor nodes reads E^p; the identity (p = 0) when none settles.
+
+    >>> from planner.ltl.parser import parse
+    >>> laps = Laps(parse("G (a -> X !a)"))
+    >>> blank, a = laps.step(laps.letter(())), laps.step(laps.letter({"a"}))
+    >>> corridor_relation(laps, [a, blank, blank]) == (blank, 2), corridor_relation(laps, []) == (0, 0)
+    (True, True)
+    """
+    counts = Counter(relations)
+    for relation, _ in sorted(counts.items(), key=lambda item: (-item[1], item[0])):
+        power = 0
+        for index in range(most + 1):
+            following = laps.then(power, relation)
+            if following == power:
+                return relation, index
+            power = following
+    return 0, 0
 
 
 def cheapest_run(
@@ -249,15 +295,32 @@ def cheapest_run(
         return None
     usable = [k for k, cut in enumerate(shortcuts)
               if len(cut.walk) > 1 and not dead[cut.walk[-1]] and any(laps.relations[cut.relation])]
-    g = _Keys(ts, gen, dead, {q for k in usable for q in (shortcuts[k].walk[0], shortcuts[k].walk[-1])})
+    forced = {q for k in usable for q in (shortcuts[k].walk[0], shortcuts[k].walk[-1])}
+    E, p = corridor_relation(laps, [gen[q] for q in range(ts.num_states) if not dead[q] and q not in forced and q != ts.init])
+    g = _Keys(ts, gen, dead, forced, E, p + 1)
+    power = [0]
+    for _ in range(p):
+        power.append(laps.then(power[-1], E))
+    """E^0 … E^p; a walk through k corridor nodes reads power[min(k, p)]."""
+    psucc = [laps.successors(rel) for rel in power]
     keys, K = g.keys, len(g.keys)
     kgen = [gen[q] for q in keys]
     ksucc = [laps.successors(e) for e in kgen]
-    adj = [sorted(a.items()) for a in g.adj]
+    kthrough = [[laps.then(rel, e) for e in power] for rel in kgen]
+    """Per key and k: the relation of its label, then k corridor nodes."""
     start = g.index[ts.init]
-    moves: list[list[tuple[int, float, int, int]]] = [
-        [(j, c, kgen[i], MOVE) for j, c in [(i, 0.0), *adj[i]]] for i in range(K)]
-    """Per key: (key, cost, relation read, kind) of each move, the wait first."""
+    moves: list[list[tuple[int, float, int, int]]] = []
+    """Per key: (key, cost, relation read, kind) of each move, the wait first; of the moves
+    to one key with one relation only the cheapest."""
+    for i in range(K):
+        cheapest: dict[tuple[int, int], tuple[float, int]] = {(i, kgen[i]): (0.0, MOVE)}
+        walks = [(j, c, kgen[i], MOVE) for j, c in sorted(g.direct[i].items())]
+        for layer, ends in enumerate(g.through[i]):
+            walks += [(j, c, kthrough[i][min(layer + 1, p)], CORRIDOR - layer) for j, c in sorted(ends.items())]
+        for j, c, rel, kind in walks:
+            if c < cheapest.get((j, rel), (math.inf,))[0] and any(laps.relations[rel]):
+                cheapest[(j, rel)] = (c, kind)
+        moves.append([(j, c, rel, kind) for (j, rel), (c, kind) in cheapest.items()])
     for k in usable:
         cut = shortcuts[k]
         moves[g.index[cut.walk[0]]].append((g.index[cut.walk[-1]], cut.cost, cut.relation, k))
@@ -289,26 +352,42 @@ def cheapest_run(
             if math.isfinite(d0[i, s]):
                 for t in ksucc[i][s]:
                     pre[i, t] = min(pre[i, t], d0[i, s])
-    corr = g.corridor
+    corr, layers = g.corridor, p + 1
     best, found = math.inf, None
-    d0n = np.zeros((size, 0))
-    knots: list[list[tuple[int, int, float]]] = [[] for _ in range(K)]
+    d0n = np.zeros((layers, size, 0))
+    knots: list[list[tuple[int, int, int, int, float, tuple[int, int, int]]]] = [[] for _ in range(K)]
+    """Per key y: (z, a, b, t, cost, layers) of each knot on a corridor walk y → z: it reads y's
+    label and power[a], and its state at z follows power[b] from t (the state after the label
+    of the prefix's last key node); ``layers`` are those of the walks y → knot, z → knot and the
+    prefix's at the knot."""
     if len(src_rows) and len(corr):
-        d0n = np.full((size, len(corr)), np.inf)
+        d0n = np.full((layers, size, len(corr)), np.inf)
+        """d0n[L, t, x]: the cheapest prefix to corridor node x, in layer L after its last key node
+        (so with L corridor nodes before x and state power[L] of t at x)."""
         for where, touching in g.regions:
-            rows = [g.row[k] for k in touching]
-            dc = g.dist[rows][:, corr[where]]  # (touching keys, corridor nodes of the region)
-            d0n[:, where] = np.min(pre[touching][:, :, None] + dc[:, None, :], axis=0)
+            dc = np.stack([np.stack([g.to(k, layer)[where] for k in touching]) for layer in range(layers)])
+            for layer in range(layers):
+                d0n[layer][:, where] = np.min(pre[touching][:, :, None] + dc[layer][:, None, :], axis=0)
             for a, y in enumerate(touching):
-                low = ((lam * (dc[a][None, :] + dc))[:, None, :] + d0n[None, :, where]).min(axis=2)
-                knots[y] += [(z, s0, float(low[b, s0])) for b, z in enumerate(touching)
-                             for s0 in range(size) if math.isfinite(low[b, s0])]
-        wait = laps.valid(0)
-        for s0 in range(size):
-            if wait >> s0 & 1 and np.isfinite(d0n[s0]).any():
-                x = int(np.argmin(d0n[s0]))
-                if _below(float(d0n[s0, x]), best):
-                    best, found = float(d0n[s0, x]), ("wait", int(corr[x]), s0)
+                cheapest: dict[tuple[int, int, int, int], tuple[float, tuple[int, int, int]]] = {}
+                for ly in range(layers):
+                    for lz in range(layers):
+                        loop = lam * (dc[ly][a][None, :] + dc[lz])  # (touching keys z, corridor nodes)
+                        for lw in range(layers):
+                            low = (loop[:, None, :] + d0n[lw][None, :, where]).min(axis=2)
+                            rel, st = min(ly + lz + 1, p), min(lw + lz + 1, p)
+                            for b, t in zip(*np.nonzero(np.isfinite(low))):
+                                key, c = (touching[b], rel, st, int(t)), float(low[b, t])
+                                if c < cheapest.get(key, (math.inf,))[0]:
+                                    cheapest[key] = (c, (ly, lz, lw))
+                knots[y] += [(*key, c, at) for key, (c, at) in sorted(cheapest.items())]
+        wait = laps.valid(E)
+        for layer in range(layers):
+            for t in range(size):
+                if any(wait >> u & 1 for u in psucc[min(layer, p)][t]) and np.isfinite(d0n[layer, t]).any():
+                    x = int(np.argmin(d0n[layer, t]))
+                    if _below(float(d0n[layer, t, x]), best):
+                        best, found = float(d0n[layer, t, x]), ("wait", int(corr[x]), t, layer)
 
     for i in range(K):
         stay = laps.valid(kgen[i])
@@ -321,7 +400,7 @@ def cheapest_run(
     def lower(i: int) -> float:
         return min(1.0, lam) * float(d0[i].min())
 
-    collectors = [(i, kgen[i]) for i in range(K)] + [(i, rel) for i in range(K) for _, _, rel, kind in moves[i] if kind >= 0]
+    collectors = [(i, rel) for i in range(K) for _, _, rel, _ in moves[i]]
     roots = [i for i in _roots(laps, collectors) if math.isfinite(d0[i].min())]
     roots.sort(key=lambda i: (lower(i), i))
     steps = [[(j, lam * c, rel, kind) for j, c, rel, kind in out] for out in moves]
@@ -349,16 +428,16 @@ def cheapest_run(
             budget.settle()
             if len(state) == 2:
                 i, e = state
-                out = [((j, then(e, rel)), d + c, kind) for j, c, rel, kind in steps[i]]
-                out += [((i, e, s0), d + c, MOVE) for s0, c in jumps[i]]
-                if knots[i]:
-                    e2 = then(e, kgen[i])
-                    closes = valid(e2)
-                    for z, s0, c in knots[i]:
-                        nd = d + c
-                        if z == r and closes >> s0 & 1 and nd < limit:
-                            best, closing, limit = nd, (state, (z, e2, s0), KNOT), _limit(nd)
-                        out.append(((z, e2, s0), nd, KNOT))
+                out = [((j, then(e, rel)), d + c, kind, -1) for j, c, rel, kind in steps[i]]
+                out += [((i, e, s0), d + c, MOVE, -1) for s0, c in jumps[i]]
+                for z, a, b, t, c, at in knots[i]:
+                    e2 = then(e, kthrough[i][a])
+                    closes = valid(e2) if z == r else 0
+                    nd = d + c
+                    for u in psucc[b][t]:
+                        if closes >> u & 1 and nd < limit:
+                            best, closing, limit = nd, (state, (z, e2, u), KNOT, (t, *at)), _limit(nd)
+                        out.append(((z, e2, u), nd, KNOT, (t, *at)))
             else:
                 i, e, s = state
                 out = []
@@ -368,13 +447,13 @@ def cheapest_run(
                     for t in succ[s]:
                         nd = d + c
                         if closes >> t & 1 and nd < limit:
-                            best, closing, limit = nd, (state, (j, e2, t), kind), _limit(nd)
-                        out.append(((j, e2, t), nd, kind))
+                            best, closing, limit = nd, (state, (j, e2, t), kind, -1), _limit(nd)
+                        out.append(((j, e2, t), nd, kind, -1))
             budget.relaxed += len(out)
-            for nxt, nd, kind in out:
+            for nxt, nd, kind, s0 in out:
                 if nd < dist.get(nxt, math.inf):
                     dist[nxt] = nd
-                    pred[nxt] = (state, kind)
+                    pred[nxt] = (state, kind, s0)
                     count += 1
                     push(heap2, (nd + (ahead if len(nxt) == 2 else home)[nxt[0]], count, nd, nxt))
         if closing is not None:
@@ -417,7 +496,9 @@ class _Parts:
 
     def move(self, a: int, b: int, kind: int) -> list[int]:
         """The TS nodes of a move from key a to key b, without b's."""
-        return list(self.shortcuts[kind].walk[:-1]) if kind >= 0 else self.g.segment(a, b)
+        if kind >= 0:
+            return list(self.shortcuts[kind].walk[:-1])
+        return self.g.path(a, self.g.keys[b], CORRIDOR - kind)[:-1] if kind <= CORRIDOR else [self.g.keys[a]]
 
     def to_key(self, i: int, s: int) -> tuple[list[int], list[tuple[int, bool, int]]]:
         """The prefix to key i with state s, without i, and the shortcuts it takes."""
@@ -433,19 +514,21 @@ class _Parts:
             nodes += self.move(a, b, kind)
         return nodes, taken
 
-    def to_corridor(self, x: int, s0: int) -> tuple[list[int], list[tuple[int, bool, int]]]:
-        """The prefix to corridor node x (a TS node) with state s0, without x."""
+    def to_corridor(self, x: int, t: int, layer: int) -> tuple[list[int], list[tuple[int, bool, int]]]:
+        """The prefix to corridor node x (a TS node) arriving in ``layer``, with state t after
+        its last key node's label, without x."""
         g = self.g
-        w = min(g.sources, key=lambda k: (self.pre[k, s0] + g.dist[g.row[k], x], k))
-        s = min((s for s in range(self.d0.shape[1]) if s0 in self.ksucc[w][s]), key=lambda s: (self.d0[w, s], s))
+        at = layer * g.n + x
+        w = min(g.sources, key=lambda k: (self.pre[k, t] + g.dist[g.row[k], at], k))
+        s = min((s for s in range(self.d0.shape[1]) if t in self.ksucc[w][s]), key=lambda s: (self.d0[w, s], s))
         nodes, taken = self.to_key(w, s)
-        return nodes + g.path(w, x)[:-1], taken
+        return nodes + g.path(w, x, layer)[:-1], taken
 
-    def knot(self, y: int, z: int, s0: int) -> int:
-        """The corridor node where the prefix joins a move y → z with state s0."""
+    def knot(self, y: int, z: int, t: int, ly: int, lz: int, lw: int) -> int:
+        """The corridor node where the prefix (layer lw, state t) joins a walk y → z (layers ly
+        and lz at the knot from either end)."""
         g = self.g
-        ry, rz = g.dist[g.row[y]][g.corridor], g.dist[g.row[z]][g.corridor]
-        return int(g.corridor[int(np.argmin(self.lam * (ry + rz) + self.d0n[s0]))])
+        return int(g.corridor[int(np.argmin(self.lam * (g.to(y, ly) + g.to(z, lz)) + self.d0n[lw, t]))])
 
     def assemble(self, found: tuple) -> tuple[list[int], list[int], list[tuple[int, bool, int]]]:
         if found[0] == "stay":
@@ -453,15 +536,15 @@ class _Parts:
             prefix, taken = self.to_key(i, s0)
             return prefix, [self.g.keys[i]], taken
         if found[0] == "wait":
-            _, x, s0 = found
-            prefix, taken = self.to_corridor(x, s0)
+            _, x, t, layer = found
+            prefix, taken = self.to_corridor(x, t, layer)
             return prefix, [x], taken
-        _, r, (last, target, kind), pred = found
-        edges = [(last, target, kind)]
+        _, r, (last, target, kind, s0), pred = found
+        edges = [(last, target, kind, s0)]
         state = last
         while state in pred:
-            p, k = pred[state]
-            edges.append((p, state, k))
+            p, k, s = pred[state]
+            edges.append((p, state, k, s))
             state = p
         edges.reverse()
         first: list[int] = []  # the loop from the root to the knot
@@ -470,7 +553,7 @@ class _Parts:
         in_second: list[tuple[int, int]] = []
         prefix: list[int] = []
         taken: list[tuple[int, bool, int]] = []
-        for a, b, kind in edges:
+        for a, b, kind, at in edges:
             if len(a) == 3:
                 if kind >= 0:
                     in_second.append((kind, len(second)))
@@ -482,10 +565,10 @@ class _Parts:
             elif kind == MOVE:
                 prefix, taken = self.to_key(b[0], b[2])
             else:
-                y, z, s0 = a[0], b[0], b[2]
-                x = self.knot(y, z, s0)
-                first += self.g.path(y, x)[:-1]
-                second += self.g.path(z, x)[::-1][:-1]
-                prefix, taken = self.to_corridor(x, s0)
+                y, z, (t, ly, lz, lw) = a[0], b[0], at
+                x = self.knot(y, z, t, ly, lz, lw)
+                first += self.g.path(y, x, ly)[:-1]
+                second += self.g.path(z, x, lz)[::-1][:-1]
+                prefix, taken = self.to_corridor(x, t, lw)
         taken += [(k, True, at) for k, at in in_second] + [(k, True, len(second) + at) for k, at in in_first]
         return prefix, second + first, taken

@@ -135,4 +135,4 @@ def test_a_suffix_weight_that_is_not_positive_and_finite_is_refused(lam: float) 
 
 def test_the_search_budget_stops_the_search() -> None:
     with pytest.raises(PlannerError, match="search budget"):
-        optimal_plan(LINE, "G F a", max_states=2)
+        optimal_plan(LINE, "G F a", max_states=1)
