@@ -2,11 +2,14 @@
 the formula (docs/design/exact-lasso.md; the objective of docs/design/algorithms.md §3).
 
 The automaton is the formula's pruned TGBA and its lap relations (:mod:`planner.laps`). A node
-is *dead* when its label lets the automaton go nowhere (the robot may never be there), *neutral*
-when its label's relation is the identity (an unlabelled corridor node, for a formula without
-``X``), else a *key* node; the start is always a key node. The search runs on the key nodes
-only, joined by the cheapest corridors through neutral nodes (one Dijkstra per key node that
-touches a corridor):
+is *dead* when its label lets the automaton go nowhere (the robot may never be there), a
+*corridor* node when its label's relation is the corridor relation E (:func:`corridor_relation`:
+the most frequent label relation whose powers settle, E^p = E^(p+1); the identity, p = 0, for an
+unlabelled node and a formula without ``X``; the letter that only forgets ``!a`` of
+``G (a -> X !a)``, p = 2), else a *key* node; the start is always a key node. The search runs on
+the key nodes only, joined by the cheapest walks through corridor nodes, one per number k ≤ p
+of corridor letters read (a wait at a corridor node reads one more), each reading E^min(k, p)
+(one Dijkstra per key node that touches a corridor, on p + 1 layers):
 
 1. the prefix: one Dijkstra over (key node, automaton state) from (start, initial state), the
    state being the one *before* the node's label is read (a move reads the label of the node
@@ -19,7 +22,7 @@ touches a corridor):
    *knot*); then (node, relation, automaton state) back to r. Reaching r with a state in
    ``valid(relation)`` closes an accepting lasso. The potential: λ·(distance back to r), and on
    the first layer also min(1, λ)·(distance from the start); each search stops at the best cost.
-3. a wait forever at one node (a key node, or a corridor node for a loop made of neutral nodes
+3. a wait forever at one node (a key node, or a corridor node for a loop made of corridor nodes
    only, which relates like one) is priced from the prefix directly; the cheapest of them is the
    first bound of the loop searches.
 
@@ -296,7 +299,8 @@ def cheapest_run(
     usable = [k for k, cut in enumerate(shortcuts)
               if len(cut.walk) > 1 and not dead[cut.walk[-1]] and any(laps.relations[cut.relation])]
     forced = {q for k in usable for q in (shortcuts[k].walk[0], shortcuts[k].walk[-1])}
-    E, p = corridor_relation(laps, [gen[q] for q in range(ts.num_states) if not dead[q] and q not in forced and q != ts.init])
+    E, p = corridor_relation(laps, [gen[q] for q in range(ts.num_states)
+                                    if not dead[q] and q not in forced and q != ts.init])
     g = _Keys(ts, gen, dead, forced, E, p + 1)
     power = [0]
     for _ in range(p):
@@ -408,6 +412,9 @@ def cheapest_run(
     then, valid, push, pop = laps.then, laps.valid, heapq.heappush, heapq.heappop
     sym = _symmetric(K, moves)
     away = min(1.0, lam) * dijkstra(sym, indices=start)
+    searched = [False] * K
+    """Roots searched already: no lasso through one of them beats the best cost any more, so the
+    later searches do not enter them."""
     for r in roots:
         if not _below(lower(r), best):
             break
@@ -451,13 +458,14 @@ def cheapest_run(
                         out.append(((j, e2, t), nd, kind, -1))
             budget.relaxed += len(out)
             for nxt, nd, kind, s0 in out:
-                if nd < dist.get(nxt, math.inf):
+                if nd < dist.get(nxt, math.inf) and not searched[nxt[0]]:
                     dist[nxt] = nd
                     pred[nxt] = (state, kind, s0)
                     count += 1
                     push(heap2, (nd + (ahead if len(nxt) == 2 else home)[nxt[0]], count, nd, nxt))
         if closing is not None:
             found = ("loop", r, closing, pred)
+        searched[r] = True
     if found is None:
         return None
     parts = _Parts(g, d0, pred0, pre, d0n, lam, ksucc, shortcuts)
