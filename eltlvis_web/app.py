@@ -32,7 +32,7 @@ from eltlvis_web.automaton_view import automaton_svg, states_after
 from eltlvis_web.jobs import Jobs
 from eltlvis_web.guard import Guard, page_url
 from eltlvis_web.panel import LAYERS, SECTION, Panel
-from eltlvis_web.labels import LABELS_UP_TO
+from eltlvis_web.labels import LABELS_UP_TO, leaders
 from eltlvis_web.picture import png_bytes, session_picture
 from eltlvis_web.run_view import entry_times, progress_html, speed_svg
 from eltlvis_web.scene import SceneView, lane, plan_walks, polyline, segments
@@ -519,8 +519,9 @@ class App:
         the current zoom (:func:`eltlvis_web.labels.place`, as the exported picture places its
         own): roadmap ids (all up to :data:`LABELS_UP_TO` nodes, beyond only the start, the
         selected node and its neighbours), the LTLvis graph in LTL mode, and beside each red
-        item the reason it breaks the clearance. Where an edge's operators went is told to the
-        session, so that a click on them selects the edge. ``moving`` previews a drag."""
+        item the reason it breaks the clearance; a label placed far from its item gets a one-pixel
+        grey line to it (red for a breach). Where an edge's operators went is told to the session, so
+        that a click on them selects the edge. ``moving`` previews a drag."""
         st = self.session.state
         rm = st.roadmap
         if moving is not None and moving[0] in rm.ids:
@@ -543,6 +544,11 @@ class App:
             groups[labels.groups[key]][key.split(":", 1)[1].replace(" ", "_")] = (text, placed[key].centre)
         for group, items in groups.items():
             self.view.texts(group, items, S.LEVEL["spec"] + 0.001 if group in ("spec", "ops") else S.LEVEL["nodes"])
+        lines = leaders(labels, placed, 1 / mpp)
+        for name, colour, red in (("/roadmap/label_leaders", S.EDGE, False), ("/roadmap/breach_label_leaders", S.RED, True)):
+            segs = [[[*a, S.LEVEL["nodes"] + 0.0005], [*b, S.LEVEL["nodes"] + 0.0005]] for group, a, b in lines
+                    if (group == "breaches") == red]
+            self.view.band(name, np.array(segs, dtype=np.float32).reshape(-1, 2, 3), colour, mpp)
         self.session.edge_labels = {(e.u, e.v): placed[f"op:{e.u}-{e.v}"].centre for e in (spec.edges if spec else ())}
 
     def _walk_points(self, path: Any) -> list[tuple[float, float]]:

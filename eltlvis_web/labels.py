@@ -53,6 +53,9 @@ LABELS_UP_TO = 50
 browser adds the selected node and its neighbours): a dense roadmap's ids would hide it, and in
 the browser each label is a few instanced quads, about 0.13 ms of every frame under software
 WebGL (the warehouse's 179 labels took 24 of its 37 ms per frame, docs/interface.md)."""
+LEADER_AFTER = 2.0
+"""A label placed farther than this many of its own heights from what it labels gets a thin
+line to it (:func:`leaders`), as map tools draw for a label moved out of a crowd."""
 MARGIN = 0.5
 """Pixels added round each box while placing, so that placed labels are at least a pixel apart
 and clear of every disc by half a pixel."""
@@ -224,6 +227,35 @@ def place(wanted: Sequence[Wanted], discs: Sequence[Disc] | np.ndarray, px_per_m
         boxes[k, :2], boxes[k, 2:] = centre - room, centre + room
         out[item.key] = Placed((float(centre[0] / scale), float(centre[1] / scale)),
                                (float(half[0] / scale), float(half[1] / scale)))
+    return out
+
+
+def leaders(labels: MapLabels, placed: dict[str, Placed], px_per_m: float) -> list[tuple[str, Point, Point]]:
+    """``(group, start, end)`` of a line (map metres) from what each far label labels (the rim
+    of its disc, the nearest point of its edge) to the nearest point of its box, for the labels
+    placed more than :data:`LEADER_AFTER` of their heights away.
+
+    >>> a = Wanted("a", (40.0, 14.0), "node", ((0.0, 0.0),), 0.1)
+    >>> crowd = MapLabels({"a": "a"}, [a], np.array([[0.4, 0.0, 0.3]]), {"a": "nodes"})
+    >>> leaders(crowd, {"a": Placed((0.0, 1.0), (0.2, 0.05))}, 100.0)
+    [('nodes', (0.0, 0.1), (0.0, 0.95))]
+    """
+    out = []
+    for item in labels.wanted:
+        (x0, y0, x1, y1), height = placed[item.key].box, item.size[1] / px_per_m
+        centre = np.array(placed[item.key].centre)
+        if item.kind == "edge":
+            a, b = (np.array(p, dtype=float) for p in item.points)
+            d = b - a
+            t = float(np.clip(np.dot(centre - a, d) / (np.dot(d, d) or 1.0), 0.0, 1.0))
+            start, rim = a + t * d, 0.0
+        else:
+            start, rim = np.array(item.points[0], dtype=float), item.clear
+        end = np.array([min(max(start[0], x0), x1), min(max(start[1], y0), y1)])
+        length = float(np.hypot(*(end - start)))
+        if length - rim > LEADER_AFTER * height:
+            start = start + (end - start) / length * rim
+            out.append((labels.groups[item.key], (float(start[0]), float(start[1])), (float(end[0]), float(end[1]))))
     return out
 
 

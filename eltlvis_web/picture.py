@@ -35,7 +35,7 @@ import numpy as np
 from PIL import Image, ImageDraw
 
 from eltlvis_web.geometry import node_radius, padded_bounds
-from eltlvis_web.labels import MapLabels, Placed, font, map_labels
+from eltlvis_web.labels import MapLabels, Placed, font, leaders, map_labels
 from eltlvis_web.palette import BMP, EDGE, GREEN, INK, LEGEND, NODE, PAPER, PREFIX, RED, RGB, SAMPLE, STROKE, SUFFIX, TEAM, TRAIL
 from planner.atomic import write_bytes_atomic
 from planner.ltlvis import SpecGraph
@@ -324,11 +324,17 @@ HALO = max(2, LABEL_PX // 6)
 LABEL_COLOUR = {"nodes": INK, "ops": INK, "breaches": RED}
 
 
+def _printable(text: str) -> str:
+    """The text in letters the picture's font has (it has no en dash: ``q1–q3`` is drawn ``q1-q3``)."""
+    return text.replace("–", "-")
+
+
 @lru_cache(maxsize=4096)
 def _measure(text: str) -> tuple[float, float]:
     """A label's box in supersampled pixels (its letters and their halo)."""
     scratch = ImageDraw.Draw(Image.new("L", (1, 1)))
-    x0, y0, x1, y1 = scratch.multiline_textbbox((0, 0), text, font=font(LABEL_PX), anchor="mm", stroke_width=HALO)
+    x0, y0, x1, y1 = scratch.multiline_textbbox((0, 0), _printable(text), font=font(LABEL_PX), anchor="mm",
+                                                stroke_width=HALO)
     return (x1 - x0 + SUPER, y1 - y0 + SUPER)
 
 
@@ -347,15 +353,17 @@ def picture_labels(roadmap: Roadmap, spec: SpecGraph | None, breaches: Sequence[
 
 def _draw_labels(draw: ImageDraw.ImageDraw, labels: MapLabels, placed: dict[str, Placed], spec: SpecGraph | None,
                  frame: _Frame, team: Any = None) -> None:
-    """Every label at its placed spot, over everything else; LTLvis node labels in their node's
-    colour, breach reasons red, a team's robots in theirs."""
+    """Every label at its placed spot, over everything else, a far one with a thin grey line to
+    what it labels (red for a breach); LTLvis node labels in their node's colour, breach reasons red, a team's robots in theirs."""
     colour = {f"spec:{n.id}": GREEN if n.color == "green" else RED for n in (spec.nodes if spec is not None else ())}
     colour |= {f"robot:{name}": TEAM[k % len(TEAM)] for k, name in enumerate(team.plans if team is not None else ())}
+    for group, start, end in leaders(labels, placed, frame.scale):
+        draw.line([frame(*start), frame(*end)], fill=RED if group == "breaches" else EDGE, width=SUPER)
     letters = font(LABEL_PX)
     for key, text in labels.texts.items():
         fill = colour.get(key, LABEL_COLOUR.get(labels.groups[key], INK))
         xy = frame(*placed[key].centre)
-        draw.multiline_text(xy, text, font=letters, fill=fill, anchor="mm", align="center", stroke_width=HALO,
+        draw.multiline_text(xy, _printable(text), font=letters, fill=fill, anchor="mm", align="center", stroke_width=HALO,
                             stroke_fill=PAPER)
 
 

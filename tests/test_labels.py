@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 
 from conftest import examples
 from eltlvis_web import scene as S
-from eltlvis_web.labels import Disc, MapLabels, Placed, Wanted, breach_text, covers, map_labels, overlap, place
+from eltlvis_web.labels import Disc, MapLabels, Placed, Wanted, breach_text, covers, leaders, map_labels, overlap, place
 from eltlvis_web.picture import RED, draw_picture, picture_frame, placed_labels
 from eltlvis_web.session import Session
 from eltlvis_web.session.intents import SessionScript, perform
@@ -186,3 +186,17 @@ def test_a_click_on_an_operator_label_where_it_was_placed_selects_its_edge(tmp_p
     for e in spec.edges:
         s.click(*placed[f"op:{e.u}-{e.v}"].centre)
         assert s.state.spec_selected == ("edge", (e.u, e.v))
+
+
+def test_a_label_placed_far_from_its_item_has_a_line_to_it() -> None:
+    crowd = [Disc(x * 0.1, y * 0.1, 0.04) for x in range(-5, 6) for y in range(-5, 6)]
+    wanted = [Wanted(f"l{i}", (60.0, 16.0), "node", ((0.0, 0.0),), 0.04) for i in range(6)]
+    labels = MapLabels({w.key: w.key for w in wanted}, wanted, np.array(crowd), {w.key: "nodes" for w in wanted})
+    placed = labels.place(100.0)
+    lines = leaders(labels, placed, 100.0)
+    far = {k for k, p in placed.items() if math.hypot(*p.centre) > 0.04 + 2 * 0.16 + math.hypot(*p.half)}
+    assert far and len(lines) >= len(far)
+    for _, start, end in lines:
+        assert math.isclose(math.hypot(*start), 0.04)  # from the rim of the item's disc
+        assert any(math.isclose(end[0], min(max(0.0, p.box[0]), p.box[2])) and
+                   math.isclose(end[1], min(max(0.0, p.box[1]), p.box[3])) for p in placed.values())  # to a box
