@@ -254,6 +254,9 @@ def schedule_team(
             plans[robot], best, best_cost = detour, trial, trial_cost
             timing = execution(best, conflicts)
     if plans != team.plans:
-        again = schedule(roadmap, _routes(team, plans, loops, conflicts), conflicts=conflicts)
+        try:
+            again = schedule(roadmap, _routes(team, plans, loops, conflicts), conflicts=conflicts)
+        except NoPlanError:
+            again = best
         best = min(best, again, key=lambda s: cost(s, conflicts))
     return replace(best, detours={r: p for r, p in plans.items() if p is not team.plans[r]})
