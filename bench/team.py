@@ -53,7 +53,8 @@ def row(name: str, roadmap: Roadmap, robots: dict[str, str], mission: str | dict
         team = plan_team(roadmap, robots, tasks=mission)
     planned = time.perf_counter() - began
     largest = max(p.cost.suffix for p in team.plans.values())
-    cells = [name, str(len(robots)), f"{team.cost.max:.1f}", f"{largest:.1f}", f"{largest / alone_loop:.2f}",
+    ratio = f"{largest / alone_loop:.2f}" if isinstance(mission, str) else "—"
+    cells = [name, str(len(robots)), f"{team.cost.max:.1f}", f"{largest:.1f}", ratio,
              "yes" if team.cost.exact else f"heuristic, gap {team.cost.max / team.cost.lower_bound - 1:.0%}",
              str(team.planned_shares), f"{planned * 1e3:.0f}"]
     measured: dict[bool, list[str]] = {}
