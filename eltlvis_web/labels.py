@@ -1,11 +1,12 @@
 """Where the map's text labels go, so that none overlaps another or covers a node disc.
 
 The browser and the exported picture label the same things: roadmap node ids, the LTLvis
-graph's node labels and edge operators, and the reason of each clearance breach. Both call
-:func:`place` with their own scale, so they agree on where a label goes at the same zoom.
-Placement works in screen units (pixels at the current zoom, as map tools and RViz place
-their labels), because the browser's labels keep their pixel size at any zoom while the map
-scales.
+graph's node labels and edge operators (the report's Fig. 6 writes each edge's operators beside
+it), the reason of each clearance breach beside its red item and, in the picture, a team's
+robot names. Both call :func:`place` with their own scale, so they agree on where a label goes
+at the same zoom. Placement works in screen units (pixels at the current zoom, as map tools and
+RViz place their labels), because the browser's labels keep their pixel size at any zoom while
+the map scales.
 
 Each label has a list of candidate spots in order of preference (:func:`candidates`): around
 a node's disc (upper right first, where the roadmap ids always sat), beside an edge (the
@@ -13,8 +14,9 @@ middle of its left side first, then nearer its ends, then its right side, then f
 above a self-loop. Labels are placed greedily by priority (then in the order given): each
 takes its first candidate whose box meets no box placed before and no node disc. When every
 candidate is taken the search goes on in rings round the first one, farther each time, so
-every label gets a spot (the obstacles are finitely many). Each label's candidates are tested
-at once with numpy, so placing the 40 labels of a bundled example takes a millisecond or two
+every label gets a spot (the obstacles are finitely many); a label that ends up far from its
+item gets a line to it (:func:`leaders`). Each label's candidates are tested at once with
+numpy: the 11 to 55 labels of a bundled example take 1 to 16 ms of CPU on the shared machine
 (bench/ui.py --labels, docs/interface.md).
 
 >>> a = Wanted("a", (40.0, 14.0), "node", ((0.0, 0.0),), 0.1)

@@ -6,11 +6,14 @@ a :class:`~eltlvis_web.session.Session` (what ``eltlvis replay`` writes as ``ses
 browser's "export picture" offers); :func:`png_bytes` encodes the result.
 
 Layers, bottom to top: the map (lightened, so the drawing stands out), the LTLvis graph (green
-"visit" and red "avoid" discs, arrows, each edge's operators), roadmap edges, each sketch's best
-matching path (a thick translucent gold band along the roadmap), its raw stroke (purple), the
-plan (prefix orange, suffix magenta, each move offset to the left of its direction of travel and
-marked with an arrow; a wait is a ring), the robot's trail and final pose (teal), roadmap nodes
-(black) with their ids, the samples p^0 (blue dots). Below the map: the formula, the plan's cost
+"visit" and red "avoid" discs, arrows), roadmap edges (red where they break the clearance), each
+sketch's best matching path (a thick translucent gold band along the roadmap), its raw stroke
+(purple), the plan (prefix orange, suffix magenta, each move offset to the left of its direction
+of travel and marked with an arrow; a wait is a ring), the robot's trail and final pose (teal),
+roadmap nodes (black, red where they break the clearance, a red line from each breach to its
+obstacle), the samples p^0 (blue dots), and over everything the labels, placed apart as the
+browser places its own (:mod:`eltlvis_web.labels`): node ids, the LTLvis graph's labels and
+operators, each breach's reason in red, a team's robot names. Below the map: the formula, the plan's cost
 and route, the robot's result, and a legend of what is drawn. Small maps are scaled up (nearest
 neighbour) so that the longer side is about :data:`TARGET` pixels; everything is drawn at twice
 that size and scaled down, for smooth lines.

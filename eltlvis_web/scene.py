@@ -4,7 +4,8 @@ The map lies on the ground plane z = 0 in map metres (x right, y up, north up) a
 else is drawn just above it: roadmap edges, sketch strokes with their samples p^0 and best
 matching paths, the LTLvis graph, the plan and the robot. Each part is one or a few scene nodes
 that are updated in place, never one node per item where viser can batch (docs/design/viser-notes.md),
-labels one node each but diffed so an edit touches only the labels that changed.
+labels one node each, placed apart at the current zoom (:func:`scene_labels`, the placement the
+exported picture uses too) and diffed so an edit touches only the labels that changed.
 
 What can be large is drawn without instancing: under software WebGL (SwiftShader) every
 instance of a batched mesh or of a line segment costs about 0.05 ms per frame, so 1,024 roadmap
