@@ -296,7 +296,12 @@ def support(f: Formula) -> frozenset[str]:
 @lru_cache(maxsize=65536)
 def has_constant(f: Formula) -> bool:
     """Whether ``true`` or ``false`` occurs in ``f``: such a formula can imply, or be implied
-    by, a formula of other propositions (:func:`support`)."""
+    by, a formula of other propositions (:func:`support`). The rewriting's own output has none
+    inside (its constructors fold them), so this is for formulas built some other way.
+
+    >>> has_constant(Formula("U", (Formula("ap", name="a"), TRUE))), has_constant(nnf(Formula("ap", name="a")))
+    (True, False)
+    """
     return any(g.op in ("true", "false") for g in f.unique_subformulas())
 
 
