@@ -195,6 +195,11 @@ def plan_team(
     )
 
 
+#: How many times the robots that still wait are offered detours at most (a pass that keeps
+#: none ends it): a robot's detour can leave it waiting elsewhere, and the next pass plans around that.
+DETOUR_PASSES = 5
+
+
 def _ends(conflicts: Conflicts, plans: Mapping[str, Plan], routes: Mapping[str, Sequence[str]]) -> dict[str, int]:
     """Where each robot's rounds end: the loop node closest to the fewest of the others' moves."""
     ends = {}
@@ -224,8 +229,8 @@ def schedule_team(
     then each robot that still waits, longest waits first, is offered a **detour**: its share
     planned again by :func:`~planner.mission.plan_mission` on the roadmap without the edges it
     waited to enter, kept (in :attr:`Schedule.detours`) when the team's execution then costs
-    less (each detour is tried in the best order so far; the order is searched again once the
-    detours are chosen). A detour is a plan of the robot's share like any other, so its run
+    less, in passes while one keeps a detour (at most :data:`DETOUR_PASSES`). Each detour is
+    tried in the best order so far; the order is searched again once the detours are chosen. A detour is a plan of the robot's share like any other, so its run
     still satisfies the share; robots that follow sketches keep their plans. ``improve=False``
     is plain prioritised planning: the first order that lets every robot finish, no detours.
     """
@@ -237,22 +242,26 @@ def schedule_team(
     if not improve:
         return best
     best_cost = cost(best, conflicts)
-    timing = execution(best, conflicts)
-    for robot in sorted(timing, key=lambda r: -timing[r].waited):
-        if timing[robot].waited == 0 or plans[robot].sketches:
-            continue
-        blocked = set(timing[robot].blocked)
-        kept = [e for e in roadmap.edges if element(e.u, e.v) not in blocked]
-        try:
-            detour = plan_mission(roadmap.model_copy(update={"edges": kept}), team.shares[robot],
-                                  start=team.robots[robot], suffix_weight=plans[robot].cost.suffix_weight)
-        except NoPlanError:
-            continue
-        trial = prioritised(_routes(team, {**plans, robot: detour}, loops, conflicts), best.order, conflicts)
-        trial_cost = cost(trial, conflicts) if trial is not None else best_cost
-        if trial is not None and trial_cost < best_cost:
-            plans[robot], best, best_cost = detour, trial, trial_cost
-            timing = execution(best, conflicts)
+    for _ in range(DETOUR_PASSES):
+        timing = execution(best, conflicts)
+        improved = False
+        for robot in sorted(timing, key=lambda r: -timing[r].waited):
+            if timing[robot].waited == 0 or plans[robot].sketches:
+                continue
+            blocked = set(timing[robot].blocked)
+            kept = [e for e in roadmap.edges if element(e.u, e.v) not in blocked]
+            try:
+                detour = plan_mission(roadmap.model_copy(update={"edges": kept}), team.shares[robot],
+                                      start=team.robots[robot], suffix_weight=plans[robot].cost.suffix_weight)
+            except NoPlanError:
+                continue
+            trial = prioritised(_routes(team, {**plans, robot: detour}, loops, conflicts), best.order, conflicts)
+            trial_cost = cost(trial, conflicts) if trial is not None else best_cost
+            if trial is not None and trial_cost < best_cost:
+                plans[robot], best, best_cost, improved = detour, trial, trial_cost, True
+                timing = execution(best, conflicts)
+        if not improved:
+            break
     if plans != team.plans:
         try:
             again = schedule(roadmap, _routes(team, plans, loops, conflicts), conflicts=conflicts)
