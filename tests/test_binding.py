@@ -28,8 +28,10 @@ from viser.infra._messages import is_binary_placeholder
 from websockets.sync.client import connect
 
 from conftest import wait_for
+from eltlvis_web import scene as S
 from eltlvis_web.app import App, ground
 from eltlvis_web.guard import MAX_UPLOAD_BYTES
+from eltlvis_web.labels import Placed, breach_text, overlap
 from eltlvis_web.panel import EPSILON, PICK_EDGE
 from eltlvis_web.scene import SELECTED, SUFFIX
 from eltlvis_web.session import Session
@@ -427,3 +429,20 @@ def test_ground_intersection() -> None:
     assert ground((0.0, 0.0, 1.0), (1.0, 0.0, 0.0)) is None  # parallel
     assert ground((1.0, 2.0, 4.0), (1.0, -1.0, -2.0)) == (3.0, 0.0)
 
+
+
+def test_each_breach_is_drawn_with_its_reason_and_the_labels_are_placed_apart(served: tuple[App, Browserless, Path]) -> None:
+    app, _, _ = served
+    s = app.session
+    s.set_mode("roadmap")
+    s.set_clearance(0.4)  # the lab's roadmap was laid out for 0.25 m
+    found = s.breaches
+    shown = app.view.labels["breaches"]
+    wait_for(lambda: len(shown) == len(found) > 0)
+    assert sorted(text for _, text, _ in shown.values()) == sorted(breach_text(b.describe()) for b in found)
+    mpp = app.label_view()[0]
+    boxes = [Placed(xy, (S.measure(text)[0] * mpp / 2, S.measure(text)[1] * mpp / 2))
+             for group in app.view.labels.values() for _, text, xy in group.values()]
+    assert not any(overlap(a, b) for i, a in enumerate(boxes) for b in boxes[i + 1:])
+    s.set_clearance(0.25)
+    wait_for(lambda: not shown)
