@@ -244,9 +244,11 @@ def _draw_trail(draw: ImageDraw.ImageDraw, traj: Any, radius: float, frame: _Fra
 
 def _draw_team(draw: ImageDraw.ImageDraw, roadmap: Roadmap, team: Any, team_run: Any, frame: _Frame,
                node_px: float) -> None:
-    """Each robot's plan and trail in its colour (:data:`TEAM`), its start marked with a square
-    (its name is placed with the other labels)."""
+    """Each robot's plan (its detour once a run took one) and trail in its colour (:data:`TEAM`),
+    its start marked with a square (its name is placed with the other labels)."""
     for k, (name, plan) in enumerate(team.plans.items()):
+        if team_run is not None:
+            plan = team_run.detours.get(name, plan)
         colour = TEAM[k % len(TEAM)]
         _draw_plan(draw, roadmap, plan, frame, node_px, colours=(colour, colour), lane=k % 3)
         if team_run is not None and name in team_run.runs:

@@ -174,7 +174,7 @@ class TeamControl:
             self.reset(play=st.team_run is not None)
 
     def draw_team(self) -> None:
-        """A ring on each robot's start and each robot's plan, in its colour."""
+        """A ring on each robot's start and each robot's plan (its detour once a run took one), in its colour."""
         st = self.session.state
         where = {n.id: (n.x, n.y) for n in st.roadmap.nodes}
         starts = [(i, where[node]) for i, (_, node) in enumerate(st.robots) if node in where]
@@ -183,6 +183,8 @@ class TeamControl:
                         np.array([colour(i) for i, _ in starts], dtype=np.uint8).reshape(-1, 3), 2.2 * r,
                         S.LEVEL["nodes"] - 0.0005, shape="ring")
         plans = st.team_plan.plans if st.team_plan is not None else {}
+        if st.team_run is not None:
+            plans = {**plans, **st.team_run.detours}
         for i, (name, _) in enumerate(st.robots):
             plan = plans.get(name)
             if plan is None:
