@@ -359,11 +359,10 @@ def cheapest_run(
     corr, layers = g.corridor, p + 1
     best, found = math.inf, None
     d0n = np.zeros((layers, size, 0))
-    knots: list[list[tuple[int, int, int, int, float, tuple[int, int, int]]]] = [[] for _ in range(K)]
-    """Per key y: (z, a, b, t, cost, layers) of each knot on a corridor walk y → z: it reads y's
+    knots: list[list[tuple[int, int, int, int, float, int]]] = [[] for _ in range(K)]
+    """Per key y: (z, a, b, t, cost, lz) of each knot on a corridor walk y → z: it reads y's
     label and power[a], and its state at z follows power[b] from t (the state after the label
-    of the prefix's last key node); ``layers`` are those of the walks y → knot, z → knot and the
-    prefix's at the knot."""
+    of the prefix's last key node); lz is the layer of the walk from z at the knot."""
     if len(src_rows) and len(corr):
         d0n = np.full((layers, size, len(corr)), np.inf)
         """d0n[L, t, x]: the cheapest prefix to corridor node x, in layer L after its last key node
@@ -372,19 +371,21 @@ def cheapest_run(
             dc = np.stack([np.stack([g.to(k, layer)[where] for k in touching]) for layer in range(layers)])
             for layer in range(layers):
                 d0n[layer][:, where] = np.min(pre[touching][:, :, None] + dc[layer][:, None, :], axis=0)
-            for a, y in enumerate(touching):
-                cheapest: dict[tuple[int, int, int, int], tuple[float, tuple[int, int, int]]] = {}
-                for ly in range(layers):
-                    for lz in range(layers):
-                        loop = lam * (dc[ly][a][None, :] + dc[lz])  # (touching keys z, corridor nodes)
-                        for lw in range(layers):
-                            low = (loop[:, None, :] + d0n[lw][None, :, where]).min(axis=2)
-                            rel, st = min(ly + lz + 1, p), min(lw + lz + 1, p)
+            cheapest: list[dict[tuple[int, int, int, int], tuple[float, int]]] = [{} for _ in touching]
+            for lz in range(layers):
+                loops = _by_class(dc, lz, p)  # the walks from y by the corridor letters of y → z
+                prefixes = _by_class(d0n[:, :, where], lz, p)  # the prefixes by those of the run to z
+                for st, prefix in prefixes.items():
+                    back = lam * dc[lz][:, None, :] + prefix[None, :, :]  # (keys z, states t, corridor nodes)
+                    for rel, walk in loops.items():
+                        for a in range(len(touching)):
+                            low = (lam * walk[a][None, None, :] + back).min(axis=2)
                             for b, t in zip(*np.nonzero(np.isfinite(low))):
                                 key, c = (touching[b], rel, st, int(t)), float(low[b, t])
-                                if c < cheapest.get(key, (math.inf,))[0]:
-                                    cheapest[key] = (c, (ly, lz, lw))
-                knots[y] += [(*key, c, at) for key, (c, at) in sorted(cheapest.items())]
+                                if c < cheapest[a].get(key, (math.inf,))[0]:
+                                    cheapest[a][key] = (c, lz)
+            for y, entries in zip(touching, cheapest):
+                knots[y] += [(*key, c, lz) for key, (c, lz) in sorted(entries.items())]
         wait = laps.valid(E)
         for layer in range(layers):
             for t in range(size):
@@ -437,14 +438,14 @@ def cheapest_run(
                 i, e = state
                 out = [((j, then(e, rel)), d + c, kind, -1) for j, c, rel, kind in steps[i]]
                 out += [((i, e, s0), d + c, MOVE, -1) for s0, c in jumps[i]]
-                for z, a, b, t, c, at in knots[i]:
+                for z, a, b, t, c, lz in knots[i]:
                     e2 = then(e, kthrough[i][a])
                     closes = valid(e2) if z == r else 0
                     nd = d + c
                     for u in psucc[b][t]:
                         if closes >> u & 1 and nd < limit:
-                            best, closing, limit = nd, (state, (z, e2, u), KNOT, (t, *at)), _limit(nd)
-                        out.append(((z, e2, u), nd, KNOT, (t, *at)))
+                            best, closing, limit = nd, (state, (z, e2, u), KNOT, (t, a, b, lz)), _limit(nd)
+                        out.append(((z, e2, u), nd, KNOT, (t, a, b, lz)))
             else:
                 i, e, s = state
                 out = []
@@ -472,6 +473,17 @@ def cheapest_run(
     prefix, loop, taken = parts.assemble(found)
     return Run(prefix=prefix, loop=loop, cost=best, settled=budget.settled, relaxed=budget.relaxed,
                build_ms=(built - clock) * 1e3, taken=tuple(taken))
+
+
+def _by_class(rows: np.ndarray, lz: int, p: int) -> dict[int, np.ndarray]:
+    """``rows`` (one array per layer L) merged by min(L + lz + 1, p), the corridor letters a
+    walk in layer L at a knot reads up to a key whose walk is in layer lz there: per count, the
+    elementwise minimum over its layers."""
+    merged: dict[int, np.ndarray] = {}
+    for layer, row in enumerate(rows):
+        count = min(layer + lz + 1, p)
+        merged[count] = np.minimum(merged[count], row) if count in merged else row
+    return merged
 
 
 def _symmetric(n: int, moves: list[list[tuple[int, float, int, int]]]):
@@ -532,11 +544,21 @@ class _Parts:
         nodes, taken = self.to_key(w, s)
         return nodes + g.path(w, x, layer)[:-1], taken
 
-    def knot(self, y: int, z: int, t: int, ly: int, lz: int, lw: int) -> int:
-        """The corridor node where the prefix (layer lw, state t) joins a walk y → z (layers ly
-        and lz at the knot from either end)."""
-        g = self.g
-        return int(g.corridor[int(np.argmin(self.lam * (g.to(y, ly) + g.to(z, lz)) + self.d0n[lw, t]))])
+    def knot(self, y: int, z: int, t: int, rel: int, st: int, lz: int) -> tuple[int, int, int]:
+        """The corridor node x where the prefix (state t) joins a walk y → z, the walk from z in
+        layer lz at x, the walk y → z through ``rel`` corridor letters and the run from the
+        prefix to z through ``st`` (as capped by the corridor relation's index): x and the
+        layers of the walk from y and of the prefix at x."""
+        g, p = self.g, self.g.layers - 1
+        best = math.inf, 0, 0, 0
+        for ly in range(g.layers):
+            for lw in range(g.layers):
+                if min(ly + lz + 1, p) == rel and min(lw + lz + 1, p) == st:
+                    cost = self.lam * (g.to(y, ly) + g.to(z, lz)) + self.d0n[lw, t]
+                    x = int(np.argmin(cost))
+                    best = min(best, (float(cost[x]), x, ly, lw))
+        _, x, ly, lw = best
+        return int(g.corridor[x]), ly, lw
 
     def assemble(self, found: tuple) -> tuple[list[int], list[int], list[tuple[int, bool, int]]]:
         if found[0] == "stay":
@@ -573,8 +595,8 @@ class _Parts:
             elif kind == MOVE:
                 prefix, taken = self.to_key(b[0], b[2])
             else:
-                y, z, (t, ly, lz, lw) = a[0], b[0], at
-                x = self.knot(y, z, t, ly, lz, lw)
+                y, z, (t, rel, st, lz) = a[0], b[0], at
+                x, ly, lw = self.knot(y, z, t, rel, st, lz)
                 first += self.g.path(y, x, ly)[:-1]
                 second += self.g.path(z, x, lz)[::-1][:-1]
                 prefix, taken = self.to_corridor(x, t, lw)
