@@ -253,7 +253,7 @@ a jump to the knot on a corridor; ``CORRIDOR - L``: a walk through corridor node
 nodes that arrives in layer L (:class:`_Keys`)."""
 
 
-def corridor_relation(laps: Laps, relations: Sequence[int], most: int = 4) -> tuple[int, int]:
+def corridor_relation(laps: Laps, relations: Sequence[int], most: int = 6) -> tuple[int, int]:
     """The relation E of the corridor nodes and its index p: the most frequent of ``relations``
     (the lap relations of the labels of the nodes that may be corridor nodes) whose powers
     settle, E^p = E^(p+1) for the least p ≤ ``most`` (E^0 the identity), so that a walk
