@@ -1,4 +1,5 @@
-"""The code has no unused imports, undefined names or syntax errors (ruff's pyflakes rules), and the test files can all be collected together."""
+"""The code has no unused imports, undefined names or syntax errors (ruff's pyflakes rules), and
+the test files can all be collected together."""
 
 from __future__ import annotations
 
