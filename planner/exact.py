@@ -255,7 +255,8 @@ nodes that arrives in layer L (:class:`_Keys`)."""
 
 def corridor_relation(laps: Laps, relations: Sequence[int], most: int = 6) -> tuple[int, int]:
     """The relation E of the corridor nodes and its index p: the most frequent of ``relations``
-    (the lap relations of the labels of the nodes that may be corridor nodes) whose powers
+    (the lap relations of the labels of the nodes that may be corridor nodes, in node order; of
+    equally frequent ones the first) whose powers
     settle, E^p = E^(p+1) for the least p ≤ ``most`` (E^0 the identity), so that a walk
     through p or more corridor nodes reads E^p; the identity (p = 0) when none settles.
 
@@ -265,8 +266,8 @@ def corridor_relation(laps: Laps, relations: Sequence[int], most: int = 6) -> tu
     >>> corridor_relation(laps, [a, blank, blank]) == (blank, 2), corridor_relation(laps, []) == (0, 0)
     (True, True)
     """
-    counts = Counter(relations)
-    for relation, _ in sorted(counts.items(), key=lambda item: (-item[1], item[0])):
+    counts = Counter(relations)  # in order of first occurrence: ties go to the relation met first
+    for relation, _ in sorted(counts.items(), key=lambda item: -item[1]):
         power = 0
         for index in range(most + 1):
             following = laps.then(power, relation)
@@ -291,7 +292,7 @@ def cheapest_run(
         return None
     clock = time.perf_counter()
     budget = _Budget(max_states)
-    of_label = {label: laps.step(laps.letter(label)) for label in set(ts.labels)}
+    of_label = {label: laps.step(laps.letter(label)) for label in dict.fromkeys(ts.labels)}
     gen = [of_label[label] for label in ts.labels]
     dead = [not any(laps.relations[g]) for g in gen]
     if dead[ts.init]:

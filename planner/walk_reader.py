@@ -50,7 +50,7 @@ class WalkReader:
     def __init__(self, ts: TransitionSystem, laps: Laps) -> None:
         self.ts, self.laps = ts, laps
         self.size = size = laps.num_states
-        of_label = {label: laps.step(laps.letter(label)) for label in set(ts.labels)}
+        of_label = {label: laps.step(laps.letter(label)) for label in dict.fromkeys(ts.labels)}
         self.gen = [of_label[label] for label in ts.labels]
         n = ts.num_states
         local = {g: k for k, g in enumerate(sorted(set(self.gen)))}

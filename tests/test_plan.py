@@ -6,6 +6,9 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -187,6 +190,39 @@ def test_same_input_same_plan() -> None:
     plans = {optimal_plan(rm, "F q3").model_dump_json(exclude={"timing_ms"}) for _ in range(3)}
     assert len(plans) == 1
     assert optimal_plan(rm, "F q3").prefix == ["q0", "q1"]  # two equal ways: the lower node first
+
+
+SEEDED = """
+import json
+from planner.mission import plan_mission
+from planner.roadmap import Roadmap
+from planner.sketch import Match
+square = Roadmap.model_validate({"nodes": [{"id": q, "x": x, "y": y, "props": [q]} for q, x, y in
+    [("a", 0, 0), ("c", 1, 0), ("b", 1, 1), ("d", 0, 1)]] + [{"id": "s", "x": -1, "y": 0}],
+    "edges": [{"u": u, "v": v} for u, v in ["ac", "cb", "bd", "da", "sa"]], "start": "s"})
+grid = Roadmap.model_validate({"nodes": [{"id": f"n{i}", "x": i % 5, "y": i // 5,
+    "props": {0: ["a"], 12: ["c"], 24: ["a"]}.get(i, [])} for i in range(25)],
+    "edges": [{"u": f"n{i}", "v": f"n{i + 1}"} for i in range(25) if i % 5 < 4]
+           + [{"u": f"n{i}", "v": f"n{i + 5}"} for i in range(20)], "start": "n6"})
+sketch = Match(("s", "a"), ("s", "a"), 0.0, ((-1.0, 0.0), (0.0, 0.0)), "s", "a", "exact")
+plans = [plan_mission(square, "G F a & G F b & G F c & G F d"),
+         plan_mission(square, "G F a & G F b & G F c & G F d", [sketch]),
+         plan_mission(grid, "F c & G (a -> X !a) & G F a")]
+print(json.dumps([json.loads(p.model_dump_json(exclude={"timing_ms"})) for p in plans]))
+"""
+
+
+def test_the_same_input_gives_the_same_plan_in_every_process() -> None:
+    """Ties are broken by node order, never by the order Python happens to hash labels in: the
+    same plans under different hash seeds (a relation numbered in set order once chose another
+    corridor, and so the other way round a square)."""
+    root = Path(__file__).resolve().parent.parent
+    outputs = set()
+    for seed in ("0", "1", "4"):
+        env = {**os.environ, "PYTHONHASHSEED": seed, "PYTHONPATH": str(root)}
+        done = subprocess.run([sys.executable, "-c", SEEDED], capture_output=True, text=True, env=env, check=True)
+        outputs.add(done.stdout)
+    assert len(outputs) == 1
 
 
 # --- no plan: reasons --------------------------------------------------------------------------
