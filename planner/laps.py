@@ -28,7 +28,7 @@ from functools import lru_cache
 from typing import Iterable
 
 from planner.buchi.automaton import guard_holds
-from planner.buchi.scc import strongly_connected_components
+from planner.buchi.scc import can_reach, strongly_connected_components
 from planner.buchi.translate import translate_tgba
 from planner.ltl.formula import Formula
 
@@ -47,7 +47,8 @@ def pruned_tgba(formula: Formula) -> tuple:
     aps = tuple(sorted(formula.props()))
     tgba = translate_tgba(formula)
     n = len(tgba.states)
-    comp = strongly_connected_components(tgba.successors())
+    succ = tgba.successors()
+    comp = strongly_connected_components(succ)
     count = max(comp) + 1
     internal = [False] * count
     every = [-1] * count
@@ -59,16 +60,7 @@ def pruned_tgba(formula: Formula) -> tuple:
             every[c] &= prom
             some[c] |= prom
     accepting = [internal[c] and every[c] == 0 for c in range(count)]
-    pred: list[list[int]] = [[] for _ in range(n)]
-    for src, _, dst, _ in tgba.edges:
-        pred[dst].append(src)
-    useful = [accepting[comp[s]] for s in range(n)]
-    todo = [s for s in range(n) if useful[s]]
-    while todo:
-        for p in pred[todo.pop()]:
-            if not useful[p]:
-                useful[p] = True
-                todo.append(p)
+    useful = can_reach(succ, [accepting[comp[s]] for s in range(n)])
     if not useful[0]:
         return aps, 0, (), (), ()
     kept = [s for s in range(n) if useful[s]]
@@ -201,15 +193,6 @@ class Laps:
         for s in range(n):
             need = self.required[s]
             good[s] = comp[s] in cyclic and need >= 0 and marks.get(comp[s], 0) & need == need
-        pred: list[list[int]] = [[] for _ in range(n)]
-        for s, targets in enumerate(succ):
-            for t in targets:
-                pred[t].append(s)
-        todo = [s for s in range(n) if good[s]]
-        while todo:
-            for p in pred[todo.pop()]:
-                if not good[p]:
-                    good[p] = True
-                    todo.append(p)
+        good = can_reach(succ, good)
         found = self._valid[relation] = sum(1 << s for s in range(n) if good[s])
         return found

@@ -28,7 +28,7 @@ from typing import Sequence
 
 from planner.buchi.automaton import BuchiAutomaton, Cube, Guard
 from planner.buchi.cubes import simplify_guard
-from planner.buchi.scc import strongly_connected_components
+from planner.buchi.scc import can_reach, strongly_connected_components
 from planner.buchi.tgba import Tgba
 from planner.budget import check
 
@@ -39,7 +39,7 @@ def degeneralize(tgba: Tgba, formula: str = "", order: Sequence[int] = ()) -> Bu
     n = len(tgba.states)
     comp, accepting_comp, any_prom, proms, pairs = _components(tgba)
     num_comp = len(proms)
-    useful = _can_reach(n, tgba.edges, [q for q in range(n) if accepting_comp[comp[q]]])
+    useful = can_reach(tgba.successors(), [accepting_comp[comp[q]] for q in range(n)])
     if not useful[0]:
         return BuchiAutomaton(tgba.aps, 1, (0,), frozenset(), (), formula)
     sets = [
@@ -175,20 +175,3 @@ def _skip(relevant: list[int], level: int, prom: int) -> int:
     while level < len(relevant) and not prom & relevant[level]:
         level += 1
     return level
-
-
-def _can_reach(n: int, edges: tuple, targets: list[int]) -> list[bool]:
-    """Which states can reach one of ``targets`` (backward search)."""
-    pred: list[list[int]] = [[] for _ in range(n)]
-    for src, _, dst, _ in edges:
-        pred[dst].append(src)
-    seen = [False] * n
-    for t in targets:
-        seen[t] = True
-    stack = list(targets)
-    while stack:
-        for p in pred[stack.pop()]:
-            if not seen[p]:
-                seen[p] = True
-                stack.append(p)
-    return seen

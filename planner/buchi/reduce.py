@@ -33,7 +33,7 @@ from collections import deque
 
 from planner.buchi.automaton import BuchiAutomaton, Guard
 from planner.buchi.cubes import guard_implies, letter_classes, simplify_guard
-from planner.buchi.scc import strongly_connected_components
+from planner.buchi.scc import can_reach, strongly_connected_components
 from planner.budget import check
 
 SIMULATION_LIMIT = 500
@@ -200,16 +200,7 @@ def prune(ba: BuchiAutomaton) -> BuchiAutomaton:
         succ[src].append(dst)
     comp = strongly_connected_components(succ)
     good = {comp[s] for s, _, d in ba.edges if comp[s] == comp[d] and s in ba.accepting}
-    alive = [comp[s] in good for s in range(n)]
-    pred: list[list[int]] = [[] for _ in range(n)]
-    for src, _, dst in ba.edges:
-        pred[dst].append(src)
-    stack = [s for s in range(n) if alive[s]]
-    while stack:
-        for p in pred[stack.pop()]:
-            if not alive[p]:
-                alive[p] = True
-                stack.append(p)
+    alive = can_reach(succ, [comp[s] in good for s in range(n)])
     order: dict[int, int] = {}
     queue = deque(s for s in ba.initial if alive[s])
     for s in queue:

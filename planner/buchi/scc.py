@@ -57,6 +57,26 @@ def strongly_connected_components(succ: Sequence[Sequence[int]]) -> list[int]:
     return comp
 
 
+def can_reach(succ: Sequence[Sequence[int]], marked: Sequence[bool]) -> list[bool]:
+    """Which nodes can reach a marked node (a marked node included), by a backward search.
+
+    >>> can_reach([[1], [], [0]], [False, True, False]), can_reach([[1], []], [True, False])
+    ([True, True, True], [True, False])
+    """
+    pred: list[list[int]] = [[] for _ in succ]
+    for u, targets in enumerate(succ):
+        for v in targets:
+            pred[v].append(u)
+    good = list(marked)
+    todo = [u for u, g in enumerate(good) if g]
+    while todo:
+        for p in pred[todo.pop()]:
+            if not good[p]:
+                good[p] = True
+                todo.append(p)
+    return good
+
+
 def live(succ: Sequence[Sequence[int]], accepting: Sequence[bool]) -> list[bool]:
     """Which nodes can reach a cycle through an accepting node (a node on it included): the one
     test of "is there a reachable accepting cycle" (non-emptiness of a Büchi automaton, of a
@@ -67,15 +87,4 @@ def live(succ: Sequence[Sequence[int]], accepting: Sequence[bool]) -> list[bool]
     """
     comp = strongly_connected_components(succ)
     cyclic = {comp[u] for u, targets in enumerate(succ) for v in targets if comp[v] == comp[u]}
-    good = [accepting[u] and comp[u] in cyclic for u in range(len(succ))]
-    pred: list[list[int]] = [[] for _ in succ]
-    for u, targets in enumerate(succ):
-        for v in targets:
-            pred[v].append(u)
-    todo = [u for u, g in enumerate(good) if g]
-    while todo:
-        for p in pred[todo.pop()]:
-            if not good[p]:
-                good[p] = True
-                todo.append(p)
-    return good
+    return can_reach(succ, [accepting[u] and comp[u] in cyclic for u in range(len(succ))])
