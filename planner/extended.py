@@ -61,7 +61,6 @@ from planner.exact import Shortcut, cheapest_run
 from planner.laps import Laps
 from planner.ltl.formula import Formula, conjuncts
 from planner.ltl.parser import parse
-from planner.paths import csr
 from planner.plan import Plan, SketchReport, Size, explain_no_plan, optimal_plan, plan_of_walk
 from planner.product import formula_for
 from planner.roadmap import Roadmap
@@ -365,9 +364,8 @@ def _cheapest_walk(reader: WalkReader, start: int, state: int, end: int) -> list
     """The report's fallback: the nodes of a cheapest walk from ``start`` with the automaton in
     ``state`` to a live pair at node ``end`` (ties: the lowest state), or None when there is none."""
     size = reader.size
-    graph = csr(reader.ts.num_states * size, reader.src, reader.dst, reader.weight)
     source = start * size + state
-    dist, pred = dijkstra(graph, indices=source, return_predecessors=True)
+    dist, pred = dijkstra(reader.graph, indices=source, return_predecessors=True)
     targets = [end * size + t for t in range(size) if reader.live[end, t] and math.isfinite(dist[end * size + t])]
     if not targets:
         return None

@@ -26,9 +26,11 @@ that stays in one accepting component of the automaton and collects all its rele
 
 from __future__ import annotations
 
+from functools import cached_property
 from typing import Sequence
 
 import numpy as np
+from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import breadth_first_order, connected_components
 
 from planner.laps import Laps
@@ -89,6 +91,11 @@ class WalkReader:
             self.src = self.dst = found = np.zeros(0, dtype=np.int64)
             self.weight = np.zeros(0)
         self.live = _live(n * size, self.src, self.dst, found, laps).reshape(n, size)
+
+    @cached_property
+    def graph(self) -> csr_matrix:
+        """The product graph of the pairs as a sparse matrix (for shortest walks), built once."""
+        return csr(self.ts.num_states * self.size, self.src, self.dst, self.weight)
 
     def relation(self, walk: Sequence[int], states: Sequence[int] | None = None) -> int:
         """The relation id of ``walk`` (its labels but the last), from ``states`` only if given."""
