@@ -387,7 +387,7 @@ def _collapse(walk: Sequence[int]) -> list[int]:
 def _rejects(ts: TransitionSystem, part: Formula, history: Sequence[int] | None, walk: Sequence[int]) -> bool:
     """Whether ``part`` alone forbids ``walk`` after the run ``history`` (which ends at walk[0]),
     or, without a history, from every state it can have at walk[0]."""
-    reader = WalkReader(ts, Laps(formula_for(ts, part)))
+    reader = WalkReader(ts, Laps(formula_for(ts, part), ts.labels))
     if history is None:
         starts = set(np.flatnonzero(reader.live[walk[0]]).tolist())
     else:
@@ -563,7 +563,7 @@ def plan_with_sketches(
     if not matches:
         return optimal_plan(roadmap, tree, start=start, suffix_weight=suffix_weight, max_states=max_states)
     clock = time.perf_counter()
-    laps = Laps(formula_for(ts, tree))
+    laps = Laps(formula_for(ts, tree), ts.labels)
     translated = time.perf_counter()
     reader = WalkReader(ts, laps)
     built = time.perf_counter()

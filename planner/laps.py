@@ -37,15 +37,16 @@ Relation = tuple[tuple[tuple[int, tuple[int, ...]], ...], ...]
 
 
 @lru_cache(maxsize=256)
-def pruned_tgba(formula: Formula) -> tuple:
-    """The pruned TGBA of ``formula``: ``(aps, num_states, edges, component, required)``.
+def pruned_tgba(formula: Formula, alphabet: frozenset[frozenset[str]] | None = None) -> tuple:
+    """The pruned TGBA of ``formula`` over ``alphabet`` (every letter when ``None``; see
+    :func:`~planner.buchi.translate.translate_tgba`): ``(aps, num_states, edges, component, required)``.
 
     States are renumbered 0..n-1 (0 the initial state; n = 0 when no word satisfies the
     formula); each edge is ``(src, guard, dst, marks)``; ``component[s]`` is s's strongly
     connected component and ``required[s]`` its relevant marks, or -1 when it is not accepting.
     """
     aps = tuple(sorted(formula.props()))
-    tgba = translate_tgba(formula)
+    tgba = translate_tgba(formula, alphabet)
     n = len(tgba.states)
     succ = tgba.successors()
     comp = strongly_connected_components(succ)
@@ -91,10 +92,17 @@ class Laps:
 
     ``num_states`` is 0 when no word satisfies the formula. Relation ids: 0 is the identity
     (the empty word); :meth:`step` gives the id of one letter, :meth:`then` composes ids.
+    With ``alphabet`` (the labels a run can read: a roadmap's node labels) the automaton is
+    built over those letters only, so its size grows with the labels that occur, not with
+    2^|propositions|; a letter outside the alphabet then reads as no word may.
     """
 
-    def __init__(self, formula: Formula) -> None:
-        self.aps, self.num_states, self.edges, self.component, self.required = pruned_tgba(formula)
+    def __init__(self, formula: Formula, alphabet: Iterable[Iterable[str]] | None = None) -> None:
+        letters = None
+        if alphabet is not None:
+            props = formula.props()
+            letters = frozenset(frozenset(label) & props for label in alphabet)
+        self.aps, self.num_states, self.edges, self.component, self.required = pruned_tgba(formula, letters)
         self._out: list[list[tuple]] = [[] for _ in range(self.num_states)]
         for src, guard, dst, marks in self.edges:
             self._out[src].append((guard, dst, marks))
@@ -105,6 +113,7 @@ class Laps:
         self._then: dict[tuple[int, int], int] = {}
         self._valid: dict[int, int] = {}
         self._succ: dict[int, tuple[tuple[int, ...], ...]] = {}
+        self._marks: dict[int, int] = {}
 
     def letter(self, props: Iterable[str]) -> int:
         """The letter (bit mask over ``aps``) of a set of true propositions."""
@@ -130,6 +139,19 @@ class Laps:
                         reach.setdefault(dst, []).append(marks)
                 rows.append(tuple((t, _maximal(m)) for t, m in sorted(reach.items())))
             found = self._steps[letter] = self._intern(tuple(rows))
+        return found
+
+    def marks(self, relation: int) -> int:
+        """Every mark some pair of the relation collects: a loop whose relation is ``e ; f``
+        collects no mark outside ``marks(e) | marks(f)``."""
+        found = self._marks.get(relation)
+        if found is None:
+            found = 0
+            for row in self.relations[relation]:
+                for _, masks in row:
+                    for m in masks:
+                        found |= m
+            self._marks[relation] = found
         return found
 
     def successors(self, relation: int) -> tuple[tuple[int, ...], ...]:

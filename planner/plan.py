@@ -23,7 +23,7 @@ from pydantic import Field
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 
-from planner.budget import BudgetError
+from planner.budget import BudgetError, check
 from planner.errors import NoPlanError, PlannerError
 from planner.exact import cheapest_run
 from planner.fileformat import FileModel, Part
@@ -161,6 +161,7 @@ def cheapest_lasso(
     best, found = np.inf, None
     parts: dict[int, tuple] = {}
     for k in np.lexsort((cand, bound)):
+        check("plan")
         if np.isfinite(best) and bound[k] >= best - TIE * max(1.0, best):
             break
         f = int(cand[k])
@@ -364,7 +365,7 @@ def optimal_plan(
         return plan_from_lasso(
             product, lasso, formula=tree, suffix_weight=suffix_weight, objective=objective, timing_ms=timing
         )
-    laps = Laps(formula_for(ts, tree))
+    laps = Laps(formula_for(ts, tree), ts.labels)
     translated = time.perf_counter()
     run = cheapest_run(ts, laps, suffix_weight=suffix_weight, max_states=max_states)
     if run is None:
@@ -390,7 +391,7 @@ MAX_PAIRS_CONJUNCTS = 10
 
 def _has_run(ts: TransitionSystem, formula: Formula) -> bool:
     """Whether some run of ``ts`` from its start satisfies ``formula``."""
-    return cheapest_run(ts, Laps(formula_for(ts, formula))) is not None
+    return cheapest_run(ts, Laps(formula_for(ts, formula), ts.labels)) is not None
 
 
 def _language_empty(formula: Formula) -> bool:

@@ -62,9 +62,18 @@ class Tgba:
         return succ
 
 
-def build_tgba(formula: Formula, aps: tuple[str, ...]) -> Tgba:
-    """The TGBA of an NNF ``formula`` over the propositions ``aps``."""
-    return _Builder(aps).run(formula)
+def build_tgba(formula: Formula, aps: tuple[str, ...], letters: frozenset[int] | None = None) -> Tgba:
+    """The TGBA of an NNF ``formula`` over the propositions ``aps``; with ``letters`` (bit masks
+    over ``aps``), over those letters only: a term whose cube no letter satisfies is dropped as
+    it is made, so ``G F r1 & … & G F r20`` on a roadmap whose nodes carry one room each
+    branches on 21 terms, not 2^20 (its runs on other letters are not kept).
+
+    >>> from planner.ltl.parser import parse
+    >>> f = parse("G F a & G F b & G F c")
+    >>> len(build_tgba(f, ("a", "b", "c")).edges), len(build_tgba(f, ("a", "b", "c"), frozenset({0, 1, 2, 4})).edges)
+    (8, 4)
+    """
+    return _Builder(aps, letters).run(formula)
 
 
 @lru_cache(maxsize=65536)
@@ -80,9 +89,11 @@ def state_key(state: State) -> tuple[str, ...]:
 
 
 class _Builder:
-    def __init__(self, aps: tuple[str, ...]) -> None:
+    def __init__(self, aps: tuple[str, ...], letters: frozenset[int] | None) -> None:
         self.index = {ap: i for i, ap in enumerate(aps)}
         self.aps = aps
+        self.letters = None if letters is None else tuple(sorted(letters))
+        self.possible_memo: dict[tuple[int, int], bool] = {}
         self.eventualities: dict[Formula, int] = {}
         self.delta_memo: dict[Formula, tuple[Term, ...]] = {}
         self.state_memo: dict[frozenset[Formula], State | None] = {}
@@ -217,22 +228,31 @@ class _Builder:
                 terms = self.product(a, b) + self.product(
                     b, ((0, 0, frozenset({f}), self.eventuality(f)),)
                 )
-        terms = tuple(_undominated(list(terms)))
+        terms = tuple(_undominated([t for t in terms if self.possible(t[0], t[1])]))
         self.delta_memo[f] = terms
         return terms
 
-    @staticmethod
-    def product(left: tuple[Term, ...], right: tuple[Term, ...]) -> tuple[Term, ...]:
-        """The conjunction of two term lists (unsatisfiable cubes dropped)."""
+    def product(self, left: tuple[Term, ...], right: tuple[Term, ...]) -> tuple[Term, ...]:
+        """The conjunction of two term lists (cubes that no letter satisfies dropped)."""
         check("terms", len(left) * len(right))
         out = []
         append = out.append
+        possible = self.possible
         for p1, n1, x1, m1 in left:
             for p2, n2, x2, m2 in right:
                 pos, neg = p1 | p2, n1 | n2
-                if not pos & neg:
+                if not pos & neg and possible(pos, neg):
                     append((pos, neg, x1 | x2 if x1 and x2 else x1 or x2, m1 | m2))
         return tuple(out)
+
+    def possible(self, pos: int, neg: int) -> bool:
+        """Whether some letter of the alphabet satisfies the cube (any letter without one)."""
+        if self.letters is None:
+            return True
+        found = self.possible_memo.get((pos, neg))
+        if found is None:
+            found = self.possible_memo[(pos, neg)] = any(x & pos == pos and not x & neg for x in self.letters)
+        return found
 
 
 def _absorbs(g: Formula, f: Formula) -> bool:

@@ -60,19 +60,31 @@ def _translate(formula: Formula) -> BuchiAutomaton:
     return ba
 
 
-def translate_tgba(formula: str | Formula) -> Tgba:
+def translate_tgba(formula: str | Formula, alphabet: frozenset[frozenset[str]] | None = None) -> Tgba:
     """The generalized automaton that :func:`translate` degeneralizes, after the same rewriting
     (for planners that work on generalized acceptance directly).
+
+    With ``alphabet`` (the sets of propositions that can hold together: a roadmap's node labels)
+    the automaton reads those letters only, and its guards, states and branching grow with the
+    letters, not with 2^|propositions| (propositions outside the formula are ignored).
 
     >>> t = translate_tgba("G (s -> F r)")
     >>> len(t.states), t.num_sets
     (2, 1)
+    >>> rooms = " & ".join(f"G F r{i}" for i in range(20))
+    >>> len(translate_tgba(rooms, frozenset(frozenset({f"r{i}"}) for i in range(20))).edges)
+    21
     """
     if isinstance(formula, str):
         from planner.ltl import parse
 
         formula = parse(formula)
-    return build_tgba(_without_trivial(nnf(formula)), tuple(sorted(formula.props())))
+    aps = tuple(sorted(formula.props()))
+    letters = None
+    if alphabet is not None:
+        index = {ap: i for i, ap in enumerate(aps)}
+        letters = frozenset(sum(1 << index[ap] for ap in label if ap in index) for label in alphabet)
+    return build_tgba(_without_trivial(nnf(formula)), aps, letters)
 
 
 def _without_trivial(f: Formula) -> Formula:
