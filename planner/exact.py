@@ -102,6 +102,10 @@ class _Budget:
                                "the search budget is exhausted before the cheapest run was found")
 
 
+SOURCES_AT_ONCE = 32
+"""Key nodes whose corridor distances one scipy call computes (the deadline is checked between calls)."""
+
+
 class _Keys:
     """The key-node graph: key nodes, cheapest corridors between them, and corridor distances
     from the key nodes that touch a corridor, per *layer*: a walk from a key node is in layer
@@ -150,8 +154,14 @@ class _Keys:
         self.through: list[list[dict[int, float]]] = [[{} for _ in range(layers)] for _ in self.keys]
         """Per key and layer: the cheapest walk through corridor nodes to each key (itself too)."""
         if touching:
-            self.dist, self.pred = dijkstra(csr(*self.split), indices=[layers * n + k for k in touching],
-                                            return_predecessors=True)
+            graph, rows, preds = csr(*self.split), [], []
+            for first in range(0, len(touching), SOURCES_AT_ONCE):  # the deadline is checked between
+                check("plan")
+                found = dijkstra(graph, indices=[layers * n + k for k in touching[first:first + SOURCES_AT_ONCE]],
+                                 return_predecessors=True)
+                rows.append(found[0])
+                preds.append(found[1])
+            self.dist, self.pred = np.concatenate(rows), np.concatenate(preds)
             keys = np.array(self.keys)
             for k, row in zip(touching, self.dist.tolist()):
                 for layer in range(layers):
@@ -380,6 +390,7 @@ def cheapest_run(
                     back = lam * dc[lz][:, None, :] + prefix[None, :, :]  # (keys z, states t, corridor nodes)
                     for rel, walk in loops.items():
                         for a in range(len(touching)):
+                            check("plan")
                             low = (lam * walk[a][None, None, :] + back).min(axis=2)
                             for b, t in zip(*np.nonzero(np.isfinite(low))):
                                 key, c = (touching[b], rel, st, int(t)), float(low[b, t])
@@ -414,6 +425,7 @@ def cheapest_run(
     then, valid, push, pop = laps.then, laps.valid, heapq.heappush, heapq.heappop
     sym = _symmetric(K, moves)
     away = min(1.0, lam) * dijkstra(sym, indices=start)
+    missing = _Missing(laps, collectors, sym, lam)
     searched = [False] * K
     """Roots searched already: no lasso through one of them beats the best cost any more, so the
     later searches do not enter them."""
@@ -422,9 +434,10 @@ def cheapest_run(
             break
         home = (lam * dijkstra(sym, indices=r)).tolist()
         ahead = np.maximum(away, home).tolist()
+        bound = missing.rooted(r)
         dist: dict[tuple, float] = {(r, 0): 0.0}
         pred: dict[tuple, tuple] = {}
-        heap2: list = [(ahead[r], 0, 0.0, (r, 0))]
+        heap2: list = [(max(ahead[r], bound(r, 0)), 0, 0.0, (r, 0))]
         count = 1
         closing = None
         limit = _limit(best)
@@ -464,7 +477,8 @@ def cheapest_run(
                     dist[nxt] = nd
                     pred[nxt] = (state, kind, s0)
                     count += 1
-                    push(heap2, (nd + (ahead if len(nxt) == 2 else home)[nxt[0]], count, nd, nxt))
+                    h = (ahead if len(nxt) == 2 else home)[nxt[0]]
+                    push(heap2, (nd + max(h, bound(nxt[0], nxt[1])), count, nd, nxt))
         if closing is not None:
             found = ("loop", r, closing, pred)
         searched[r] = True
@@ -474,6 +488,80 @@ def cheapest_run(
     prefix, loop, taken = parts.assemble(found)
     return Run(prefix=prefix, loop=loop, cost=best, settled=budget.settled, relaxed=budget.relaxed,
                build_ms=(built - clock) * 1e3, taken=tuple(taken))
+
+
+class _Missing:
+    """A lower bound on the rest of a loop from the marks it has still to collect: a loop
+    whose relation so far is e closes only when ``marks(e ; rest)`` holds all relevant marks of
+    some accepting component C, so the rest visits a *collector* (a key node whose moves collect
+    the mark) of each mark of C missing from ``marks(e)``. A walk from q through one collector of
+    each missing mark back to the root r costs at least λ·(the distance from q to the nearest
+    of those marks + a minimum spanning tree over r and the missing marks), the distance between
+    two marks being that of their nearest collectors (the walk without its first leg spans them).
+    The smallest over the components; 0 when a component has no relevant marks. This is what
+    makes a patrol of 20 rooms a search of thousands of states, not Held–Karp's 20·2^20.
+
+    >>> from planner.ltl.parser import parse
+    >>> laps = Laps(parse("G F a & G F b"))
+    >>> a, b = laps.step(laps.letter({"a"})), laps.step(laps.letter({"b"}))
+    >>> sym = csr(3, np.array([0, 1, 1, 2]), np.array([1, 0, 2, 1]), np.array([1.0, 1.0, 2.0, 2.0]))
+    >>> bound = _Missing(laps, [(0, 0), (1, a), (2, b)], sym, 1.0).rooted(0)
+    >>> bound(0, 0), bound(2, laps.then(a, b)), bound(1, a)
+    (4.0, 0.0, 5.0)
+    """
+
+    def __init__(self, laps: Laps, collectors: list[tuple[int, int]], sym, lam: float) -> None:
+        needs = sorted({laps.required[s] for s in range(laps.num_states) if laps.required[s] >= 0})
+        self.needs = [] if 0 in needs else needs
+        self.laps = laps
+        bits = sorted({1 << b for need in self.needs for b in range(need.bit_length()) if need >> b & 1})
+        self.to: dict[int, list[float]] = {}
+        """Per mark: λ·the distance from its nearest collector to every key node."""
+        for bit in bits:
+            keys = sorted({i for i, rel in collectors if laps.marks(rel) & bit})
+            row = dijkstra(sym, indices=keys, min_only=True) if keys else np.full(sym.shape[0], np.inf)
+            self.to[bit] = (lam * row).tolist()
+        self.between = {(b1, b2): min((self.to[b1][i] for i, rel in collectors if laps.marks(rel) & b2),
+                                      default=math.inf) for b1 in bits for b2 in bits}
+
+    def rooted(self, r: int):
+        """The bound for loops through root ``r``, as a function of (key node, relation so far)."""
+        trees: dict[int, float] = {}
+        memo: dict[tuple[int, int], float] = {}
+        laps, needs, to = self.laps, self.needs, self.to
+
+        def tree(missing: int) -> float:
+            found = trees.get(missing)
+            if found is None:
+                found = trees[missing] = self._spanning(r, [b for b in to if missing & b])
+            return found
+
+        def bound(q: int, e: int) -> float:
+            found = memo.get((q, e))
+            if found is None:
+                got, found = laps.marks(e), math.inf if needs else 0.0
+                for need in needs:
+                    missing = need & ~got
+                    if not missing:
+                        found = 0.0
+                        break
+                    near = min(to[b][q] for b in to if missing & b)
+                    found = min(found, near + tree(missing))
+                memo[(q, e)] = found
+            return found
+
+        return bound
+
+    def _spanning(self, r: int, marks: list[int]) -> float:
+        """Prim's minimum spanning tree over the root and ``marks``."""
+        far = {b: self.to[b][r] for b in marks}
+        total = 0.0
+        while far:
+            b = min(far, key=lambda m: (far[m], m))
+            total += far.pop(b)
+            for m in far:
+                far[m] = min(far[m], self.between[(b, m)])
+        return total
 
 
 def _by_class(rows: np.ndarray, lz: int, p: int) -> dict[int, np.ndarray]:
