@@ -12,18 +12,29 @@ product state; LOMAP's and P_MAS_TG's), ``exact`` (``optimal_plan``'s default, t
 all robot lassos). Then formulas with ``X`` on the grids with 3 regions (classic and exact), the
 lab experiments and 300×300 with 3 regions (exact only, once).
 
-Run: ``.venv/bin/python bench/plan.py [--sizes 10 30 100] [--regions 3 5 8 10] [--repeat 3]``;
-prints Markdown tables.
+Two families on new layouts, the exact planner and the product search (``classic``) side by
+side, one call each (CPU ms, the machine being shared), a product search past a budget shown as
+its error: **patrols** ``G F r1 & … & G F rk`` of k rooms (one node each) on N×N grids with
+random walls (N/5 segments of N/10 to N/3 nodes) and rooms and start at random free nodes;
+**next-step responses** ``F c & G (a -> X^j !a)`` (j = 1…4) on N×N grids with a share of the
+nodes labelled ``a`` at random, ``c`` and the start at random free nodes (seeded, so the same
+layouts every run).
+
+Run: ``.venv/bin/python bench/plan.py [--tables surveillance x lab patrols next] [--sizes 10 30 100]
+[--regions 3 5 8 10] [--repeat 3] [--rooms 3 8 12 20 30] [--room-sizes 50 100 300]
+[--next-sizes 20 50 100] [--shares 0.1 0.25 0.4] [--seeds 3]``; prints Markdown tables.
 """
 
 from __future__ import annotations
 
 import argparse
+import random
 import time
 from pathlib import Path
 from typing import Callable
 
 from planner.buchi import translate
+from planner.errors import PlannerError
 from planner.ltl.parser import parse
 from planner.plan import Plan, cheapest_lasso, optimal_plan, plan_from_lasso
 from planner.product import build_product
@@ -92,12 +103,97 @@ def best_of(repeat: int, planner: Callable[[Roadmap, str], Plan], roadmap: Roadm
     return f"{wall:,.{digits}f} ({cpu:,.{digits}f})", plan
 
 
+def walled(n: int, seed: int) -> tuple[random.Random, list[tuple[int, int]]]:
+    """The free nodes of an N×N grid with N/5 random wall segments, and the generator."""
+    rng = random.Random(seed)
+    wall = set()
+    for _ in range(n // 5):
+        r, c, length, across = rng.randrange(n), rng.randrange(n), rng.randrange(n // 10, n // 3), rng.random() < 0.5
+        wall |= {(r, min(n - 1, c + i)) if across else (min(n - 1, r + i), c) for i in range(length)}
+    return rng, [(r, c) for r in range(n) for c in range(n) if (r, c) not in wall]
+
+
+def layout(free: list[tuple[int, int]], props: dict[tuple[int, int], list[str]], start: tuple[int, int]) -> Roadmap:
+    """The grid roadmap of the ``free`` nodes (4-connected, unit edges) with labels ``props``."""
+    ok = set(free)
+    nodes = [{"id": f"n{r}_{c}", "x": float(c), "y": float(-r), "props": props.get((r, c), [])} for r, c in free]
+    edges = [{"u": f"n{r}_{c}", "v": f"n{r}_{c + 1}"} for r, c in free if (r, c + 1) in ok]
+    edges += [{"u": f"n{r}_{c}", "v": f"n{r + 1}_{c}"} for r, c in free if (r + 1, c) in ok]
+    return Roadmap.model_validate({"nodes": nodes, "edges": edges, "start": f"n{start[0]}_{start[1]}"})
+
+
+def patrol(n: int, rooms: int, seed: int) -> tuple[Roadmap, str]:
+    """A patrol of ``rooms`` random rooms on a walled N×N grid."""
+    rng, free = walled(n, seed)
+    picks = rng.sample(free, rooms + 1)
+    props = {p: [f"r{i + 1}"] for i, p in enumerate(picks[1:])}
+    return layout(free, props, picks[0]), " & ".join(f"G F r{i + 1}" for i in range(rooms))
+
+
+def response(n: int, share: float, nexts: int, seed: int) -> tuple[Roadmap, str]:
+    """``F c & G (a -> X^nexts !a)`` on an N×N grid with ``share`` of its nodes ``a``."""
+    rng, free = walled(n, seed)
+    picks = rng.sample(free, int(share * len(free)) + 2)
+    props = {p: ["a"] for p in picks[2:]}
+    props[picks[1]] = ["c"]
+    return layout(free, props, picks[0]), f"F c & G (a -> {'X ' * nexts}!a)"
+
+
+def side_by_side(roadmap: Roadmap, formula: str, repeat: int) -> str:
+    """Exact and product-search (classic) cells: CPU ms and cost, or the error of a refusal."""
+    cells = []
+    for name in ("exact", "classic"):
+        try:
+            ms, plan = best_of(repeat, PLANNERS[name], roadmap, formula)
+            cells.append(f"{ms.split('(')[1].rstrip(')')} | {plan.cost.total:g}")
+        except PlannerError as error:
+            cells.append(f"{str(error)[:60]} | –")
+    return " | ".join(cells)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[10, 30, 100])
     parser.add_argument("--regions", type=int, nargs="+", default=[3, 5, 8, 10])
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--tables", nargs="+", default=["surveillance", "x", "lab", "patrols", "next"],
+                        choices=["surveillance", "x", "lab", "patrols", "next"])
+    parser.add_argument("--rooms", type=int, nargs="+", default=[3, 8, 12, 20, 30])
+    parser.add_argument("--room-sizes", type=int, nargs="+", default=[50, 100, 300])
+    parser.add_argument("--next-sizes", type=int, nargs="+", default=[20, 50, 100])
+    parser.add_argument("--shares", type=float, nargs="+", default=[0.1, 0.25, 0.4])
+    parser.add_argument("--seeds", type=int, default=3)
     args = parser.parse_args()
+    if "surveillance" in args.tables:
+        surveillance_table(args)
+    if "x" in args.tables:
+        x_table(args)
+    if "lab" in args.tables:
+        lab_table(args)
+    if "patrols" in args.tables:
+        print()
+        print("| grid | rooms | seed | exact CPU ms | exact cost | product search CPU ms | product search cost |")
+        print("|---|---:|---:|---:|---:|---:|---:|")
+        for n in args.room_sizes:
+            for rooms in args.rooms:
+                for seed in range(args.seeds):
+                    roadmap, formula = patrol(n, rooms, seed)
+                    print(f"| {n}×{n} | {rooms} | {seed} | {side_by_side(roadmap, formula, 1)} |", flush=True)
+    if "next" in args.tables:
+        print()
+        print("| grid | formula | share of a | seed | exact CPU ms | exact cost | product search CPU ms "
+              "| product search cost |")
+        print("|---|---|---:|---:|---:|---:|---:|---:|")
+        for n in args.next_sizes:
+            for nexts in range(1, 5):
+                for share in args.shares:
+                    for seed in range(args.seeds):
+                        roadmap, formula = response(n, share, nexts, seed)
+                        print(f"| {n}×{n} | `{formula}` | {share:.0%} | {seed} | "
+                              f"{side_by_side(roadmap, formula, 1)} |", flush=True)
+
+
+def surveillance_table(args: argparse.Namespace) -> None:
     print("| grid | regions | product ms (CPU) | product cost | classic ms (CPU) | classic cost | exact ms (CPU) "
           "| exact cost | exact: translate / key graph and prefix / loops ms | exact search states |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|---|---:|")
@@ -111,6 +207,9 @@ def main() -> None:
             t = plan.timing_ms
             print(f"| {n}×{n} | {regions} | {' | '.join(cells)} | {t['translate']:.1f} / {t['product']:.1f} / "
                   f"{t['search']:.1f} | {plan.product.states:,} |", flush=True)
+
+
+def x_table(args: argparse.Namespace) -> None:
     print()
     print("| grid | formula with X | classic ms (CPU) | classic cost | exact ms (CPU) | exact cost | exact search states |")
     print("|---|---|---:|---:|---:|---:|---:|")
@@ -122,6 +221,9 @@ def main() -> None:
                 ms, plan = best_of(args.repeat, PLANNERS[name], roadmap, formula)
                 cells.append(f"{ms} | {plan.cost.total:g}")
             print(f"| {n}×{n} | `{formula}` | {' | '.join(cells)} | {plan.product.states:,} |", flush=True)
+
+
+def lab_table(args: argparse.Namespace) -> None:
     print()
     print("| case | objective | ms (CPU) | cost | plan |")
     print("|---|---|---:|---:|---|")

@@ -312,6 +312,9 @@ def cheapest_run(
     forced = {q for k in usable for q in (shortcuts[k].walk[0], shortcuts[k].walk[-1])}
     E, p = corridor_relation(laps, [gen[q] for q in range(ts.num_states)
                                     if not dead[q] and q not in forced and q != ts.init])
+    keys = sum(1 for q in range(ts.num_states) if not dead[q] and gen[q] != E)
+    if p and (keys + 1) ** 2 * (p + 1) > len(ts.indices):
+        E, p = 0, 0  # the corridor walks between any two keys would outnumber the roadmap's edges
     g = _Keys(ts, gen, dead, forced, E, p + 1)
     power = [0]
     for _ in range(p):
@@ -370,34 +373,15 @@ def cheapest_run(
     corr, layers = g.corridor, p + 1
     best, found = math.inf, None
     d0n = np.zeros((layers, size, 0))
-    knots: list[list[tuple[int, int, int, int, float, int]]] = [[] for _ in range(K)]
-    """Per key y: (z, a, b, t, cost, lz) of each knot on a corridor walk y → z: it reads y's
-    label and power[a], and its state at z follows power[b] from t (the state after the label
-    of the prefix's last key node); lz is the layer of the walk from z at the knot."""
     if len(src_rows) and len(corr):
         d0n = np.full((layers, size, len(corr)), np.inf)
         """d0n[L, t, x]: the cheapest prefix to corridor node x, in layer L after its last key node
         (so with L corridor nodes before x and state power[L] of t at x)."""
         for where, touching in g.regions:
-            dc = np.stack([np.stack([g.to(k, layer)[where] for k in touching]) for layer in range(layers)])
+            check("plan")
             for layer in range(layers):
-                d0n[layer][:, where] = np.min(pre[touching][:, :, None] + dc[layer][:, None, :], axis=0)
-            cheapest: list[dict[tuple[int, int, int, int], tuple[float, int]]] = [{} for _ in touching]
-            for lz in range(layers):
-                loops = _by_class(dc, lz, p)  # the walks from y by the corridor letters of y → z
-                prefixes = _by_class(d0n[:, :, where], lz, p)  # the prefixes by those of the run to z
-                for st, prefix in prefixes.items():
-                    back = lam * dc[lz][:, None, :] + prefix[None, :, :]  # (keys z, states t, corridor nodes)
-                    for rel, walk in loops.items():
-                        for a in range(len(touching)):
-                            check("plan")
-                            low = (lam * walk[a][None, None, :] + back).min(axis=2)
-                            for b, t in zip(*np.nonzero(np.isfinite(low))):
-                                key, c = (touching[b], rel, st, int(t)), float(low[b, t])
-                                if c < cheapest[a].get(key, (math.inf,))[0]:
-                                    cheapest[a][key] = (c, lz)
-            for y, entries in zip(touching, cheapest):
-                knots[y] += [(*key, c, lz) for key, (c, lz) in sorted(entries.items())]
+                dc = np.stack([g.to(k, layer)[where] for k in touching])
+                d0n[layer][:, where] = np.min(pre[touching][:, :, None] + dc[:, None, :], axis=0)
         wait = laps.valid(E)
         for layer in range(layers):
             for t in range(size):
@@ -411,11 +395,115 @@ def cheapest_run(
         for s0 in range(size):
             if stay >> s0 & 1 and _below(float(d0[i, s0]), best):
                 best, found = float(d0[i, s0]), ("stay", i, s0)
+    floor = 0.0 if usable else min(1.0, lam) * _floor(ts, laps, gen, dead, g, d0, d0n)
+    """No lasso costs less: it reads each letter that every accepted word reads."""
+    knots = _knots(g, d0n, pre, lam, p) if _below(floor, best) else [[] for _ in range(K)]
     built = time.perf_counter()
 
-    # 2. the loop searches, one per root
+    # 2. the loop searches, one per root (none when a wait costs no more than the floor)
+    if _below(floor, best):
+        looped = _loops(laps, moves, msucc, kthrough, psucc, knots, d0, start, lam, floor, best, budget)
+        if looped is not None:
+            best, found = looped
+    if found is None:
+        return None
+    parts = _Parts(g, d0, pred0, pre, d0n, lam, ksucc, shortcuts)
+    prefix, loop, taken = parts.assemble(found)
+    return Run(prefix=prefix, loop=loop, cost=best, settled=budget.settled, relaxed=budget.relaxed,
+               build_ms=(built - clock) * 1e3, taken=tuple(taken))
+
+
+class _Missing:
+    """A lower bound on the rest of a loop from the marks it has still to collect: a loop
+    whose relation so far is e closes only when ``marks(e ; rest)`` holds all relevant marks of
+    some accepting component C, so the rest visits a *collector* (a key node whose moves collect
+    the mark) of each mark M of C missing from ``marks(e)``. A walk from q through one collector
+    of each missing mark back to the root r costs at least λ·(d(q, M) + a minimum spanning tree
+    over M + d(M, r)), the distance between two marks being that of their nearest collectors
+    (the walk without its first and last legs spans M). The smallest over the components; 0 when
+    a component has no relevant marks. This is what makes a patrol of 20 rooms a search of
+    thousands of states, not Held–Karp's 20·2^20.
+
+    >>> from planner.ltl.parser import parse
+    >>> laps = Laps(parse("G F a & G F b"))
+    >>> a, b = laps.step(laps.letter({"a"})), laps.step(laps.letter({"b"}))
+    >>> sym = csr(3, np.array([0, 1, 1, 2]), np.array([1, 0, 2, 1]), np.array([1.0, 1.0, 2.0, 2.0]))
+    >>> bound = _Missing(laps, [(0, 0), (1, a), (2, b)], sym, 1.0).rooted(0)
+    >>> bound(0, 0), bound(2, laps.then(a, b)), bound(1, a)
+    (4.0, 0.0, 5.0)
+    """
+
+    def __init__(self, laps: Laps, collectors: list[tuple[int, int]], sym, lam: float) -> None:
+        needs = sorted({laps.required[s] for s in range(laps.num_states) if laps.required[s] >= 0})
+        self.needs = [] if 0 in needs else needs
+        self.laps = laps
+        self.bits = sorted({1 << b for need in self.needs for b in range(need.bit_length()) if need >> b & 1})
+        self.to = np.full((len(self.bits), sym.shape[0]), np.inf)
+        """Per mark: λ·the distance from its nearest collector to every key node."""
+        for row, bit in enumerate(self.bits):
+            keys = sorted({i for i, rel in collectors if laps.marks(rel) & bit})
+            if keys:
+                self.to[row] = lam * dijkstra(sym, indices=keys, min_only=True)
+        self.between = np.array([[min((self.to[row][i] for i, rel in collectors if laps.marks(rel) & b2),
+                                      default=math.inf) for b2 in self.bits] for row in range(len(self.bits))])
+        self.trees: dict[int, float] = {}
+        self.near: dict[int, np.ndarray] = {}
+
+    def rooted(self, r: int):
+        """The bound for loops through root ``r``, as a function of (key node, relation so far)."""
+        by_relation: dict[int, list[float]] = {}
+        laps, needs = self.laps, self.needs
+        zero = [0.0] * self.to.shape[1]
+
+        def bound(q: int, e: int) -> float:
+            found = by_relation.get(e)
+            if found is None:
+                found = by_relation[e] = self._per_key(r, laps.marks(e)) if needs else zero
+            return found[q]
+
+        return bound
+
+    def _per_key(self, r: int, got: int) -> list[float]:
+        """The bound at every key node for a loop through ``r`` that has collected ``got``."""
+        best = np.full(self.to.shape[1], np.inf)
+        for need in self.needs:
+            missing = need & ~got
+            if not missing:
+                return [0.0] * len(best)
+            rows = [row for row, bit in enumerate(self.bits) if missing & bit]
+            near = self.near.get(missing)
+            if near is None:
+                near = self.near[missing] = self.to[rows].min(axis=0)
+            best = np.minimum(best, near + (self.tree(missing, rows) + near[r]))
+        return best.tolist()
+
+    def tree(self, missing: int, rows: list[int]) -> float:
+        """Prim's minimum spanning tree over the marks of ``missing`` (their ``rows``)."""
+        found = self.trees.get(missing)
+        if found is None:
+            far = self.between[rows[0], rows].copy()
+            far[0] = np.inf
+            left = np.ones(len(rows), dtype=bool)
+            left[0] = False
+            found = 0.0
+            for _ in range(len(rows) - 1):
+                k = int(np.argmin(np.where(left, far, np.inf)))
+                found += float(far[k])
+                left[k] = False
+                far = np.minimum(far, self.between[rows[k], rows])
+            self.trees[missing] = found
+        return found
+
+
+def _loops(laps: Laps, moves: list, msucc: list, kthrough: list, psucc: list, knots: list, d0: np.ndarray,
+           start: int, lam: float, floor: float, best: float, budget: _Budget) -> tuple[float, tuple] | None:
+    """The loop searches of :func:`cheapest_run` (step 2 of the module's docstring), one per
+    root, each cut off at ``best``: the cheaper lasso found, or ``None``."""
+    K, size = len(moves), laps.num_states
+    found = None
+
     def lower(i: int) -> float:
-        return min(1.0, lam) * float(d0[i].min())
+        return max(min(1.0, lam) * float(d0[i].min()), floor)
 
     collectors = [(i, rel) for i in range(K) for _, _, rel, _ in moves[i]]
     roots = [i for i in _roots(laps, collectors) if math.isfinite(d0[i].min())]
@@ -474,94 +562,73 @@ def cheapest_run(
             budget.relaxed += len(out)
             for nxt, nd, kind, s0 in out:
                 if nd < dist.get(nxt, math.inf) and not searched[nxt[0]]:
-                    dist[nxt] = nd
-                    pred[nxt] = (state, kind, s0)
-                    count += 1
-                    h = (ahead if len(nxt) == 2 else home)[nxt[0]]
-                    push(heap2, (nd + max(h, bound(nxt[0], nxt[1])), count, nd, nxt))
+                    f = nd + max((ahead if len(nxt) == 2 else home)[nxt[0]], bound(nxt[0], nxt[1]))
+                    if f < limit:  # past the best cost found: never popped before the search stops
+                        dist[nxt] = nd
+                        pred[nxt] = (state, kind, s0)
+                        count += 1
+                        push(heap2, (f, count, nd, nxt))
         if closing is not None:
             found = ("loop", r, closing, pred)
         searched[r] = True
-    if found is None:
-        return None
-    parts = _Parts(g, d0, pred0, pre, d0n, lam, ksucc, shortcuts)
-    prefix, loop, taken = parts.assemble(found)
-    return Run(prefix=prefix, loop=loop, cost=best, settled=budget.settled, relaxed=budget.relaxed,
-               build_ms=(built - clock) * 1e3, taken=tuple(taken))
+    return None if found is None else (best, found)
 
 
-class _Missing:
-    """A lower bound on the rest of a loop from the marks it has still to collect: a loop
-    whose relation so far is e closes only when ``marks(e ; rest)`` holds all relevant marks of
-    some accepting component C, so the rest visits a *collector* (a key node whose moves collect
-    the mark) of each mark of C missing from ``marks(e)``. A walk from q through one collector of
-    each missing mark back to the root r costs at least λ·(the distance from q to the nearest
-    of those marks + a minimum spanning tree over r and the missing marks), the distance between
-    two marks being that of their nearest collectors (the walk without its first leg spans them).
-    The smallest over the components; 0 when a component has no relevant marks. This is what
-    makes a patrol of 20 rooms a search of thousands of states, not Held–Karp's 20·2^20.
+def _floor(ts: TransitionSystem, laps: Laps, gen: list[int], dead: list[bool], g: _Keys, d0: np.ndarray,
+           d0n: np.ndarray) -> float:
+    """A lower bound on the cost of every walk from the start that an accepted lasso begins
+    with, up to its first node of a *necessary* letter (one without which the automaton accepts
+    no word of the roadmap's letters; ``c`` of ``F c & G (a -> X !a)``): the cheapest prefix to
+    a node of that letter, the largest over the necessary letters. A lasso u·v^ω reads such a
+    node in u or on the first lap of v, so it costs at least min(1, λ) times this; when a wait
+    costs no more, no loop search is needed."""
+    letters: dict[int, list[int]] = {}
+    for q, label in enumerate(ts.labels):
+        if not dead[q]:
+            letters.setdefault(laps.letter(label), []).append(q)
+    position = {int(q): i for i, q in enumerate(g.corridor)}
+    floor = 0.0
+    for letter, nodes in letters.items():
+        if laps.accepts_over(x for x in letters if x != letter):
+            continue
+        cheapest = math.inf
+        for q in nodes:
+            if q in g.index:
+                cheapest = min(cheapest, float(d0[g.index[q]].min()))
+            elif d0n.shape[2]:
+                cheapest = min(cheapest, float(d0n[:, :, position[q]].min()))
+        floor = max(floor, cheapest)
+    return floor
 
-    >>> from planner.ltl.parser import parse
-    >>> laps = Laps(parse("G F a & G F b"))
-    >>> a, b = laps.step(laps.letter({"a"})), laps.step(laps.letter({"b"}))
-    >>> sym = csr(3, np.array([0, 1, 1, 2]), np.array([1, 0, 2, 1]), np.array([1.0, 1.0, 2.0, 2.0]))
-    >>> bound = _Missing(laps, [(0, 0), (1, a), (2, b)], sym, 1.0).rooted(0)
-    >>> bound(0, 0), bound(2, laps.then(a, b)), bound(1, a)
-    (4.0, 0.0, 5.0)
-    """
 
-    def __init__(self, laps: Laps, collectors: list[tuple[int, int]], sym, lam: float) -> None:
-        needs = sorted({laps.required[s] for s in range(laps.num_states) if laps.required[s] >= 0})
-        self.needs = [] if 0 in needs else needs
-        self.laps = laps
-        bits = sorted({1 << b for need in self.needs for b in range(need.bit_length()) if need >> b & 1})
-        self.to: dict[int, list[float]] = {}
-        """Per mark: λ·the distance from its nearest collector to every key node."""
-        for bit in bits:
-            keys = sorted({i for i, rel in collectors if laps.marks(rel) & bit})
-            row = dijkstra(sym, indices=keys, min_only=True) if keys else np.full(sym.shape[0], np.inf)
-            self.to[bit] = (lam * row).tolist()
-        self.between = {(b1, b2): min((self.to[b1][i] for i, rel in collectors if laps.marks(rel) & b2),
-                                      default=math.inf) for b1 in bits for b2 in bits}
-
-    def rooted(self, r: int):
-        """The bound for loops through root ``r``, as a function of (key node, relation so far)."""
-        trees: dict[int, float] = {}
-        memo: dict[tuple[int, int], float] = {}
-        laps, needs, to = self.laps, self.needs, self.to
-
-        def tree(missing: int) -> float:
-            found = trees.get(missing)
-            if found is None:
-                found = trees[missing] = self._spanning(r, [b for b in to if missing & b])
-            return found
-
-        def bound(q: int, e: int) -> float:
-            found = memo.get((q, e))
-            if found is None:
-                got, found = laps.marks(e), math.inf if needs else 0.0
-                for need in needs:
-                    missing = need & ~got
-                    if not missing:
-                        found = 0.0
-                        break
-                    near = min(to[b][q] for b in to if missing & b)
-                    found = min(found, near + tree(missing))
-                memo[(q, e)] = found
-            return found
-
-        return bound
-
-    def _spanning(self, r: int, marks: list[int]) -> float:
-        """Prim's minimum spanning tree over the root and ``marks``."""
-        far = {b: self.to[b][r] for b in marks}
-        total = 0.0
-        while far:
-            b = min(far, key=lambda m: (far[m], m))
-            total += far.pop(b)
-            for m in far:
-                far[m] = min(far[m], self.between[(b, m)])
-        return total
+def _knots(g: _Keys, d0n: np.ndarray, pre: np.ndarray, lam: float, p: int) -> list[list[tuple]]:
+    """Per key y: (z, a, b, t, cost, lz) of each knot on a corridor walk y → z: it reads y's
+    label and power[a], and its state at z follows power[b] from t (the state after the label
+    of the prefix's last key node); lz is the layer of the walk from z at the knot. Of the knots
+    with one (z, a, b, t) only the cheapest."""
+    knots: list[list[tuple]] = [[] for _ in g.keys]
+    if not d0n.shape[2]:
+        return knots
+    layers = p + 1
+    for where, touching in g.regions:
+        dc = np.stack([np.stack([g.to(k, layer)[where] for k in touching]) for layer in range(layers)])
+        cheapest: list[dict[tuple[int, int, int, int], tuple[float, int]]] = [{} for _ in touching]
+        for lz in range(layers):
+            loops = _by_class(dc, lz, p)  # the walks from y by the corridor letters of y → z
+            prefixes = _by_class(d0n[:, :, where], lz, p)  # the prefixes by those of the run to z
+            for st, prefix in prefixes.items():
+                back = lam * dc[lz][:, None, :] + prefix[None, :, :]  # (keys z, states t, corridor nodes)
+                for rel, walk in loops.items():
+                    for a in range(len(touching)):
+                        check("plan")
+                        low = (lam * walk[a][None, None, :] + back).min(axis=2)
+                        for b, t in zip(*np.nonzero(np.isfinite(low))):
+                            key, c = (touching[b], rel, st, int(t)), float(low[b, t])
+                            if c < cheapest[a].get(key, (math.inf,))[0]:
+                                cheapest[a][key] = (c, lz)
+        for y, entries in zip(touching, cheapest):
+            knots[y] += [(*key, c, lz) for key, (c, lz) in sorted(entries.items())]
+    return knots
 
 
 def _by_class(rows: np.ndarray, lz: int, p: int) -> dict[int, np.ndarray]:

@@ -154,6 +154,33 @@ class Laps:
             self._marks[relation] = found
         return found
 
+    def accepts_over(self, letters: Iterable[int]) -> bool:
+        """Whether the automaton accepts some infinite word of ``letters`` only: some state
+        reachable from the initial one over edges of those letters lies on a cycle of such
+        edges, inside an accepting component, whose marks are all the component's relevant
+        marks. A letter without which no word is accepted is one every accepted lasso reads.
+
+        >>> from planner.ltl.parser import parse
+        >>> laps = Laps(parse("F c & G F a"))
+        >>> a, c, blank = laps.letter({"a"}), laps.letter({"c"}), 0
+        >>> laps.accepts_over([a, c]), laps.accepts_over([a, blank]), laps.accepts_over([c, blank])
+        (True, False, False)
+        """
+        letters = list(letters)
+        kept = [(src, dst, marks) for src, guard, dst, marks in self.edges
+                if any(guard_holds(guard, x) for x in letters)]
+        succ: list[list[int]] = [[] for _ in range(self.num_states)]
+        for src, dst, _ in kept:
+            succ[src].append(dst)
+        comp = strongly_connected_components(succ)
+        marks: dict[int, int] = {}
+        for src, dst, m in kept:
+            if comp[src] == comp[dst]:
+                marks[comp[src]] = marks.get(comp[src], 0) | m
+        good = [self.required[s] >= 0 and comp[s] in marks and marks[comp[s]] & self.required[s] == self.required[s]
+                for s in range(self.num_states)]
+        return self.num_states > 0 and can_reach(succ, good)[0]
+
     def successors(self, relation: int) -> tuple[tuple[int, ...], ...]:
         """Per state, the states the relation leads to."""
         found = self._succ.get(relation)

@@ -597,7 +597,7 @@ def test_a_sketched_patrol_is_the_cheapest_run_not_the_cheapest_lap_in_the_autom
     plan = plan_with_sketches(roadmap, formula, [match])
     check_run(roadmap, formula, plan)
     assert plan.sketches[0].status == "followed"
-    assert (plan.prefix, collapse(plan.suffix)) == (["s"], ["a", "c", "b", "d"])
+    assert plan.prefix == ["s"] and collapse(plan.suffix) in (["a", "c", "b", "d"], ["a", "d", "b", "c"])  # either way round
     assert plan.cost.total == optimal_plan(roadmap, formula).cost.total == 5.0
 
 
