@@ -3,13 +3,15 @@
 interpreter's start and 1.2·S + 1 s more, the planner must answer (a plan, or the budget error)
 before the cap kills it. No wall-clock time is asserted: CPU time is what the cap counts.
 
-The roadmaps are the ones where the exact search once ran for minutes past its deadline: a
-grid crossed by bands of ``a`` (thousands of key nodes whose corridor knots were computed
-without a look at the clock) with ``F c & G (a -> X !a)``, and a long ``X`` chain."""
+The roadmaps are ones where the exact search once ran for minutes past its deadline: a grid
+crossed by bands of ``a`` (thousands of key nodes whose corridor knots were computed without a
+look at the clock) with ``F c & G (a -> X !a)`` and a long ``X`` chain, and a patrol of 40 rooms
+(a loop search of far more than a second)."""
 
 from __future__ import annotations
 
 import json
+import random
 import resource
 import signal
 import subprocess
@@ -41,16 +43,36 @@ def banded(n: int) -> dict:
     return {"format": "eltlvis-roadmap", "version": 1, "nodes": nodes, "edges": edges, "start": f"g1_{n // 2}"}
 
 
+def rooms(n: int, count: int) -> tuple[dict, str]:
+    """An n×n grid with ``count`` rooms at random nodes, and their patrol."""
+    rng = random.Random(1)
+    at = dict(zip(rng.sample(range(n * n), count), range(1, count + 1)))
+    nodes = [{"id": f"g{q}", "x": float(q % n), "y": float(q // n), "props": [f"r{at[q]}"] if q in at else []}
+             for q in range(n * n)]
+    edges = [{"u": f"g{q}", "v": f"g{q + 1}"} for q in range(n * n) if q % n < n - 1]
+    edges += [{"u": f"g{q}", "v": f"g{q + n}"} for q in range(n * n - n)]
+    roadmap = {"format": "eltlvis-roadmap", "version": 1, "nodes": nodes, "edges": edges, "start": "g0"}
+    return roadmap, " & ".join(f"G F r{i}" for i in range(1, count + 1))
+
+
+CASES = {
+    "bands, F c & G (a -> X !a)": (banded(60), "F c & G (a -> X !a)"),
+    "bands, G (a -> X X X X !a) & F c": (banded(60), "G (a -> X X X X !a) & F c"),
+    "40 rooms": rooms(60, 40),
+}
+
+
 def _cap() -> None:
     seconds = int(START + 1.2 * TIMEOUT + 1 + 0.999)
     resource.setrlimit(resource.RLIMIT_CPU, (seconds, seconds))
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("formula", ["F c & G (a -> X !a)", "G (a -> X X X X !a) & F c"])
-def test_the_timeout_stops_the_search_before_a_cpu_cap(tmp_path: Path, formula: str) -> None:
-    roadmap = tmp_path / "bands.roadmap.json"
-    roadmap.write_text(json.dumps(banded(60)))
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_the_timeout_stops_the_search_before_a_cpu_cap(tmp_path: Path, case: str) -> None:
+    data, formula = CASES[case]
+    roadmap = tmp_path / "case.roadmap.json"
+    roadmap.write_text(json.dumps(data))
     done = subprocess.run([str(SCRIPT), "plan", str(roadmap), "--formula", formula, "--timeout", str(TIMEOUT)],
                           capture_output=True, text=True, timeout=600, preexec_fn=_cap, check=False)
     assert done.returncode not in (-signal.SIGXCPU, -signal.SIGKILL), "killed at the CPU cap"
