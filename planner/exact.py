@@ -574,6 +574,11 @@ def _loops(laps: Laps, moves: list, msucc: list, kthrough: list, psucc: list, kn
     return None if found is None else (best, found)
 
 
+FLOOR_LETTERS = 64
+"""Past this many distinct labels the floor is not looked for (one emptiness check per label,
+each over every label)."""
+
+
 def _floor(ts: TransitionSystem, laps: Laps, gen: list[int], dead: list[bool], g: _Keys, d0: np.ndarray,
            d0n: np.ndarray) -> float:
     """A lower bound on the cost of every walk from the start that an accepted lasso begins
@@ -586,6 +591,8 @@ def _floor(ts: TransitionSystem, laps: Laps, gen: list[int], dead: list[bool], g
     for q, label in enumerate(ts.labels):
         if not dead[q]:
             letters.setdefault(laps.letter(label), []).append(q)
+    if len(letters) > FLOOR_LETTERS:
+        return 0.0
     position = {int(q): i for i, q in enumerate(g.corridor)}
     floor = 0.0
     for letter, nodes in letters.items():
