@@ -104,13 +104,23 @@ def best_of(repeat: int, planner: Callable[[Roadmap, str], Plan], roadmap: Roadm
 
 
 def walled(n: int, seed: int) -> tuple[random.Random, list[tuple[int, int]]]:
-    """The free nodes of an N×N grid with N/5 random wall segments, and the generator."""
+    """The free nodes of an N×N grid with N/5 random wall segments (those connected to the
+    most central free node), and the generator."""
     rng = random.Random(seed)
     wall = set()
     for _ in range(n // 5):
         r, c, length, across = rng.randrange(n), rng.randrange(n), rng.randrange(n // 10, n // 3), rng.random() < 0.5
         wall |= {(r, min(n - 1, c + i)) if across else (min(n - 1, r + i), c) for i in range(length)}
-    return rng, [(r, c) for r in range(n) for c in range(n) if (r, c) not in wall]
+    free = {(r, c) for r in range(n) for c in range(n) if (r, c) not in wall}
+    todo = [min(free, key=lambda p: (abs(p[0] - n // 2) + abs(p[1] - n // 2), p))]
+    seen = set(todo)
+    while todo:
+        r, c = todo.pop()
+        for q in ((r + 1, c), (r - 1, c), (r, c + 1), (r, c - 1)):
+            if q in free and q not in seen:
+                seen.add(q)
+                todo.append(q)
+    return rng, sorted(seen)
 
 
 def layout(free: list[tuple[int, int]], props: dict[tuple[int, int], list[str]], start: tuple[int, int]) -> Roadmap:

@@ -345,31 +345,37 @@ def cheapest_run(
     msucc = [[laps.successors(rel) for _, _, rel, _ in out] for out in moves]
 
     # 1. the prefix: (key, state before its label) from (start, initial state)
-    d0 = np.full((K, size), np.inf)
+    reached = [[math.inf] * size for _ in range(K)]
     pred0: dict[tuple[int, int], tuple[int, int, int]] = {}
-    d0[start, 0] = 0.0
+    reached[start][0] = 0.0
     heap = [(0.0, start, 0)]
+    push, pop = heapq.heappush, heapq.heappop
     while heap:
-        d, i, s = heapq.heappop(heap)
-        if d > d0[i, s]:
+        d, i, s = pop(heap)
+        if d > reached[i][s]:
             continue
         budget.settle()
         for (j, c, _, kind), succ in zip(moves[i], msucc[i]):
-            for t in succ[s]:
-                budget.relaxed += 1
-                if d + c < d0[j, t]:
-                    d0[j, t] = d + c
+            nd, row, targets = d + c, reached[j], succ[s]
+            budget.relaxed += len(targets)
+            for t in targets:
+                if nd < row[t]:
+                    row[t] = nd
                     pred0[(j, t)] = (i, s, kind)
-                    heapq.heappush(heap, (d + c, j, t))
+                    push(heap, (nd, j, t))
+    d0 = np.array(reached).reshape(K, size)
 
     # prefixes to corridor nodes, after leaving a key node w: pre[w, s0], then the corridor
     src_rows = np.array(g.sources, dtype=np.int64)
-    pre = np.full((K, size), np.inf)
-    for i in range(K):
-        for s in range(size):
-            if math.isfinite(d0[i, s]):
+    after = [[math.inf] * size for _ in range(K)]
+    for i, row in enumerate(reached):
+        into = after[i]
+        for s, d in enumerate(row):
+            if d < math.inf:
                 for t in ksucc[i][s]:
-                    pre[i, t] = min(pre[i, t], d0[i, s])
+                    if d < into[t]:
+                        into[t] = d
+    pre = np.array(after).reshape(K, size)
     corr, layers = g.corridor, p + 1
     best, found = math.inf, None
     d0n = np.zeros((layers, size, 0))
@@ -390,11 +396,11 @@ def cheapest_run(
                     if _below(float(d0n[layer, t, x]), best):
                         best, found = float(d0n[layer, t, x]), ("wait", int(corr[x]), t, layer)
 
-    for i in range(K):
+    for i, row in enumerate(reached):
         stay = laps.valid(kgen[i])
-        for s0 in range(size):
-            if stay >> s0 & 1 and _below(float(d0[i, s0]), best):
-                best, found = float(d0[i, s0]), ("stay", i, s0)
+        for s0, d in enumerate(row):
+            if stay >> s0 & 1 and _below(d, best):
+                best, found = d, ("stay", i, s0)
     floor = 0.0 if usable else min(1.0, lam) * _floor(ts, laps, gen, dead, g, d0, d0n)
     """No lasso costs less: it reads each letter that every accepted word reads."""
     knots = _knots(g, d0n, pre, lam, p) if _below(floor, best) else [[] for _ in range(K)]
