@@ -26,7 +26,12 @@ of corridor letters read (a wait at a corridor node reads one more), each readin
    only, which relates like one) is priced from the prefix directly; the cheapest of them is the
    first bound of the loop searches.
 
-The cheapest closing over all roots is the optimum over all lassos. ``max_states`` bounds the
+The cheapest closing over all roots is the optimum over all lassos. The A* potentials also
+count the marks a loop has still to collect (:class:`_Missing`: a spanning tree over them, the
+TSP bound of a patrol); no loop is searched when a wait already costs the *floor* (the cheapest
+prefix to a letter every accepted word reads, :func:`_floor`); corridors of a letter that is
+not the identity are dropped when their walks between any two key nodes would outnumber the
+roadmap's edges. ``max_states`` bounds the
 number of settled search states (prefix and loop searches together); past it the search raises
 :class:`~planner.errors.PlannerError`, so a budget can stop a search that would take too long.
 
@@ -312,8 +317,8 @@ def cheapest_run(
     forced = {q for k in usable for q in (shortcuts[k].walk[0], shortcuts[k].walk[-1])}
     E, p = corridor_relation(laps, [gen[q] for q in range(ts.num_states)
                                     if not dead[q] and q not in forced and q != ts.init])
-    keys = sum(1 for q in range(ts.num_states) if not dead[q] and gen[q] != E)
-    if p and (keys + 1) ** 2 * (p + 1) > len(ts.indices):
+    key_count = sum(1 for q in range(ts.num_states) if not dead[q] and gen[q] != E)
+    if p and (key_count + 1) ** 2 * (p + 1) > len(ts.indices):
         E, p = 0, 0  # the corridor walks between any two keys would outnumber the roadmap's edges
     g = _Keys(ts, gen, dead, forced, E, p + 1)
     power = [0]
