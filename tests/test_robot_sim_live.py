@@ -169,9 +169,10 @@ def test_a_door_closing_under_the_robot_sends_it_back_and_round_the_other_way() 
 
 
 def test_a_met_goal_is_not_driven_again() -> None:
-    ex = execute(LINE, "F q1 & G F q3 & G F q0", duration=40.0, dt=DT, events=[BlockEdge(12.0, "q2", "q3")])
+    # the door closes after q1 is met on either of the two cheapest runs (q1 first, or the square)
+    ex = execute(LINE, "F q1 & G F q3 & G F q0", duration=70.0, dt=DT, events=[BlockEdge(40.0, "q2", "q3")])
     met = next(t for n, t in zip(ex.word, ex.times) if n == "q1")
-    assert met < 12.0
+    assert met < 40.0
     replan = ex.replans[1]
     assert "q1" not in parse(replan.formula).props()
     expected = optimal_plan(LINE.model_copy(update={"edges": tuple(e for e in LINE.edges if {e.u, e.v} != {"q2", "q3"})}),
