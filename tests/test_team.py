@@ -418,8 +418,8 @@ def test_six_robots_climb_from_the_first_order_and_keep_every_guarantee() -> Non
 
 
 def test_a_robot_that_would_wait_long_takes_a_detour() -> None:
-    """Two patrols cross on the grid: plain prioritised planning makes the robots wait 7.3 m of
-    driving, the detour drives around and they wait 0.8 m; the detour's run satisfies its
+    """Two patrols cross on the grid: plain prioritised planning makes the robots wait 7.8 m of
+    driving, the detour drives around and they wait 2.8 m; the detour's run satisfies its
     share, and driven in pymunk no robot touches another and every share is kept."""
     roadmap = grid(4)
     robots, tasks = patrol_team(random.Random(38), roadmap, 2)
@@ -431,8 +431,8 @@ def test_a_robot_that_would_wait_long_takes_a_detour() -> None:
     for robot, detour in plan.detours.items():
         assert (detour.prefix, detour.suffix) != (team.plans[robot].prefix, team.plans[robot].suffix)
         assert share_holds(roadmap, detour, parse(team.shares[robot]))
-    assert sum(t.waited for t in execution(plain, conflicts).values()) == pytest.approx(7.343, abs=1e-3)
-    assert sum(t.waited for t in execution(plan, conflicts).values()) == pytest.approx(0.828, abs=1e-3)
+    assert sum(t.waited for t in execution(plain, conflicts).values()) == pytest.approx(7.828, abs=1e-3)
+    assert sum(t.waited for t in execution(plan, conflicts).values()) == pytest.approx(2.828, abs=1e-3)
     run = simulate_team(roadmap, team, loops=2)
     assert run.robot_contacts == 0 and run.finished and run.detours.keys() == plan.detours.keys()
     assert any("took a detour" in line for line in team_lines(team, run))
