@@ -355,10 +355,19 @@ def cheapest_run(
     reached[start][0] = 0.0
     heap = [(0.0, start, 0)]
     push, pop = heapq.heappush, heapq.heappop
+    stays = [laps.valid(rel) for rel in kgen]
+    enough = math.inf
+    """Past a wait forever at a settled key node of cost w, the states left cost at least w/min(1, λ):
+    every lasso through one of them (its knot, or a loop's walk from the start) costs w or more,
+    so the search stops there (their distances stay upper bounds of at least that much)."""
     while heap:
         d, i, s = pop(heap)
         if d > reached[i][s]:
             continue
+        if d >= enough:
+            break
+        if stays[i] >> s & 1 and enough == math.inf:
+            enough = d / min(1.0, lam)
         budget.settle()
         for (j, c, _, kind), succ in zip(moves[i], msucc[i]):
             nd, row, targets = d + c, reached[j], succ[s]
@@ -402,7 +411,7 @@ def cheapest_run(
                         best, found = float(d0n[layer, t, x]), ("wait", int(corr[x]), t, layer)
 
     for i, row in enumerate(reached):
-        stay = laps.valid(kgen[i])
+        stay = stays[i]
         for s0, d in enumerate(row):
             if stay >> s0 & 1 and _below(d, best):
                 best, found = d, ("stay", i, s0)
