@@ -204,7 +204,7 @@ GOOD_YAML = {"image": "m.png", "resolution": 0.05, "origin": [0.0, 0.0, 0.0], "n
     [
         ({"resolution": -0.05}, "resolution", "must be positive"),
         ({"resolution": "fine"}, "resolution", "finite number"),
-        ({"origin": [0, 0, 0.5]}, "origin[2]", "rotated maps are not supported"),
+        ({"origin": [0, 0, "turned"]}, "origin[2]", "finite number"),
         ({"origin": "0 0"}, "origin", "[x, y, yaw]"),
         ({"negate": 2}, "negate", "0 or 1"),
         ({"occupied_thresh": 1.5}, "occupied_thresh", "between 0 and 1"),

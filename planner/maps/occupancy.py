@@ -79,6 +79,9 @@ class OccupancyMap:
     source: Path | None = None
     image_name: str = ""
     sha256: str = ""
+    yaw: float = 0.0
+    """The YAML origin's yaw: the plan's coordinates are this image frame; the ROS ``map`` frame
+    is it turned by ``yaw`` about ``origin`` (:mod:`robot_link.frame`)."""
 
     @property
     def width(self) -> int:
@@ -279,6 +282,8 @@ class MapMeta:
     image: str
     resolution: float = DEFAULT_RESOLUTION
     origin: tuple[float, float] = (0.0, 0.0)
+    yaw: float = 0.0
+    """The map_server origin's third number: the image's turn in the ROS ``map`` frame, radians."""
     negate: bool = False
     occupied_thresh: float = 0.65
     free_thresh: float = 0.196
@@ -324,8 +329,6 @@ def parse_map_yaml(text: str | bytes, what: str = "map yaml") -> MapMeta:
     if not isinstance(origin, list) or len(origin) not in (2, 3):
         raise MapError(what, "origin", "must be [x, y, yaw]")
     ox, oy, *yaw = (_number(c, what, f"origin[{i}]") for i, c in enumerate(origin))
-    if yaw and yaw[0] != 0:
-        raise MapError(what, "origin[2]", f"rotated maps are not supported (yaw {yaw[0]}); use yaw 0")
     negate = data["negate"]
     if negate not in (0, 1) or isinstance(negate, float):
         raise MapError(what, "negate", f"must be 0 or 1, got {negate!r}")
@@ -343,6 +346,7 @@ def parse_map_yaml(text: str | bytes, what: str = "map yaml") -> MapMeta:
         image=image,
         resolution=resolution,
         origin=(ox, oy),
+        yaw=yaw[0] if yaw else 0.0,
         negate=bool(negate),
         occupied_thresh=occupied_thresh,
         free_thresh=free_thresh,
@@ -423,6 +427,7 @@ def map_from_image(
         source=source,
         image_name=Path(meta.image).name,
         sha256=sha256,
+        yaw=meta.yaw,
     )
 
 
