@@ -31,6 +31,8 @@ COMMANDS = {
     "replay": "run a session script headless and write its results",
     "roadmap": "build a roadmap automatically from a map's free space",
     "team": "plan a team of robots: a mission shared out, or each robot's task",
+    "export": "a plan as nav2 waypoints, a nav2_route graph or a nav_msgs/Path",
+    "robot": "drive a mission on a real robot: ROS 2 and nav2 through rosbridge",
 }
 
 TIMED = frozenset({"translate", "spec", "plan", "team"})

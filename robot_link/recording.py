@@ -29,6 +29,7 @@ from planner.plan import Plan
 from planner.roadmap import Roadmap
 from robot_link import messages as msg
 from robot_link.frame import MapFrame
+from robot_sim.follower import driven_nodes
 
 POSE_RATE = 10.0
 """Poses per second of robot time that a recording keeps of a trajectory."""
@@ -122,13 +123,13 @@ def add_status(rec: Recording, topic: str, t: float, data: Any) -> None:
     rec.add(t, topic, msg.STRING, msg.string(data))
 
 
-def run_recording(roadmap: Roadmap, plan: Plan, run: Any, occupancy_map: OccupancyMap | None = None,
-                  loops: int = 1, spec: Any = None) -> Recording:
-    """A simulated run (:class:`robot_sim.Run`) of ``plan``."""
+def run_recording(roadmap: Roadmap, run: Any, occupancy_map: OccupancyMap | None = None,
+                  spec: Any = None) -> Recording:
+    """A simulated run (:class:`robot_sim.Run`): the nodes it planned to drive on ``/plan``."""
     frame = MapFrame.of(occupancy_map)
     rec = Recording()
     add_scene(rec, roadmap, frame, occupancy_map, spec)
-    add_plan(rec, roadmap, plan.run(loops) + [plan.suffix[0]], frame, 0.0)
+    add_plan(rec, roadmap, run.planned, frame, 0.0)
     add_trajectory(rec, ROBOT, run.trajectory, frame)
     add_status(rec, "/monitor", run.duration, {"robot": ROBOT, "satisfied": run.monitor.satisfied,
                                                "verdict": str(run.monitor), "reached": list(run.reached)})
@@ -150,12 +151,7 @@ def execution_recording(roadmap: Roadmap, execution: Any, occupancy_map: Occupan
             rec.add(event.t, "/roadmap", msg.MARKER_ARRAY, msg.roadmap_markers(roadmap, frame, event.t, set(blocked)),
                     latched=True)
     for replan in execution.replans:
-        add_status(rec, "/replans", replan.time, {
-            "reason": replan.reason, "start": replan.start, "formula": replan.formula,
-            "prefix": list(replan.prefix), "suffix": list(replan.suffix), "cost": replan.cost,
-            "stopped": replan.stopped})
-        nodes = list(replan.prefix) + list(replan.suffix) + list(replan.suffix[:1]) if replan.suffix else [replan.start]
-        add_plan(rec, roadmap, nodes, frame, replan.time)
+        add_replan(rec, roadmap, frame, replan)
     add_trajectory(rec, ROBOT, execution.trajectory, frame)
     for (t, buchi, left), node in zip(execution.states, execution.word):
         add_status(rec, "/monitor", t, {"robot": ROBOT, "entered": node, "left": left, "buchi": list(buchi)})
@@ -165,18 +161,44 @@ def execution_recording(roadmap: Roadmap, execution: Any, occupancy_map: Occupan
     return rec
 
 
-def team_recording(roadmap: Roadmap, team: Any, team_run: Any, occupancy_map: OccupancyMap | None = None,
-                   loops: int = 1) -> Recording:
-    """A team's simulated run (:class:`robot_sim.team.TeamRun`): each robot's plan on
-    ``/<robot>/plan`` and its poses, and each robot's monitor at the end."""
+def add_replan(rec: Recording, roadmap: Roadmap, frame: MapFrame, replan: Any) -> None:
+    """A replan (:class:`robot_sim.live.Replan`) on ``/replans``, and its run on ``/plan``."""
+    add_status(rec, "/replans", replan.time, {
+        "reason": replan.reason, "start": replan.start, "formula": replan.formula,
+        "prefix": list(replan.prefix), "suffix": list(replan.suffix), "cost": replan.cost,
+        "stopped": replan.stopped})
+    nodes = [*replan.prefix, *replan.suffix, *replan.suffix[:1]] if replan.suffix else [replan.start]
+    add_plan(rec, roadmap, [n for n in nodes if n], frame, replan.time)
+
+
+def team_recording(roadmap: Roadmap, team_run: Any, occupancy_map: OccupancyMap | None = None) -> Recording:
+    """A team's simulated run (:class:`robot_sim.team.TeamRun`): each robot's route on
+    ``/<robot>/plan``, its poses, and its monitor at the end."""
     frame = MapFrame.of(occupancy_map)
     rec = Recording()
     add_scene(rec, roadmap, frame, occupancy_map)
-    for robot, plan in team.plans.items():
-        driven = team_run.detours.get(robot, plan)
-        add_plan(rec, roadmap, driven.run(loops) + [driven.suffix[0]], frame, 0.0, f"/{topic_name(robot)}/plan")
     for robot, run in team_run.runs.items():
+        add_plan(rec, roadmap, run.route, frame, 0.0, f"/{topic_name(robot)}/plan")
         add_trajectory(rec, robot, run.trajectory, frame)
         add_status(rec, "/monitor", team_run.duration, {"robot": robot, "verdict": str(run.verdict),
                                                         "progress": [str(c) for c in run.progress]})
+    return rec
+
+
+def state_recording(roadmap: Roadmap, occupancy_map: OccupancyMap | None = None, spec: Any = None,
+                    plan: Plan | None = None, run: Any = None, execution: Any = None,
+                    team_run: Any = None) -> Recording:
+    """What a session holds: its live run if it has one, else its simulated run, else its team's
+    run, else the scene and the plan (a replayed session script)."""
+    if execution is not None:
+        return execution_recording(roadmap, execution, occupancy_map, spec)
+    if run is not None:
+        return run_recording(roadmap, run, occupancy_map, spec)
+    if team_run is not None:
+        return team_recording(roadmap, team_run, occupancy_map)
+    frame = MapFrame.of(occupancy_map)
+    rec = Recording()
+    add_scene(rec, roadmap, frame, occupancy_map, spec)
+    if plan is not None:
+        add_plan(rec, roadmap, driven_nodes(plan, 1), frame, 0.0)
     return rec

@@ -12,3 +12,16 @@ def emit(data: Any) -> None:
     json.dump(data, sys.stdout, indent=2, ensure_ascii=False)
     sys.stdout.write("\n")
 
+
+
+def ros_module(name: str) -> Any:
+    """``robot_link.<name>``, or a one-line error saying to install the ``ros`` extra when a
+    package it needs (rosbags, mcap, foxglove-sdk, roslibpy) is missing."""
+    import importlib
+
+    from planner.errors import PlannerError
+
+    try:
+        return importlib.import_module(f"robot_link.{name}")
+    except ModuleNotFoundError as exc:
+        raise PlannerError("ros", f"package {exc.name}", "is not installed: pip install 'eltlvis[ros]'") from None

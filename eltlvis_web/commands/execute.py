@@ -1,5 +1,5 @@
 """``eltlvis execute ROADMAP (--formula F | --graph G) [--map MAP] [--duration S] [--block U,V@T]…
-[--unblock U,V@T]… [--obstacle X,Y,R@T]… [--push X,Y@T]… [--trajectory OUT.csv]``.
+[--unblock U,V@T]… [--obstacle X,Y,R@T]… [--push X,Y@T]… [--trajectory OUT.csv] [--mcap OUT.mcap]``.
 
 Drives the mission live (:func:`robot_sim.execute`): the robot plans, drives, and replans at each
 event (a door on edge U–V closes or opens at T seconds, a box of radius R appears at (X, Y), the
@@ -14,7 +14,7 @@ import argparse
 import re
 from pathlib import Path
 
-from eltlvis_web.commands import emit
+from eltlvis_web.commands import emit, ros_module
 from eltlvis_web.commands.simulate import roadmap_map, trajectory_csv
 from planner.atomic import write_text_atomic
 from planner.errors import PlannerError
@@ -66,6 +66,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         parser.add_argument(f"--{kind}", action="append", default=[], metavar=shape.split(" ")[0],
                             help=f"{shape} (repeatable)")
     parser.add_argument("--trajectory", help="write the trajectory as CSV here")
+    parser.add_argument("--mcap", help="record the run, its events and replans here as MCAP (docs/ros.md)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -81,5 +82,9 @@ def run(args: argparse.Namespace) -> int:
                      duration=args.duration, events=events, seed=args.seed)
     if args.trajectory:
         write_text_atomic(args.trajectory, trajectory_csv(result.trajectory))
+    if args.mcap:
+        spec = SpecGraph.load(args.graph) if args.graph is not None else None
+        recording = ros_module("recording").execution_recording(roadmap, result, occupancy, spec)
+        ros_module("mcap_file").write_mcap(args.mcap, recording)
     emit({"formula": str(formula), **result.to_json()})
     return 0

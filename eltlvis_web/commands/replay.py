@@ -1,4 +1,4 @@
-"""``eltlvis replay SESSION.json [--out DIR]``: run a session script headless (docs/design/contracts.md).
+"""``eltlvis replay SESSION.json [--out DIR] [--mcap OUT]``: run a session script headless (docs/design/contracts.md).
 
 The script's actions are performed, in order, by the same :class:`~eltlvis_web.session.Session`
 model the browser drives, with no server. Then DIR (default: ``<session stem>.out`` in the
@@ -40,7 +40,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from eltlvis_web.commands import emit
+from eltlvis_web.commands import emit, ros_module
 from eltlvis_web.commands.simulate import trajectory_csv
 from eltlvis_web.picture import save_picture, session_picture
 from eltlvis_web.session import Session, SessionError, SessionScript
@@ -58,6 +58,7 @@ PROJECT_ROOT = Path(__file__).resolve().parents[2]
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("session", help="an eltlvis-session file")
     parser.add_argument("--out", help="folder for the results (default: SESSION's stem + '.out')")
+    parser.add_argument("--mcap", help="also record the session's run here as MCAP (docs/ros.md)")
 
 
 def _inside(path: Path, folders: list[Path]) -> bool:
@@ -201,8 +202,9 @@ def _team_summary(team: Any, run: Any) -> dict[str, Any] | None:
     return out
 
 
-def replay(script_path: str | Path, out: str | Path | None = None) -> dict[str, Any]:
-    """Replay the session script at ``script_path`` into ``out``; returns the summary.
+def replay(script_path: str | Path, out: str | Path | None = None, mcap: str | Path | None = None) -> dict[str, Any]:
+    """Replay the session script at ``script_path`` into ``out`` (and its run into the MCAP file
+    ``mcap``, :func:`robot_link.recording.state_recording`); returns the summary.
 
     Raises the package's errors (the first failing action's, located) and then writes nothing.
     """
@@ -218,8 +220,13 @@ def replay(script_path: str | Path, out: str | Path | None = None) -> dict[str, 
     session = Session(map_path, autosave=False, roadmap=script.roadmap, sha256=script.sha256)
     written = perform(session, script, script_dir, out)
     files = write_results(session, out)
+    if mcap is not None:
+        st = session.state
+        recording = ros_module("recording").state_recording(
+            st.roadmap, session.map, st.spec, st.plan, st.run, st.execution, st.team_run)
+        ros_module("mcap_file").write_mcap(mcap, recording)
     files["manifest"] = str(replace_outputs(out, files))
-    return summary(session, files, script_path, written)
+    return {**summary(session, files, script_path, written), "mcap": None if mcap is None else str(mcap)}
 
 
 def replace_outputs(out: Path, files: dict[str, str]) -> Path:
@@ -242,5 +249,6 @@ def replace_outputs(out: Path, files: dict[str, str]) -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
-    emit(replay(args.session, args.out))
+    result = replay(args.session, args.out, args.mcap)
+    emit(result)
     return 0

@@ -4,7 +4,8 @@ Drives the plan with the simulated TurtleBot (:func:`robot_sim.simulate`) and pr
 metrics as JSON. The walls come from ``--map`` (a map_server YAML or an image), else from the
 image the roadmap's ``map.image`` names (relative to the roadmap file's folder; its map_server
 YAML ``<stem>.yaml`` beside it if there is one, else the roadmap's resolution and origin), else
-there are none. ``--trajectory`` writes the rows t, x, y, θ, v, ω as CSV, atomically.
+there are none. ``--trajectory`` writes the rows t, x, y, θ, v, ω as CSV, ``--mcap`` the run as
+MCAP with ROS 2 topics (:mod:`robot_link.recording`), each atomically.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from eltlvis_web.commands import emit
+from eltlvis_web.commands import emit, ros_module
 from planner.atomic import write_text_atomic
 from planner.errors import MapError, PlannerError
 from planner.maps import OccupancyMap, load_map, load_map_bytes
@@ -36,6 +37,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--map", help="map YAML or image for walls (default: the roadmap's map)")
     parser.add_argument("--loops", type=int, default=1, help=f"how many times to drive the suffix (1 to {MAX_LOOPS})")
     parser.add_argument("--trajectory", help="write the trajectory as CSV here")
+    parser.add_argument("--mcap", help="record the run here as MCAP with ROS 2 topics (docs/ros.md)")
 
 
 def roadmap_map(roadmap: Roadmap, roadmap_file: Path) -> OccupancyMap | None:
@@ -78,6 +80,8 @@ def run(args: argparse.Namespace) -> int:
     wall = time.perf_counter() - began
     if args.trajectory:
         write_text_atomic(args.trajectory, trajectory_csv(result.trajectory))
+    if args.mcap:
+        ros_module("mcap_file").write_mcap(args.mcap, ros_module("recording").run_recording(roadmap, result, occupancy))
     emit({
         "planned": list(result.planned),
         "reached": list(result.reached),

@@ -1,5 +1,5 @@
 """``eltlvis team ROADMAP --robot NAME=NODE… (--formula F | --task NAME=F…) [--sketch NAME=FILE]…
-[--map MAP] [--suffix-weight L] [--simulate [--loops K]]``: plan a team of robots (docs/team.md).
+[--map MAP] [--suffix-weight L] [--simulate [--loops K] [--mcap OUT]]``: plan a team of robots (docs/team.md).
 
 ``--formula`` is a team mission: its tasks are shared out among the robots and its rules bind
 every robot (:func:`planner.team.plan_team`); ``--task`` gives a robot its own formula instead.
@@ -10,7 +10,7 @@ Prints the team plan as JSON: ``allocation`` (task → robot), ``shares`` (each 
 allocation's ``lower_bound`` and whether it is ``exact``). ``--simulate`` also drives every robot
 together on the map (:func:`robot_sim.team.simulate_team`) and adds ``simulation``: contacts
 between robots and with walls, and each robot's monitor and ``detour`` (the plan it drove instead
-of its own to wait less, or null).
+of its own to wait less, or null); ``--mcap`` records that run with ROS 2 topics.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from eltlvis_web.commands import emit
+from eltlvis_web.commands import emit, ros_module
 from eltlvis_web.commands.simulate import roadmap_map
 from planner.errors import PlannerError
 from planner.maps import load_map
@@ -41,6 +41,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--map", help="map YAML or image for walls (default: the roadmap's map)")
     parser.add_argument("--simulate", action="store_true", help="drive the robots together on the map")
     parser.add_argument("--loops", type=int, default=1, help="with --simulate: rounds of each loop")
+    parser.add_argument("--mcap", help="with --simulate: record the robots' run here as MCAP (docs/ros.md)")
 
 
 def pairs(values: list[str], what: str) -> dict[str, str]:
@@ -77,11 +78,16 @@ def run(args: argparse.Namespace) -> int:
     out = team.model_dump(mode="json", include={"mode", "formula", "rules", "allocation", "shares", "cost", "planned_shares", "timing_ms"})
     out["plans"] = {r: {"start": p.start, "prefix": p.prefix, "suffix": p.suffix, "cost": p.cost.model_dump()}
                     for r, p in team.plans.items()}
+    if args.mcap and not args.simulate:
+        raise PlannerError("--mcap", args.mcap, "records the team's run: give --simulate too")
     if args.simulate:
         if args.loops < 1 or args.loops > 1000:
             raise PlannerError("--loops", str(args.loops), "drive each loop 1 to 1000 times")
         occupancy = load_map(args.map) if args.map else roadmap_map(roadmap, roadmap_file)
         result = simulate_team(roadmap, team, occupancy_map=occupancy, loops=args.loops)
+        if args.mcap:
+            recording = ros_module("recording").team_recording(roadmap, result, occupancy)
+            ros_module("mcap_file").write_mcap(args.mcap, recording)
         out["simulation"] = {
             "loops": args.loops,
             "robot_contacts": result.robot_contacts,
