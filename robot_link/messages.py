@@ -141,13 +141,15 @@ def ltlvis_markers(spec: Any, frame: MapFrame, t: float = 0.0) -> Message:
     return {"markers": markers}
 
 
+def transform(parent: str, child: str, x: float, y: float, theta: float, t: float) -> Message:
+    """``geometry_msgs/TransformStamped``: where frame ``child`` lies in frame ``parent``."""
+    return {"header": header(t, parent), "child_frame_id": child,
+            "transform": {"translation": {"x": float(x), "y": float(y), "z": 0.0}, "rotation": quaternion(theta)}}
+
+
 def tf_message(robot: str, x: float, y: float, theta: float, t: float) -> Message:
     """``tf2_msgs/TFMessage`` with the one transform ``map → <robot>/base_link``."""
-    return {"transforms": [{
-        "header": header(t),
-        "child_frame_id": f"{robot}/base_link",
-        "transform": {"translation": {"x": float(x), "y": float(y), "z": 0.0}, "rotation": quaternion(theta)},
-    }]}
+    return {"transforms": [transform(MAP_FRAME, f"{robot}/base_link", x, y, theta, t)]}
 
 
 def string(data: Any) -> Message:
