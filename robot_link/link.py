@@ -141,6 +141,8 @@ class RobotLink:
         self.goal_sent: tuple[str, float] | None = None
         """(node, wall time) of the goal being driven."""
         self._client: Any = None
+        self._proto: Any = None
+        """The connection last made (roslibpy's protocol object; a new one at each reconnect)."""
         self._goal_topic: Any = None
         self._plan_topic: Any = None
         self._status_topic: Any = None
@@ -161,10 +163,16 @@ class RobotLink:
         self.ros = roslibpy.Ros(self.host, self.port)
         self.ros.factory.maxDelay = MAX_BACKOFF
         self.ros.factory.on("ready", lambda proto: self.events.put(("ready", proto)))
+        # It may have connected already (the reactor runs from an earlier link): a second callback
+        # (not the same function, which removing the one-off listener would take away too).
+        self.ros.factory.on_ready(lambda proto: self.events.put(("ready", proto)))
         self.ros.on("close", lambda *_: self.events.put(("closed", None)))
         self.ros.factory.manager.run()
 
     def _on_ready(self, proto: Any) -> None:
+        if proto is self._proto:
+            return
+        self._proto = proto
         proto._message_handlers["status"] = lambda m: self.events.put(("status", dict(m)))
         if not self._ready_once:
             self._ready_once = True
@@ -323,9 +331,13 @@ class RobotLink:
         self._send_goal()
 
     def _cancel(self) -> None:
+        """Stop the robot: cancel the nav2 goal, or send its own pose as the goal on ``/goal_pose``."""
+        if self.goal_sent is None or self.ros is None or not self.ros.is_connected:
+            return
+        self.log(f"goal {self.goal_sent[0]} canceled")
         if self.goal_id is not None and self._client is not None:
             self._client.cancel_goal(self.goal_id)
-        elif self.action is None and self.rows and self._goal_topic is not None and self.ros.is_connected:
+        elif self.action is None and self.rows:
             t, x, y, theta = self.rows[-1]
             mx, my = self.frame.to_map(x, y)
             self._goal_topic.publish(roslibpy.Message(msg.pose_stamped(mx, my, self.frame.heading_to_map(theta), t)))
@@ -363,7 +375,8 @@ class RobotLink:
                     if kind == "pose":
                         last_pose = now
                 if not self.ros.is_connected and now - waited_since > backoff:
-                    self.log(f"no rosbridge at {self.url} (is rosbridge_server running?); retrying")
+                    self.log(f"no rosbridge at {self.url} (is rosbridge_server running?); trying again "
+                             f"with back-off up to {MAX_BACKOFF:g} s")
                     waited_since, backoff = now, min(MAX_BACKOFF, backoff * 2)
                 elif self.ros.is_connected:
                     backoff = 1.0

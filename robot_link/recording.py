@@ -202,3 +202,18 @@ def state_recording(roadmap: Roadmap, occupancy_map: OccupancyMap | None = None,
     if plan is not None:
         add_plan(rec, roadmap, driven_nodes(plan, 1), frame, 0.0)
     return rec
+
+
+def mission_recording(roadmap: Roadmap, replans: Sequence[Any], word: Sequence[str], times: Sequence[float],
+                      trajectory: np.ndarray, occupancy_map: OccupancyMap | None = None, spec: Any = None) -> Recording:
+    """A run on a real robot (:class:`robot_link.mission.Mission` and the poses read): its replans,
+    its poses, and the node it entered at each letter of the word."""
+    frame = MapFrame.of(occupancy_map)
+    rec = Recording()
+    add_scene(rec, roadmap, frame, occupancy_map, spec)
+    for replan in replans:
+        add_replan(rec, roadmap, frame, replan)
+    add_trajectory(rec, ROBOT, trajectory, frame)
+    for t, node in zip(times, word):
+        add_status(rec, "/monitor", t, {"robot": ROBOT, "entered": node})
+    return rec

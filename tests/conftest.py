@@ -1,7 +1,9 @@
 """Suite-wide rules.
 
 In CI (``CI=true``) a test that cannot run is a failure, not a skip: every skip is turned into
-a failure that keeps the skip's reason (which says what to install).
+a failure that keeps the skip's reason (which says what to install). The one exception is a
+test marked ``real_robot``: it needs a robot running ROS 2 and rosbridge, which no CI machine
+has, so it stays a skip that says how to run it (docs/ros.md, "What was tested where").
 
 Property tests run under a Hypothesis profile: ``ci`` (loaded when ``CI=true``, or with
 ``pytest --hypothesis-profile=ci``) runs each test's full number of examples, ``dev`` (the
@@ -45,7 +47,7 @@ def examples(full: int) -> int:
 def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo) -> object:
     outcome = yield
     report = outcome.get_result()
-    if in_ci() and report.skipped and not hasattr(report, "wasxfail"):
+    if in_ci() and report.skipped and not hasattr(report, "wasxfail") and item.get_closest_marker("real_robot") is None:
         reason = report.longrepr[2] if isinstance(report.longrepr, tuple) else str(report.longrepr)
         report.outcome = "failed"
         report.longrepr = f"skipped in CI, where every test must run: {reason}"

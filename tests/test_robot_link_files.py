@@ -27,7 +27,7 @@ from planner.maps import load_map  # noqa: E402
 from planner.maps.occupancy import map_from_array  # noqa: E402
 from planner.mission import plan_mission  # noqa: E402
 from planner.roadmap import Roadmap  # noqa: E402
-from robot_link.export import route_geojson, waypoints_yaml  # noqa: E402
+from robot_link.export import route_geojson  # noqa: E402
 from robot_link.frame import MapFrame, yaw_of  # noqa: E402
 from robot_link.mcap_file import mcap_bytes  # noqa: E402
 from robot_link.recording import execution_recording, run_recording  # noqa: E402
