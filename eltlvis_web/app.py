@@ -984,11 +984,15 @@ def can_open_browser() -> bool:
     return sys.platform in ("darwin", "win32") or bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
-def serve(map_path: str | Path | None, host: str = "127.0.0.1", port: int = 8080, open_browser: bool = False) -> int:
+def serve(map_path: str | Path | None, host: str = "127.0.0.1", port: int = 8080, open_browser: bool = False,
+          foxglove: Callable[[Session], Callable[[], None]] | None = None) -> int:
     """Run the interface until Ctrl-C; prints the URL. Returns the exit code (0).
 
-    Bound beyond loopback, the URL carries a secret token that every websocket must present."""
+    Bound beyond loopback, the URL carries a secret token that every websocket must present.
+    ``foxglove`` starts a stream of the session (:func:`robot_link.foxglove.stream_session`) and
+    returns what stops it."""
     session = Session(map_path if map_path is not None else DEFAULT_MAP, workdir=data_dir(), save_delay=SAVE_DELAY)
+    stop_foxglove = foxglove(session) if foxglove is not None else None
     with contextlib.redirect_stdout(sys.stderr):  # viser's banner: stdout carries only the URL
         server = viser.ViserServer(host=host, port=port, verbose=False)
     token = Guard.new_token(host)
@@ -1007,6 +1011,8 @@ def serve(map_path: str | Path | None, host: str = "127.0.0.1", port: int = 8080
         pass
     finally:
         session.flush()
+        if stop_foxglove is not None:
+            stop_foxglove()
         app.close()
         with contextlib.redirect_stdout(sys.stderr):
             server.stop()
