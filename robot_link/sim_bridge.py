@@ -108,7 +108,8 @@ class SimBridge:
         self.goals: list[dict[str, Any]] = []
         """Every goal received: {"via": action or topic, "poses": map frame (x, y), "t": sim time}."""
         self.moved_at: list[tuple[float, float]] = []
-        """(wall time a goal arrived, wall time the robot first moved for it)."""
+        """(wall time a goal arrived, wall time the robot first moved for it, turning or driving),
+        both on the monotonic clock."""
         self._goal: dict[str, Any] | None = None
         self._clients: dict[ServerConnection, dict[str, str]] = {}
         self._loop: asyncio.AbstractEventLoop | None = None
@@ -324,7 +325,7 @@ class SimBridge:
                 reached = self.drive.step(STEP) or reached
             goal = self._goal
             if goal is not None:
-                if not goal["moved"] and abs(self.drive.robot.v) > 1e-3:
+                if not goal["moved"] and max(abs(self.drive.robot.v), abs(self.drive.robot.w)) > 1e-3:
                     goal["moved"] = True
                     self.moved_at.append((goal["arrived"], loop.time()))
                 if "abort_at" in goal and self.time >= goal["abort_at"]:
