@@ -10,7 +10,7 @@ import re
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-FOLDERS = ("planner", "robot_sim", "eltlvis_web", "tests", "bench", "docs", "scripts", "examples", "maps")
+FOLDERS = ("planner", "robot_sim", "robot_link", "eltlvis_web", "tests", "bench", "docs", "scripts", "examples", "maps")
 SUFFIXES = {".py", ".md", ".json", ".yaml", ".toml", ".txt"}
 
 OUTSIDE = re.compile(r"\.\./shared|/work/|seeds/")
