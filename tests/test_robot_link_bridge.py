@@ -56,33 +56,37 @@ def laps(times: int):
     return lambda m: min(m.word.count("q2"), m.word.count("q4")) >= times or time.monotonic() - began > WALL_LIMIT
 
 
-def drive(bridge: SimBridge, roadmap: Roadmap, occupancy, **link_options) -> tuple[RobotLink, list[str]]:
+def drive(lab, *, door: tuple[str, str] | None = None, times: int = 2, server: dict | None = None,
+          **link_options) -> tuple[RobotLink, list[str], SimBridge]:
+    """Run the mission on a simulated rosbridge (``server``: its options) with ``door`` closed,
+    until q2 and q4 were each entered ``times`` times; the link, its log lines and the server."""
+    roadmap, occupancy = lab
+    bridge = SimBridge(roadmap, occupancy, speed=12.0, **(server or {}))
+    bridge.start()
+    if door is not None:
+        bridge.close_door(*door)
     lines: list[str] = []
     link = RobotLink(bridge.url, Mission(roadmap, FORMULA), MapFrame.of(occupancy), log=lines.append, **link_options)
-    link.run(until=laps(2))
-    return link, lines
+    try:
+        link.run(until=laps(times))
+    finally:
+        bridge.stop()
+    return link, lines, bridge
 
 
 @pytest.mark.slow
 def test_a_closed_door_aborts_nav2_and_the_run_replans_and_still_satisfies_the_formula(lab) -> None:
-    roadmap, occupancy = lab
-    bridge = SimBridge(roadmap, occupancy, speed=12.0)
-    bridge.start()
-    bridge.close_door("q1", "q4")
-    try:
-        link, lines = drive(bridge, roadmap, occupancy, stall=30.0)
-    finally:
-        bridge.stop()
+    link, lines, bridge = drive(lab, door=("q1", "q4"), stall=30.0)
     mission = link.mission
     assert min(mission.word.count("q2"), mission.word.count("q4")) >= 2, lines
     assert mission.closed.keys() == {("q1", "q4")}
     assert any("nav2 aborted the goal" in r.reason for r in mission.replans)
     assert all(not {a, b} == {"q1", "q4"} for a, b in zip(mission.word, mission.word[1:]))
     assert lasso_holds(mission)
+    roadmap, occupancy = lab
     frame = MapFrame.of(occupancy)
-    nodes = {n.id: n for n in roadmap.nodes}
+    at = {n.id: frame.to_map(n.x, n.y) for n in roadmap.nodes}
     assert {g["via"] for g in bridge.goals} == {"navigate_through_poses"}
-    at = {name: frame.to_map(n.x, n.y) for name, n in nodes.items()}
     goal_nodes = [next(name for name, p in at.items() if math.dist(p, g["poses"][0]) < 1e-6) for g in bridge.goals]
     assert goal_nodes[:3] == ["q1", "q4", "q3"]  # q1–q4 aborted at the door, then round by q3
     sent = iter(goal_nodes)
@@ -91,14 +95,7 @@ def test_a_closed_door_aborts_nav2_and_the_run_replans_and_still_satisfies_the_f
 
 @pytest.mark.slow
 def test_without_actions_goals_go_to_goal_pose_and_a_stall_closes_the_leg(lab) -> None:
-    roadmap, occupancy = lab
-    bridge = SimBridge(roadmap, occupancy, speed=12.0, actions=False)
-    bridge.start()
-    bridge.close_door("q1", "q4")
-    try:
-        link, lines = drive(bridge, roadmap, occupancy, stall=6.0, pose="tf")
-    finally:
-        bridge.stop()
+    link, lines, bridge = drive(lab, door=("q1", "q4"), server={"actions": False}, stall=6.0, pose="tf")
     assert any("offers no actions" in line for line in lines), lines
     assert {g["via"] for g in bridge.goals} == {"goal_pose"}
     assert any("no progress towards q4" in r.reason for r in link.mission.replans)
@@ -107,29 +104,15 @@ def test_without_actions_goals_go_to_goal_pose_and_a_stall_closes_the_leg(lab) -
 
 @pytest.mark.slow
 def test_a_goal_of_another_distros_shape_is_refused_and_goals_go_to_goal_pose(lab) -> None:
-    roadmap, occupancy = lab
-    bridge = SimBridge(roadmap, occupancy, speed=12.0, distro="kilted")
-    bridge.start()
-    try:
-        link, lines = drive(bridge, roadmap, occupancy, distro="humble")
-    finally:
-        bridge.stop()
+    link, lines, bridge = drive(lab, server={"distro": "kilted"}, distro="humble")
     assert any("does not fit nav2_msgs/action/NavigateThroughPoses of ROS 2 kilted" in line for line in lines)
     assert any("nav2 refused the goal" in line and "--ros-distro humble" in line for line in lines)
-    assert lasso_holds(link.mission)
+    assert {g["via"] for g in bridge.goals} == {"goal_pose"} and lasso_holds(link.mission)
 
 
 @pytest.mark.slow
 def test_the_kilted_goal_shape_is_accepted_by_a_kilted_nav2(lab) -> None:
-    roadmap, occupancy = lab
-    bridge = SimBridge(roadmap, occupancy, speed=12.0, distro="kilted")
-    bridge.start()
-    try:
-        link = RobotLink(bridge.url, Mission(roadmap, FORMULA), MapFrame.of(occupancy), distro="kilted",
-                         log=lambda line: None)
-        link.run(until=laps(1))
-    finally:
-        bridge.stop()
+    link, lines, bridge = drive(lab, times=1, server={"distro": "kilted"}, distro="kilted")
     assert {g["via"] for g in bridge.goals} == {"navigate_through_poses"} and lasso_holds(link.mission)
 
 
