@@ -10,12 +10,13 @@ import pytest
 
 import eltlvis_web
 import planner
+import robot_link
 import robot_sim
 
 
 def _modules() -> list[str]:
     names = []
-    for package in (planner, robot_sim, eltlvis_web):
+    for package in (planner, robot_sim, robot_link, eltlvis_web):
         names.append(package.__name__)
         for info in pkgutil.walk_packages(package.__path__, prefix=package.__name__ + "."):
             names.append(info.name)

@@ -6,7 +6,13 @@ from __future__ import annotations
 
 import asyncio
 import json
+import os
+import re
+import shutil
+import signal
 import struct
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -20,6 +26,7 @@ from mcap.records import Schema  # noqa: E402
 from mcap_ros2.decoder import DecoderFactory  # noqa: E402
 
 from eltlvis_web.session import Session  # noqa: E402
+from planner.maps import load_map  # noqa: E402
 from robot_link.foxglove import LiveChannels, SessionStream  # noqa: E402
 
 LAB = Path(__file__).resolve().parent.parent / "maps" / "lab" / "lab.yaml"
@@ -28,8 +35,9 @@ MESSAGE_DATA = 1
 """The Foxglove WebSocket protocol's binary opcode of a message: then u32 subscription, u64 time, payload."""
 
 
-async def watch(port: int, session: Session, seconds: float) -> dict[str, list]:
-    """Subscribe to every channel, start a simulated run once subscribed, decode for ``seconds``."""
+async def watch(port: int, session: Session | None, seconds: float) -> dict[str, list]:
+    """Subscribe to every channel, start a simulated run once subscribed (given a session),
+    decode for ``seconds``."""
     factory = DecoderFactory()
     channels: dict[int, dict] = {}
     decoders = {}
@@ -57,7 +65,7 @@ async def watch(port: int, session: Session, seconds: float) -> dict[str, list]:
             elif frame is not None and frame[0] == MESSAGE_DATA:
                 sid, _ = struct.unpack_from("<IQ", frame, 1)
                 out.setdefault(channels[sid]["topic"], []).append(decoders[sid](frame[13:]))
-            if started is None and channels:
+            if started is None and channels and session is not None:
                 session.set_formula("G F q2 & G F q4")
                 session.plan()
                 session.simulate()
@@ -91,3 +99,26 @@ def test_a_plain_websocket_client_decodes_map_plan_and_pose_during_a_simulated_r
         t = pose.header.stamp.sec + pose.header.stamp.nanosec * 1e-9
         row = trajectory[np.argmin(abs(trajectory[:, 0] - t))]
         assert (pose.pose.position.x, pose.pose.position.y) == pytest.approx(tuple(row[1:3]), abs=1e-6)
+
+
+@pytest.mark.slow
+def test_serve_foxglove_streams_the_map_it_opened_and_stops_cleanly(tmp_path: Path) -> None:
+    command = shutil.which("eltlvis", path=str(Path(sys.executable).parent))
+    if command is None:
+        pytest.skip("the eltlvis script is not installed: pip install -e '.[test,ros]'")
+    env = {**os.environ, "XDG_DATA_HOME": str(tmp_path)}
+    server = subprocess.Popen([command, "serve", str(LAB), "--port", "0", "--foxglove", "0"], stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, text=True, env=env, cwd=tmp_path)
+    try:
+        line = server.stderr.readline()
+        port = int(re.search(r"foxglove: ws://127\.0\.0\.1:(\d+)", line).group(1))
+        got = asyncio.run(watch(port, None, 3.0))
+        server.send_signal(signal.SIGINT)
+        assert server.wait(timeout=15) == 0
+    finally:
+        if server.poll() is None:
+            server.kill()
+    assert "Traceback" not in server.stderr.read()
+    assert {"/map", "/roadmap", "/ltlvis"} <= set(got)
+    lab = load_map(LAB)
+    assert (got["/map"][-1].info.width, got["/map"][-1].info.height) == (lab.width, lab.height)
