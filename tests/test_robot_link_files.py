@@ -202,6 +202,7 @@ def test_a_live_run_records_its_closures_and_replans(tmp_path: Path) -> None:
     assert [json.loads(m.data).get("entered") for _, m in topics["/monitor"]][:-1] == list(execution.word)
 
 
+@pytest.mark.slow
 def test_mcap_flags_write_files_the_readers_decode(tmp_path: Path, capsys) -> None:
     for name in ("lab.yaml", "lab.pgm", "lab.roadmap.json"):
         shutil.copy(LAB / name, tmp_path / name)
@@ -211,8 +212,11 @@ def test_mcap_flags_write_files_the_readers_decode(tmp_path: Path, capsys) -> No
         "sim": ["simulate", rm, str(tmp_path / "plan.json")],
         "live": ["execute", rm, "--formula", "F q2", "--duration", "5"],
         "team": ["team", rm, "--robot", "a=q0", "--robot", "b=q4", "--formula", "F q2", "--simulate"],
+        "replay": ["replay", str(LAB.parent.parent / "examples" / "lab-experiment1.json"), "--out", str(tmp_path / "r")],
     }
     for name, args in runs.items():
         assert main([*args, "--mcap", str(tmp_path / f"{name}.mcap")]) == 0, capsys.readouterr().err
         assert "/map" in decoded((tmp_path / f"{name}.mcap").read_bytes())
     assert {"/a/pose", "/b/pose", "/a/plan"} <= set(decoded((tmp_path / "team.mcap").read_bytes()))
+    assert {"/plan", "/robot/pose"} <= set(decoded((tmp_path / "replay.mcap").read_bytes()))
+    assert "replay.mcap" not in json.loads((tmp_path / "r" / "manifest.json").read_text())["files"]
