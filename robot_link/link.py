@@ -14,6 +14,10 @@ Goal shapes differ by distribution (:func:`goal_message`): Humble and Jazzy take
 ``poses: PoseStamped[]``, Kilted and later ``poses: nav_msgs/Goals``; Jazzy's
 ``follow_waypoints`` has ``number_of_loops`` and ``goal_index`` too.
 
+roslibpy 2.1 hands rosbridge's ``status`` messages to no callback (it logs them as an
+unknown operation), so the link puts its own handler in the connection's table of operations,
+a private seam: roslibpy's version is pinned below 2.2.
+
 What goes wrong is one line on the log (stderr), never a traceback: no rosbridge at the URL
 (retried with back-off up to :data:`MAX_BACKOFF` s), a lost connection (the same, and the
 goal sent again), a refused goal or an action of the wrong type (then goals go to
@@ -280,6 +284,8 @@ class RobotLink:
                 return
             pose_map = _compose(self._tf["odom"], base)
         x, y = self.frame.from_map(pose_map[0], pose_map[1])
+        if not self.rows and len(self.mission.word) == 1:
+            self.mission.begin(t)
         self.rows.append((t, x, y, self.frame.heading_from_map(pose_map[2])))
         self._progress(t, x, y)
 

@@ -26,6 +26,7 @@ and the replan says why; opening an edge (:meth:`Mission.unblock`) replans and r
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from typing import Sequence
 
@@ -67,6 +68,13 @@ class Mission:
         added whenever the last is reached)."""
         self._enter(start, t)
         self.replan("start", t)
+
+    def begin(self, t: float) -> None:
+        """Set the start to the robot's clock ``t`` (its first pose), before any node is reached."""
+        if len(self.word) != 1:
+            raise PlannerError("robot", "begin", "the run has already begun")
+        self.times[0] = t
+        self.replans = [dataclasses.replace(r, time=t) for r in self.replans]
 
     @property
     def here(self) -> str:
