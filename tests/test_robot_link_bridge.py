@@ -170,3 +170,22 @@ def test_the_mission_on_a_real_robot() -> None:
     link.run(until=lambda m: m.done or time.monotonic() - began > 300)
     assert link.mission.done and holds(parse(formula), [set(link.mission.nodes[n].props) for n in link.mission.word],
                                        [set(far.props)])
+
+
+def test_a_pose_topic_of_another_type_is_rosbridges_one_line(lab, monkeypatch) -> None:
+    from robot_link import sim_bridge
+
+    monkeypatch.setitem(sim_bridge.POSE_TOPICS, "/amcl_pose", "geometry_msgs/msg/PoseStamped")
+    roadmap, occupancy = lab
+    bridge = SimBridge(roadmap, occupancy)
+    bridge.start()
+    lines: list[str] = []
+    link = RobotLink(bridge.url, Mission(roadmap, "F q2"), MapFrame.of(occupancy), log=lines.append)
+    began = time.monotonic()
+    try:
+        link.run(until=lambda m: any("rosbridge error" in line for line in lines) or time.monotonic() - began > 10)
+    finally:
+        bridge.stop()
+    assert any(line == "rosbridge error: subscribe: /amcl_pose has type geometry_msgs/msg/PoseStamped, "
+               "not geometry_msgs/msg/PoseWithCovarianceStamped" for line in lines), lines
+    assert link.rows == []
