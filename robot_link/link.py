@@ -47,6 +47,7 @@ from robot_link import messages as msg
 from robot_link.frame import MapFrame, yaw_of
 from robot_link.mission import Mission
 from robot_link.recording import plan_poses
+from robot_sim.run import WAIT
 
 DISTROS = ("humble", "jazzy", "kilted")
 ACTIONS = {"navigate_through_poses": "nav2_msgs/action/NavigateThroughPoses",
@@ -204,11 +205,13 @@ class RobotLink:
             return
         if target is None:
             return
+        t = self.rows[-1][0] if self.rows else 0.0
         if target == self.mission.here:
-            self._reached(self.rows[-1][0] if self.rows else 0.0)
+            if t - self.mission.times[-1] >= WAIT:  # a wait at the node: its letter again, after WAIT s
+                self.mission.reached(t)
+                self.log(f"waited at {target} ({t:.1f} s)")
             return
         here = self.mission.nodes[self.mission.here]
-        t = self.rows[-1][0] if self.rows else 0.0
         pose = plan_poses(self.mission.roadmap, [here.id, target], self.frame)[1]
         self.goal_sent = (target, time.monotonic())
         self._best = (math.inf, t)
