@@ -153,7 +153,6 @@ class RobotLink:
         self._status_topic: Any = None
         self._best = (math.inf, 0.0)
         self._tf: dict[str, tuple[float, float, float]] = {}
-        self._stop = False
         self._ready_once = False
         self._detected = False
 

@@ -106,7 +106,8 @@ class SimBridge:
         self.drive = _Drive((node.x, node.y, 0.0), occupancy_map)
         self.doors: dict[tuple[str, str], Any] = {}
         self.goals: list[dict[str, Any]] = []
-        """Every goal received: {"via": action or topic, "poses": map frame (x, y), "t": sim time}."""
+        """Every goal received: {"via": action or topic, "poses": map frame (x, y), "t": sim time,
+        "end": how it ended (SUCCEEDED, CANCELED, ABORTED; None while driven or on /goal_pose)}."""
         self.moved_at: list[tuple[float, float]] = []
         """(wall time a goal arrived, wall time the robot first moved for it, turning or driving),
         both on the monotonic clock."""
@@ -296,8 +297,9 @@ class SimBridge:
         if previous is not None and previous["id"] is not None and previous["id"] != ident:
             asyncio.ensure_future(self._result(previous, ABORTED))
         points = [self.frame.from_map(x, y) for x, y in points_map]
-        self.goals.append({"via": via, "poses": points_map, "t": self.time})
-        self._goal = {"id": ident, "ws": ws, "action": via, "points": points, "since": self.time,
+        record = {"via": via, "poses": points_map, "t": self.time, "end": None}
+        self.goals.append(record)
+        self._goal = {"id": ident, "ws": ws, "action": via, "points": points, "since": self.time, "record": record,
                       "arrived": asyncio.get_running_loop().time(), "moved": False}
         if ident is not None and self._blocked(points):
             self._goal["abort_at"] = self.time + 0.5
@@ -305,6 +307,7 @@ class SimBridge:
             self.drive.go(points)
 
     async def _result(self, goal: dict[str, Any], status: int) -> None:
+        goal["record"]["end"] = status
         if self._goal is goal:
             self._goal = None
         if goal["id"] is None:

@@ -189,3 +189,28 @@ def test_a_pose_topic_of_another_type_is_rosbridges_one_line(lab, monkeypatch) -
     assert any(line == "rosbridge error: subscribe: /amcl_pose has type geometry_msgs/msg/PoseStamped, "
                "not geometry_msgs/msg/PoseWithCovarianceStamped" for line in lines), lines
     assert link.rows == []
+
+
+def test_stop_cancels_the_goal_and_the_robot_stops(lab) -> None:
+    import threading
+
+    from robot_link import sim_bridge
+
+    roadmap, occupancy = lab
+    bridge = SimBridge(roadmap, occupancy, speed=4.0)
+    bridge.start()
+    link = RobotLink(bridge.url, Mission(roadmap, FORMULA), MapFrame.of(occupancy), log=lambda line: None)
+    runner = threading.Thread(target=link.run)
+    runner.start()
+    try:
+        began = time.monotonic()
+        while not bridge.moved_at and time.monotonic() - began < 20:
+            time.sleep(0.05)
+        time.sleep(0.5)
+        link.stop()
+        runner.join(10)
+        time.sleep(0.5)
+        assert not runner.is_alive() and bridge.drive.stops == []
+        assert abs(bridge.drive.robot.v) < 0.05 and bridge.goals[-1]["end"] == sim_bridge.CANCELED
+    finally:
+        bridge.stop()
