@@ -24,7 +24,7 @@ from planner.roadmap import Roadmap  # noqa: E402
 from robot_link.frame import MapFrame  # noqa: E402
 from robot_link.link import RobotLink  # noqa: E402
 from robot_link.mission import Mission  # noqa: E402
-from robot_link.sim_bridge import SimBridge  # noqa: E402
+from robot_link.sim_bridge import ABORTED, SUCCEEDED, SimBridge  # noqa: E402
 
 LAB = Path(__file__).resolve().parent.parent / "maps" / "lab"
 FORMULA = "G F q2 & G F q4"
@@ -89,6 +89,7 @@ def test_a_closed_door_aborts_nav2_and_the_run_replans_and_still_satisfies_the_f
     assert {g["via"] for g in bridge.goals} == {"navigate_through_poses"}
     goal_nodes = [next(name for name, p in at.items() if math.dist(p, g["poses"][0]) < 1e-6) for g in bridge.goals]
     assert goal_nodes[:3] == ["q1", "q4", "q3"]  # q1–q4 aborted at the door, then round by q3
+    assert [g["end"] for g in bridge.goals[:3]] == [SUCCEEDED, ABORTED, SUCCEEDED]
     sent = iter(goal_nodes)
     assert all(node in sent for node in mission.word[1:])  # each node entered was a goal, in order
 
