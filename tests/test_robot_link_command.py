@@ -30,7 +30,7 @@ def test_robot_drives_a_session_scripts_mission_and_records_it(tmp_path: Path, c
     for name in ("lab.yaml", "lab.pgm", "lab.roadmap.json"):
         shutil.copy(LAB / name, tmp_path / name)
     roadmap = Roadmap.load(tmp_path / "lab.roadmap.json")
-    bridge = SimBridge(roadmap, load_map(tmp_path / "lab.yaml"), speed=12.0)
+    bridge = SimBridge(roadmap, load_map(tmp_path / "lab.yaml"), speed=20.0)
     bridge.start()
     try:
         code = main(["robot", bridge.url, str(tmp_path / "lab.roadmap.json"), "--session",
