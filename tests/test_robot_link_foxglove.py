@@ -31,13 +31,14 @@ from robot_link.foxglove import LiveChannels, SessionStream  # noqa: E402
 
 LAB = Path(__file__).resolve().parent.parent / "maps" / "lab" / "lab.yaml"
 SUBPROTOCOL = "foxglove.sdk.v1"
+LATCHED = {"/map", "/roadmap", "/ltlvis", "/plan"}
 MESSAGE_DATA = 1
 """The Foxglove WebSocket protocol's binary opcode of a message: then u32 subscription, u64 time, payload."""
 
 
-async def watch(port: int, session: Session | None, seconds: float) -> dict[str, list]:
+async def watch(port: int, session: Session | None, enough: set[str], seconds: float = 20.0) -> dict[str, list]:
     """Subscribe to every channel, start a simulated run once subscribed (given a session),
-    decode for ``seconds``."""
+    decode until each topic of ``enough`` has 10 messages (latched ones: 1) or ``seconds`` passed."""
     factory = DecoderFactory()
     channels: dict[int, dict] = {}
     decoders = {}
@@ -45,7 +46,7 @@ async def watch(port: int, session: Session | None, seconds: float) -> dict[str,
     async with websockets.connect(f"ws://127.0.0.1:{port}", subprotocols=[SUBPROTOCOL]) as ws:
         started = None
         end = time.monotonic() + seconds
-        while time.monotonic() < end:
+        while time.monotonic() < end and not all(len(out.get(t, ())) >= (1 if t in LATCHED else 10) for t in enough):
             try:
                 frame = await asyncio.wait_for(ws.recv(), 0.2)
             except asyncio.TimeoutError:
@@ -80,7 +81,7 @@ def test_a_plain_websocket_client_decodes_map_plan_and_pose_during_a_simulated_r
     stream = SessionStream(session, live)
     stream.start()
     try:
-        got = asyncio.run(watch(live.port, session, 4.0))
+        got = asyncio.run(watch(live.port, session, {"/map", "/roadmap", "/ltlvis", "/plan", "/robot/pose", "/tf"}))
     finally:
         stream.close()
         live.close()
@@ -112,7 +113,8 @@ def test_serve_foxglove_streams_the_map_it_opened_and_stops_cleanly(tmp_path: Pa
     try:
         line = server.stderr.readline()
         port = int(re.search(r"foxglove: ws://127\.0\.0\.1:(\d+)", line).group(1))
-        got = asyncio.run(watch(port, None, 3.0))
+        got = asyncio.run(watch(port, None, {"/map", "/roadmap", "/ltlvis"}))
+        assert server.stdout.readline().startswith("http://127.0.0.1:")  # the page is up too
         server.send_signal(signal.SIGINT)
         assert server.wait(timeout=15) == 0
     finally:
