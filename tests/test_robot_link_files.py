@@ -27,7 +27,7 @@ from planner.maps import load_map  # noqa: E402
 from planner.maps.occupancy import map_from_array  # noqa: E402
 from planner.mission import plan_mission  # noqa: E402
 from planner.roadmap import Roadmap  # noqa: E402
-from robot_link.export import route_geojson  # noqa: E402
+from robot_link.export import route_geojson, waypoints_yaml  # noqa: E402
 from robot_link.frame import MapFrame, yaw_of  # noqa: E402
 from robot_link.mcap_file import mcap_bytes  # noqa: E402
 from robot_link.recording import execution_recording, run_recording  # noqa: E402
@@ -220,3 +220,27 @@ def test_mcap_flags_write_files_the_readers_decode(tmp_path: Path, capsys) -> No
     assert {"/a/pose", "/b/pose", "/a/plan"} <= set(decoded((tmp_path / "team.mcap").read_bytes()))
     assert {"/plan", "/robot/pose"} <= set(decoded((tmp_path / "replay.mcap").read_bytes()))
     assert "replay.mcap" not in json.loads((tmp_path / "r" / "manifest.json").read_text())["files"]
+
+
+@given(resolution=st.floats(0.01, 0.5), ox=st.floats(-50, 50), oy=st.floats(-50, 50), yaw=st.floats(-math.pi, math.pi))
+@settings(max_examples=examples(50))
+def test_waypoints_and_route_follow_any_map_frame(resolution, ox, oy, yaw) -> None:
+    import dataclasses
+
+    occupancy = dataclasses.replace(map_from_array(np.full((40, 30), 254, dtype=np.uint8), resolution=resolution,
+                                                   origin=(ox, oy)), yaw=yaw)
+    x0, y0, x1, y1 = occupancy.bounds
+    corners = {"a": (x0, y0), "b": (x1, y0), "c": (x1, y1), "d": (x0, y1)}
+    roadmap = Roadmap.model_validate({"nodes": [{"id": k, "x": x, "y": y} for k, (x, y) in corners.items()],
+                                      "edges": [{"u": u, "v": v} for u, v in ("ab", "bc", "cd", "da")]})
+    plan = plan_mission(roadmap, "G F c", start="a")
+    frame = MapFrame.of(occupancy)
+    waypoints = yaml.safe_load(waypoints_yaml(roadmap, plan, frame))["waypoints"]
+    driven = plan.run() + [plan.suffix[0]]
+    driven = [n for i, n in enumerate(driven) if i == 0 or driven[i - 1] != n]
+    for i, name in enumerate(driven):
+        assert waypoints[f"waypoint{i}"]["pose"][:2] == pytest.approx(ros_point(occupancy, *corners[name]), abs=1e-6)
+    graph = json.loads(json.dumps(route_geojson(roadmap, plan, frame)))
+    for feature in graph["features"][:4]:
+        name = feature["properties"]["metadata"]["name"]
+        assert feature["geometry"]["coordinates"] == pytest.approx(ros_point(occupancy, *corners[name]), abs=1e-6)
