@@ -1,8 +1,9 @@
 """A plan and its roadmap in nav2's own files, in the ROS ``map`` frame (docs/ros.md, "Exports").
 
 - :func:`waypoints_yaml`: the RViz nav2 panel's waypoint file (``waypoints: waypointN: pose
-  [x, y, z], orientation [w, x, y, z]``), each waypoint heading towards the next, the suffix
-  driven ``loops`` times and closed back to its first node;
+  [x, y, z], orientation [w, x, y, z]``, numbers written with a decimal point and nine places,
+  as YAML 1.1 readers take ``1e-05`` for a string), each waypoint heading towards the next, the
+  suffix driven ``loops`` times and closed back to its first node;
 - :func:`route_geojson`: the roadmap as a nav2_route graph: a ``Point`` feature per node
   (``id``, ``frame``, the roadmap name in ``metadata``) and a ``MultiLineString`` feature per
   direction of each edge (``id``, ``startid``, ``endid``, ``cost``), the edges the plan drives
@@ -14,8 +15,12 @@
 >>> rm = Roadmap.model_validate({"nodes": [{"id": "a", "x": 0, "y": 0}, {"id": "b", "x": 2, "y": 0}],
 ...                              "edges": [{"u": "a", "v": "b"}]})
 >>> plan = Plan(formula="G F b", start="a", prefix=["a"], suffix=["b", "a"], cost=Cost(prefix=0, suffix=4, total=4))
->>> print(waypoints_yaml(rm, plan, MapFrame()).splitlines()[:4])
-['waypoints:', '  waypoint0:', '    pose: [0.0, 0.0, 0.0]', '    orientation: [1.0, 0.0, 0.0, 0.0]']
+>>> for line in waypoints_yaml(rm, plan, MapFrame()).splitlines()[:4]:
+...     print(line)
+waypoints:
+  waypoint0:
+    pose: [0.000000000, 0.000000000, 0.0]
+    orientation: [1.000000000, 0.000000000, 0.000000000, 0.000000000]
 >>> [f["properties"]["cost"] for f in route_geojson(rm, plan, MapFrame())["features"][2:]]
 [2.0, 2.0]
 """
@@ -51,8 +56,8 @@ def waypoints_yaml(roadmap: Roadmap, plan: Plan, frame: MapFrame, loops: int = 1
     lines = ["waypoints:"]
     for i, (x, y, theta) in enumerate(plan_poses(roadmap, driven(roadmap, plan, loops), frame)):
         q = quaternion(theta)
-        lines += [f"  waypoint{i}:", f"    pose: [{x!r}, {y!r}, 0.0]",
-                  f"    orientation: [{q['w']!r}, {q['x']!r}, {q['y']!r}, {q['z']!r}]"]
+        lines += [f"  waypoint{i}:", f"    pose: [{x:.9f}, {y:.9f}, 0.0]",
+                  f"    orientation: [{q['w']:.9f}, {q['x']:.9f}, {q['y']:.9f}, {q['z']:.9f}]"]
     return "\n".join(lines) + "\n"
 
 
