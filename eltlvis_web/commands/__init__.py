@@ -13,7 +13,6 @@ def emit(data: Any) -> None:
     sys.stdout.write("\n")
 
 
-
 def ros_module(name: str) -> Any:
     """``robot_link.<name>``, or a one-line error saying to install the ``ros`` extra when a
     package it needs (rosbags, mcap, foxglove-sdk, roslibpy) is missing."""

@@ -72,7 +72,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     roadmap_file = Path(args.roadmap)
     roadmap = Roadmap.load(roadmap_file)
-    formula = args.formula if args.formula is not None else to_formula(SpecGraph.load(args.graph))
+    spec = SpecGraph.load(args.graph) if args.graph is not None else None
+    formula = args.formula if args.formula is not None else to_formula(spec)
+    mcap_file = ros_module("mcap_file") if args.mcap else None
     if not args.duration > 0:
         raise PlannerError("--duration", repr(args.duration), "must be a positive number of seconds")
     events = [parse_event(kind, text) for kind in SHAPES for text in getattr(args, kind)]
@@ -82,9 +84,7 @@ def run(args: argparse.Namespace) -> int:
                      duration=args.duration, events=events, seed=args.seed)
     if args.trajectory:
         write_text_atomic(args.trajectory, trajectory_csv(result.trajectory))
-    if args.mcap:
-        spec = SpecGraph.load(args.graph) if args.graph is not None else None
-        recording = ros_module("recording").execution_recording(roadmap, result, occupancy, spec)
-        ros_module("mcap_file").write_mcap(args.mcap, recording)
+    if mcap_file is not None:
+        mcap_file.write_mcap(args.mcap, ros_module("recording").execution_recording(roadmap, result, occupancy, spec))
     emit({"formula": str(formula), **result.to_json()})
     return 0

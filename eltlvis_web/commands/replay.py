@@ -209,6 +209,7 @@ def replay(script_path: str | Path, out: str | Path | None = None, mcap: str | P
     Raises the package's errors (the first failing action's, located) and then writes nothing.
     """
     script_path = Path(script_path)
+    mcap_file = ros_module("mcap_file") if mcap is not None else None
     script = SessionScript.load(script_path)
     out = Path(out) if out is not None else Path.cwd() / f"{script_path.stem}.out"
     script_dir = script_path.parent
@@ -220,11 +221,10 @@ def replay(script_path: str | Path, out: str | Path | None = None, mcap: str | P
     session = Session(map_path, autosave=False, roadmap=script.roadmap, sha256=script.sha256)
     written = perform(session, script, script_dir, out)
     files = write_results(session, out)
-    if mcap is not None:
+    if mcap_file is not None:
         st = session.state
-        recording = ros_module("recording").state_recording(
-            st.roadmap, session.map, st.spec, st.plan, st.run, st.execution, st.team_run)
-        ros_module("mcap_file").write_mcap(mcap, recording)
+        mcap_file.write_mcap(mcap, ros_module("recording").state_recording(
+            st.roadmap, session.map, st.spec, st.plan, st.run, st.execution, st.team_run))
     files["manifest"] = str(replace_outputs(out, files))
     return {**summary(session, files, script_path, written), "mcap": None if mcap is None else str(mcap)}
 

@@ -75,13 +75,14 @@ def run(args: argparse.Namespace) -> int:
     roadmap = Roadmap.load(roadmap_file)
     plan = Plan.load(args.plan)
     occupancy = load_map(args.map) if args.map else roadmap_map(roadmap, roadmap_file)
+    mcap_file = ros_module("mcap_file") if args.mcap else None
     began = time.perf_counter()
     result = simulate(roadmap, plan, occupancy_map=occupancy, loops=args.loops)
     wall = time.perf_counter() - began
     if args.trajectory:
         write_text_atomic(args.trajectory, trajectory_csv(result.trajectory))
-    if args.mcap:
-        ros_module("mcap_file").write_mcap(args.mcap, ros_module("recording").run_recording(roadmap, result, occupancy))
+    if mcap_file is not None:
+        mcap_file.write_mcap(args.mcap, ros_module("recording").run_recording(roadmap, result, occupancy))
     emit({
         "planned": list(result.planned),
         "reached": list(result.reached),

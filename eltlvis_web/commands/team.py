@@ -80,14 +80,14 @@ def run(args: argparse.Namespace) -> int:
                     for r, p in team.plans.items()}
     if args.mcap and not args.simulate:
         raise PlannerError("--mcap", args.mcap, "records the team's run: give --simulate too")
+    mcap_file = ros_module("mcap_file") if args.mcap else None
     if args.simulate:
         if args.loops < 1 or args.loops > 1000:
             raise PlannerError("--loops", str(args.loops), "drive each loop 1 to 1000 times")
         occupancy = load_map(args.map) if args.map else roadmap_map(roadmap, roadmap_file)
         result = simulate_team(roadmap, team, occupancy_map=occupancy, loops=args.loops)
-        if args.mcap:
-            recording = ros_module("recording").team_recording(roadmap, result, occupancy)
-            ros_module("mcap_file").write_mcap(args.mcap, recording)
+        if mcap_file is not None:
+            mcap_file.write_mcap(args.mcap, ros_module("recording").team_recording(roadmap, result, occupancy))
         out["simulation"] = {
             "loops": args.loops,
             "robot_contacts": result.robot_contacts,
