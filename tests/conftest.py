@@ -15,6 +15,9 @@ default) a tenth of it, for a quick run while developing. A test states its full
 from __future__ import annotations
 
 import os
+import shutil
+import subprocess
+import sys
 import time
 from pathlib import Path
 from typing import Any, Callable
@@ -76,3 +79,14 @@ def wait_for(condition: Callable[[], Any], timeout: float = 15.0) -> Any:
             return value
         time.sleep(0.02)
     raise AssertionError(f"not reached within {timeout} s: {condition}")
+
+
+def start_eltlvis(args: list[str], folder: Path) -> subprocess.Popen:
+    """The installed ``eltlvis`` command running ``args`` in ``folder`` (its data there too), its
+    stdout and stderr piped as text; skips when the script is not installed."""
+    command = shutil.which("eltlvis", path=str(Path(sys.executable).parent))
+    if command is None:
+        pytest.skip("the eltlvis script is not installed: pip install -e '.[test,ros]'")
+    env = {**os.environ, "XDG_DATA_HOME": str(folder)}
+    return subprocess.Popen([command, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                            cwd=folder)

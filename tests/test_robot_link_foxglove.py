@@ -6,13 +6,9 @@ from __future__ import annotations
 
 import asyncio
 import json
-import os
 import re
-import shutil
 import signal
 import struct
-import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -28,6 +24,7 @@ from mcap_ros2.decoder import DecoderFactory  # noqa: E402
 from eltlvis_web.session import Session  # noqa: E402
 from planner.maps import load_map  # noqa: E402
 from robot_link.foxglove import LiveChannels, SessionStream  # noqa: E402
+from tests.conftest import start_eltlvis  # noqa: E402
 
 LAB = Path(__file__).resolve().parent.parent / "maps" / "lab" / "lab.yaml"
 SUBPROTOCOL = "foxglove.sdk.v1"
@@ -104,12 +101,7 @@ def test_a_plain_websocket_client_decodes_map_plan_and_pose_during_a_simulated_r
 
 @pytest.mark.slow
 def test_serve_foxglove_streams_the_map_it_opened_and_stops_cleanly(tmp_path: Path) -> None:
-    command = shutil.which("eltlvis", path=str(Path(sys.executable).parent))
-    if command is None:
-        pytest.skip("the eltlvis script is not installed: pip install -e '.[test,ros]'")
-    env = {**os.environ, "XDG_DATA_HOME": str(tmp_path)}
-    server = subprocess.Popen([command, "serve", str(LAB), "--port", "0", "--foxglove", "0"], stdout=subprocess.PIPE,
-                              stderr=subprocess.PIPE, text=True, env=env, cwd=tmp_path)
+    server = start_eltlvis(["serve", str(LAB), "--port", "0", "--foxglove", "0"], tmp_path)
     try:
         line = server.stderr.readline()
         port = int(re.search(r"foxglove: ws://127\.0\.0\.1:(\d+)", line).group(1))

@@ -2,26 +2,19 @@
 
 from __future__ import annotations
 
-import os
 import re
-import shutil
 import signal
-import subprocess
-import sys
 import urllib.request
 from pathlib import Path
 
 import pytest
 
+from tests.conftest import start_eltlvis
+
 
 @pytest.mark.slow
 def test_serve_prints_a_loopback_url_answers_and_stops_cleanly_on_ctrl_c(tmp_path: Path) -> None:
-    command = shutil.which("eltlvis", path=str(Path(sys.executable).parent))
-    if command is None:
-        pytest.skip("the eltlvis script is not installed: pip install -e '.[test]'")
-    env = {**os.environ, "XDG_DATA_HOME": str(tmp_path)}
-    server = subprocess.Popen([command, "serve", "--port", "0"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                              text=True, env=env, cwd=tmp_path)
+    server = start_eltlvis(["serve", "--port", "0"], tmp_path)
     try:
         url = server.stdout.readline().strip()
         assert re.fullmatch(r"http://127\.0\.0\.1:\d+/", url), url
