@@ -33,7 +33,7 @@ from robot_link.mcap_file import mcap_bytes  # noqa: E402
 from robot_link.recording import execution_recording, run_recording  # noqa: E402
 from robot_sim import simulate  # noqa: E402
 from robot_sim.live import BlockEdge, execute  # noqa: E402
-from tests.conftest import examples  # noqa: E402
+from conftest import examples  # noqa: E402
 
 LAB = Path(__file__).resolve().parent.parent / "maps" / "lab"
 YAW = 0.7

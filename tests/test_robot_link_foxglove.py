@@ -24,7 +24,7 @@ from mcap_ros2.decoder import DecoderFactory  # noqa: E402
 from eltlvis_web.session import Session  # noqa: E402
 from planner.maps import load_map  # noqa: E402
 from robot_link.foxglove import LiveChannels, SessionStream  # noqa: E402
-from tests.conftest import start_eltlvis  # noqa: E402
+from conftest import start_eltlvis  # noqa: E402
 
 LAB = Path(__file__).resolve().parent.parent / "maps" / "lab" / "lab.yaml"
 SUBPROTOCOL = "foxglove.sdk.v1"

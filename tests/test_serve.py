@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import start_eltlvis
+from conftest import start_eltlvis
 
 
 @pytest.mark.slow
