@@ -10,6 +10,7 @@ import re
 import signal
 import struct
 import time
+import urllib.request
 from pathlib import Path
 
 import numpy as np
@@ -103,10 +104,15 @@ def test_a_plain_websocket_client_decodes_map_plan_and_pose_during_a_simulated_r
 def test_serve_foxglove_streams_the_map_it_opened_and_stops_cleanly(tmp_path: Path) -> None:
     server = start_eltlvis(["serve", str(LAB), "--port", "0", "--foxglove", "0"], tmp_path)
     try:
-        line = server.stderr.readline()
-        port = int(re.search(r"foxglove: ws://127\.0\.0\.1:(\d+)", line).group(1))
-        got = asyncio.run(watch(port, None, {"/map", "/roadmap", "/ltlvis"}))
-        assert server.stdout.readline().startswith("http://127.0.0.1:")  # the page is up too
+        found = None
+        while found is None:
+            line = server.stderr.readline()
+            assert line, "serve ended before it printed the Foxglove URL"
+            found = re.search(r"foxglove: ws://127\.0\.0\.1:(\d+)", line)
+        got = asyncio.run(watch(int(found.group(1)), None, {"/map", "/roadmap", "/ltlvis"}))
+        url = server.stdout.readline().strip()
+        with urllib.request.urlopen(url, timeout=10) as page:  # the page is up too, the server waiting
+            assert page.status == 200
         server.send_signal(signal.SIGINT)
         assert server.wait(timeout=15) == 0
     finally:
