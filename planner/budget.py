@@ -28,19 +28,27 @@ from typing import Iterator
 from planner.errors import PlannerError
 
 LIMITS: dict[str, int] = {
+    "formula": 100_000,
+    "spec": 100_000,
     "automaton": 100_000,
     "transitions": 200_000,
     "terms": 4_096,
     "product": 20_000_000,
     "pairs": 200_000_000,
 }
-"""The default size limits: Büchi automaton states (also of the generalized automaton it is
+"""The default size limits: operators and propositions of a formula written out in negation
+normal form (``<->`` writes each side twice, so a chain of 200 ``<->`` would have 2^200),
+characters of the formula of an LTLvis graph (a node reached along several paths is written
+once per path),
+Büchi automaton states (also of the generalized automaton it is
 built from), automaton transitions, terms of one state's expansion (compared pairwise, so
 their count is kept small: 4,096 lets a state branch on 12 independent propositions), product
 states, the product's (node, automaton
 state) table (one byte each)."""
 
 WHAT = {
+    "formula": "this formula would pass {limit:,} operators in negation normal form (each <-> writes both its sides twice)",
+    "spec": "the graph's formula would pass {limit:,} characters (a node reached along several paths is written once per path)",
     "automaton": "this formula's automaton would pass {limit:,} states",
     "transitions": "this formula's automaton would pass {limit:,} transitions",
     "terms": "this formula's automaton would pass {limit:,} transitions out of one state",

@@ -26,6 +26,7 @@ from typing import ClassVar, Literal, Mapping, Sequence
 
 from pydantic import Field, ValidationInfo, field_validator, model_validator
 
+from planner.budget import check
 from planner.errors import FormulaSyntaxError, SpecError
 from planner.fileformat import FileModel, LocatedError, Part
 from planner.ltl.parser import parse
@@ -500,6 +501,7 @@ def _translate(
     if not out[v]:
         return lits[v], True
     parts: list[tuple[str, str]] = []
+    written = 0
     for edge in out[v]:
         w = edge.v
         if w == v or w in stack:
@@ -516,6 +518,8 @@ def _translate(
         else:
             f_e = f"{lits[v]} {SYMBOL[edge.bo2]} {SYMBOL[edge.to2]} {operand}"  # type: ignore[index]
         parts.append((edge.bo1, f_e))
+        written += len(f_e) + 5
+        check("spec", written)
     if len(parts) == 1:
         return parts[0][1], False
     acc = f"({parts[0][1]})"

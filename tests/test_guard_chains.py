@@ -53,7 +53,7 @@ def test_a_chain_of_a_thousand_propositions_plans_on_the_lab_or_says_why_not(
 
 
 def test_translate_stops_at_its_timeout(capsys: pytest.CaptureFixture[str]) -> None:
-    chain = " <-> ".join(f"p{i}" for i in range(16))
+    chain = " <-> ".join(f"p{i}" for i in range(14))  # 15 and more: the formula budget, at once
     assert cli.main(["translate", chain, "--timeout", "0.2"]) == 2
     out, err = capsys.readouterr()
     assert out == "" and err.startswith("error: budget: ") and err.endswith("it took longer than 0.2 s\n")

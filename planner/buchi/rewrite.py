@@ -1,7 +1,8 @@
 """Negation normal form with the translator's rewriting (LTL2BA §2; Somenzi & Bloem 2000 §3).
 
-:func:`nnf` pushes negations down to the propositions (``!`` only in front of an ``ap``), removes
-``->`` and ``<->``, and simplifies bottom-up with equivalences that make automata smaller:
+:func:`nnf` takes the negation normal form of :func:`planner.ltl.nnf.to_nnf` (``!`` only in
+front of an ``ap``, no ``->`` or ``<->``; the one implementation of the dualities) and simplifies
+it bottom-up with equivalences that make automata smaller:
 constants, idempotence, ``F F a = F a``, ``G a & G b = G (a & b)``, ``F a | F b = F (a | b)``,
 ``X a & X b = X (a & b)``, ``a U e = e`` for a purely eventual ``e``, ``a R u = u`` for a purely
 universal ``u``, ``G u = u``, ``F e = e``, ``G a | a U b = a W b``, ``F a & a R b = a M b``,
@@ -39,46 +40,44 @@ from functools import lru_cache
 from typing import Callable, Iterable
 
 from planner.budget import check
-from planner.ltl.formula import FALSE, TRUE, Formula, operands
+from planner.ltl.formula import FALSE, TRUE, Formula, Not, operands
+from planner.ltl.nnf import to_nnf
 
 
 def nnf(f: Formula) -> Formula:
-    """The simplified negation normal form of ``f`` (same models)."""
-    return _nnf(f, False)
+    """The simplified negation normal form of ``f`` (same models): the negation normal form of
+    :func:`planner.ltl.nnf.to_nnf` (which also bounds its written-out size), rebuilt bottom-up
+    with this module's constructors."""
+    return _rewritten(to_nnf(f))
 
 
 @lru_cache(maxsize=65536)
-def _nnf(f: Formula, negate: bool) -> Formula:
+def _rewritten(f: Formula) -> Formula:
+    """``f`` (in negation normal form) rebuilt with the simplifying constructors."""
     op = f.op
-    if op == "ap":
-        return Formula("!", (f,)) if negate else f
-    if op == "true":
-        return FALSE if negate else TRUE
-    if op == "false":
-        return TRUE if negate else FALSE
-    if op == "!":
-        return _nnf(f.args[0], not negate)
+    if op in ("ap", "!", "true", "false"):
+        return f
     if op == "X":
-        return mk_next(_nnf(f.args[0], negate))
+        return mk_next(_rewritten(f.args[0]))
     if op == "F":
-        inner = _nnf(f.args[0], negate)
-        return mk_globally(inner) if negate else mk_finally(inner)
+        return mk_finally(_rewritten(f.args[0]))
     if op == "G":
-        inner = _nnf(f.args[0], negate)
-        return mk_finally(inner) if negate else mk_globally(inner)
-    a, b = f.args
-    if op == "->":
-        return mk_and(_nnf(a, False), _nnf(b, True)) if negate else mk_or(_nnf(a, True), _nnf(b, False))
-    if op == "<->":
-        pa, na, pb, nb = _nnf(a, False), _nnf(a, True), _nnf(b, False), _nnf(b, True)
-        if negate:
-            return mk_or(mk_and(pa, nb), mk_and(na, pb))
-        return mk_or(mk_and(pa, pb), mk_and(na, nb))
-    dual = {"&": "|", "|": "&", "U": "R", "R": "U", "W": "M", "M": "W"}
+        return mk_globally(_rewritten(f.args[0]))
     if op in ("&", "|"):  # a chain such as a1 & … & a1000, simplified at once, without recursion
-        return chain([_nnf(p, negate) for p in operands(f, op)], dual[op] if negate else op)
-    build = BUILD[dual[op] if negate else op]
-    return build(_nnf(a, negate), _nnf(b, negate))
+        return chain([_rewritten(p) for p in operands(f, op)], op)
+    a, b = f.args
+    return BUILD[op](_rewritten(a), _rewritten(b))
+
+
+@lru_cache(maxsize=65536)
+def negation(f: Formula) -> Formula:
+    """The simplified negation normal form of ``!f``.
+
+    >>> from planner.ltl.parser import parse
+    >>> print(negation(parse("G (a -> F b)")))
+    F (a & G !b)
+    """
+    return nnf(Not(f))
 
 
 @lru_cache(maxsize=65536)
@@ -210,8 +209,8 @@ def _meet(q: Formula, related: list[Formula], op: str) -> tuple[bool, list[Formu
         return True, [], None
     conj = op == "&"
     whole = _build(related, op)
-    negated = _build([_nnf(p, True) for p in related], "|" if conj else "&")
-    not_q = _nnf(q, True)
+    negated = _build([negation(p) for p in related], "|" if conj else "&")
+    not_q = negation(q)
     if _implies(whole, q) if conj else _implies(q, whole):
         return False, [], None
     if conj and (_implies(whole, not_q) or _implies(q, negated)):
@@ -307,7 +306,7 @@ def has_constant(f: Formula) -> bool:
 
 def _matches_any(f: Formula) -> bool:
     """Whether ``f`` or its negation has a constant inside, so a chain compares it with every part."""
-    return has_constant(f) or has_constant(_nnf(f, True))
+    return has_constant(f) or has_constant(negation(f))
 
 
 def _implies(a: Formula, b: Formula) -> bool:

@@ -186,7 +186,7 @@ def clear_caches() -> None:
     from planner.buchi import implication, rewrite, tgba
 
     _translate.cache_clear()
-    for cached in (rewrite._nnf, rewrite.is_eventual, rewrite.is_universal, rewrite._key, rewrite.support,
+    for cached in (rewrite._rewritten, rewrite.negation, rewrite.is_eventual, rewrite.is_universal, rewrite._key, rewrite.support,
                    rewrite.has_constant, implication.implies, tgba.key, tgba.state_key, tgba._parts,
                    tgba._is_safety):
         cached.cache_clear()

@@ -9,6 +9,12 @@ pushed inwards with the dualities
     a -> b = !a | b         a <-> b = (a & b) | (!a & !b)
 
 Each distinct sub-formula is rewritten once in each polarity, children first, without recursion.
+The result shares its repeated parts, but written out ``<->`` copies both its sides twice: the
+NNF of ``p0 <-> p1 <-> … <-> p199`` is a small graph yet a tree of 2^200 leaves, which every
+consumer that prints, compares or expands it would walk. So the written-out size (operators and
+propositions, as printed) is counted as it grows and checked against the ``formula`` budget
+(:func:`planner.budget.check`): such a chain is refused in milliseconds with
+``error: budget: formula: …``.
 
 >>> from planner.ltl.parser import parse
 >>> str(to_nnf(parse("!(a U G b) -> c")))
@@ -19,6 +25,7 @@ Each distinct sub-formula is rewritten once in each polarity, children first, wi
 
 from __future__ import annotations
 
+from planner.budget import check
 from planner.ltl.formula import FALSE, TRUE, Formula, Not
 
 DUAL = {"&": "|", "|": "&", "X": "X", "F": "G", "G": "F", "U": "R", "R": "U", "W": "M", "M": "W"}
@@ -28,9 +35,33 @@ def to_nnf(f: Formula) -> Formula:
     """``f`` in negation normal form (same meaning; see the module docstring)."""
     positive: dict[Formula, Formula] = {}
     negative: dict[Formula, Formula] = {}
+    sizes: dict[Formula, tuple[int, int]] = {}
     for g in f.unique_subformulas():
         positive[g], negative[g] = _both(g, positive, negative)
+        sizes[g] = _sizes(g, sizes)
+        check("formula", max(sizes[g]))
     return positive[f]
+
+
+def _sizes(g: Formula, sizes: dict[Formula, tuple[int, int]]) -> tuple[int, int]:
+    """Written-out sizes of the NNF of ``g`` and of ``!g``, from those of its children (as
+    :func:`_both` builds them)."""
+    op = g.op
+    if op in ("true", "false"):
+        return 1, 1
+    if op == "ap":
+        return 1, 2
+    if op == "!":
+        pos, neg = sizes[g.args[0]]
+        return neg, pos
+    children = [sizes[a] for a in g.args]
+    if op == "->":
+        (pa, na), (pb, nb) = children
+        return 1 + na + pb, 1 + pa + nb
+    if op == "<->":
+        both = 3 + sum(pos + neg for pos, neg in children)
+        return both, both
+    return 1 + sum(pos for pos, _ in children), 1 + sum(neg for _, neg in children)
 
 
 def _both(

@@ -35,7 +35,7 @@ def is_rule(f: Formula) -> bool:
     >>> is_rule(parse("G !o")), is_rule(parse("G F a")), is_rule(parse("q0")), is_rule(parse("!(F o)"))
     (True, False, False, True)
     """
-    ops = {g.op for g in to_nnf(f).subformulas()}
+    ops = {g.op for g in to_nnf(f).unique_subformulas()}
     return not ops & LIVENESS_OPERATORS and bool(ops & TEMPORAL_OPERATORS)
 
 
