@@ -14,6 +14,7 @@ as one batched update.
 from __future__ import annotations
 
 import contextlib
+import html
 import math
 import os
 import socket
@@ -317,8 +318,8 @@ class App:
         self.panel.show_error("top", str(exc) if isinstance(exc, PlannerError) else f"internal error: {type(exc).__name__}: {exc}")
 
     def _on_job(self, job: Any) -> None:
-        """A long job starts or ends: the Cancel button is shown while it runs."""
-        self.panel.cancel.visible = job is not None
+        """A long job or a job aside starts or ends: the Cancel button is shown while one runs."""
+        self.panel.cancel.visible = self.jobs.busy
 
     def notify(self, client: Any, title: str, body: str) -> None:
         """Show a short success notification to ``client`` (or to every browser when ``None``)."""
@@ -431,21 +432,36 @@ class App:
                 self.panel.show_notice(" · ".join(notes))
 
     def draw_automaton(self, current: frozenset[int] = frozenset()) -> None:
-        """The Büchi automaton of the current formula in the panel, ``current`` states filled."""
+        """The Büchi automaton of the current formula in the panel, ``current`` states filled.
+
+        A formula not translated yet is translated aside (:meth:`Jobs.aside`: a deadline, Cancel,
+        and no click waits for it); meanwhile the panel says so."""
         formula = self.session.formula
         if not formula:
             self.panel.automaton.content = ""
             return
-        if self._automaton is None or self._automaton[0] != formula:
-            try:
-                self._automaton = (formula, translate(formula))
-            except PlannerError as exc:
-                self._automaton = (formula, None)
-                self.panel.automaton.content = f"<small>No automaton: {exc}</small>"
+        if self._automaton is not None and self._automaton[0] == formula:
+            if self._automaton[1] is not None:
+                self.panel.automaton.content = automaton_svg(self._automaton[1], current)
+            return
+        self.panel.automaton.content = "<small>Translating the formula into its automaton…</small>"
+        self.jobs.aside("automaton", lambda: self._translated(formula),
+                        failed=lambda exc: self._no_automaton(formula, exc))
+
+    def _translated(self, formula: str) -> None:
+        ba = translate(formula)
+        with self._drawing:
+            if formula == self.session.formula:
+                self._automaton = (formula, ba)
+                self.panel.automaton.content = automaton_svg(ba)
+
+    def _no_automaton(self, formula: str, exc: Exception) -> None:
+        with self._drawing:
+            if formula != self.session.formula:
                 return
-        ba = self._automaton[1]
-        if ba is not None:
-            self.panel.automaton.content = automaton_svg(ba, current)
+            self._automaton = (formula, None)
+            why = str(exc) if isinstance(exc, PlannerError) else f"internal error: {type(exc).__name__}: {exc}"
+            self.panel.automaton.content = f"<small>No automaton: {html.escape(why)}</small>"
 
     def draw_run_state(self, reached: tuple[str, ...], times: list[float]) -> None:
         """During a run: the automaton states the run is in after the nodes it entered, and the
@@ -457,7 +473,7 @@ class App:
         if not formula:
             return
         self.draw_automaton()
-        if self._automaton is not None and self._automaton[1] is not None:
+        if self._automaton is not None and self._automaton[0] == formula and self._automaton[1] is not None:
             self.panel.automaton.content = automaton_svg(self._automaton[1], states_after(self._automaton[1], word))
         try:
             statuses = conjunct_progress(formula, word, times[: len(word)])

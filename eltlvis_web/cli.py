@@ -35,9 +35,10 @@ COMMANDS = {
     "robot": "drive a mission on a real robot: ROS 2 and nav2 through rosbridge",
 }
 
-TIMED = frozenset({"translate", "spec", "plan", "team"})
-"""The sub-commands that take ``--timeout``: the ones that translate formulas or plan. Not
-``execute``: its replans come at any time of a long run (each has the size budgets)."""
+TIMED = frozenset({"translate", "spec", "plan", "team", "replay"})
+"""The sub-commands that take ``--timeout``: the ones that translate formulas or plan (a replay
+plans as its script says, the whole replay under one deadline). Not ``execute``: its replans
+come at any time of a long run (each has the size budgets)."""
 TIMEOUT = 60.0
 """Their default deadline in seconds (the interface gives its background jobs 30 s)."""
 

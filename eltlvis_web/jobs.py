@@ -12,6 +12,10 @@ cancel event, so :meth:`Jobs.cancel` (the panel's Cancel button, which is handle
 queued) stops it at the planner's next budget check. Listeners hear when a long job starts and
 ends (the panel shows its progress); events that arrive meanwhile wait in the queue.
 
+A view of the latest state that can take long, such as drawing the formula's automaton, is
+done *aside* (:meth:`Jobs.aside`): on a second thread, under the same deadline and cancel, so
+no click waits behind it; a newer one replaces it (the one under way is cancelled).
+
 >>> jobs = Jobs()
 >>> seen = []
 >>> for k in range(3):
@@ -68,8 +72,20 @@ class Jobs:
         self._listeners: list[Listener] = []
         self.running: Job | None = None
         """The long job being done, if any."""
+        self.running_aside: Job | None = None
+        """The job being done aside, if any."""
+        self._next_aside: Job | None = None
+        self._aside_ready = threading.Condition()
+        self._closed = False
         self._thread = threading.Thread(target=self._loop, name="eltlvis-jobs", daemon=True)
         self._thread.start()
+        self._aside_thread = threading.Thread(target=self._aside_loop, name="eltlvis-aside", daemon=True)
+        self._aside_thread.start()
+
+    @property
+    def busy(self) -> bool:
+        """Whether a long job or a job aside is under way (the panel shows Cancel)."""
+        return self.running is not None or self.running_aside is not None
 
     @property
     def queued(self) -> int:
@@ -88,13 +104,23 @@ class Jobs:
         self._queue.put(job)
         return job
 
+    def aside(self, name: str, work: Callable[[], Any], failed: Callable[[Exception], None] | None = None) -> Job:
+        """Do ``work()`` on the second thread, beside the queue, as a long job (deadline and
+        cancel). It replaces the job aside that waits, and the one under way is cancelled."""
+        job = Job(name, work, True, failed)
+        with self._aside_ready:
+            if self.running_aside is not None:
+                self.running_aside.cancel.set()
+            self._next_aside = job
+            self._aside_ready.notify()
+        return job
+
     def cancel(self) -> bool:
-        """Cancel the long job being done; returns whether there was one."""
-        job = self.running
-        if job is None:
-            return False
-        job.cancel.set()
-        return True
+        """Cancel the long job and the job aside being done; returns whether there was one."""
+        jobs = [job for job in (self.running, self.running_aside) if job is not None]
+        for job in jobs:
+            job.cancel.set()
+        return bool(jobs)
 
     def wait(self) -> None:
         """Return when every job submitted so far is done (for tests and replays)."""
@@ -103,10 +129,14 @@ class Jobs:
         done.wait()
 
     def close(self) -> None:
-        """Stop after the jobs already queued (the one running is cancelled)."""
+        """Stop after the jobs already queued (the one running and the job aside are cancelled)."""
         self.cancel()
         self._queue.put(None)
+        with self._aside_ready:
+            self._closed = True
+            self._aside_ready.notify()
         self._thread.join(timeout=5)
+        self._aside_thread.join(timeout=5)
 
     def _tell(self, job: Job | None) -> None:
         for listener in list(self._listeners):
@@ -125,20 +155,44 @@ class Jobs:
                 self.running = job
                 self._tell(job)
             try:
-                if job.long:
-                    with limits(seconds=JOB_SECONDS, cancel=job.cancel):
-                        job.work()
-                else:
-                    job.work()
-            except Exception as exc:
-                if not isinstance(exc, PlannerError):
-                    print(f"error: {job.name}: {type(exc).__name__}: {exc}", file=sys.stderr)
-                if job.failed is not None:
-                    try:
-                        job.failed(exc)
-                    except Exception as again:
-                        print(f"error: {job.name}: {type(again).__name__}: {again}", file=sys.stderr)
+                self._do(job)
             finally:
                 if job.long:
                     self.running = None
                     self._tell(None)
+
+    def _aside_loop(self) -> None:
+        while True:
+            with self._aside_ready:
+                while self._next_aside is None and not self._closed:
+                    self._aside_ready.wait()
+                if self._closed:
+                    return
+                job, self._next_aside = self._next_aside, None
+                job.started = time.monotonic()
+                self.running_aside = job
+            self._tell(job)
+            try:
+                self._do(job)
+            finally:
+                with self._aside_ready:
+                    self.running_aside = None
+                self._tell(None)
+
+    def _do(self, job: Job) -> None:
+        """Do one job; a long one under its deadline and cancel event. Its failure goes to
+        ``job.failed``, never further."""
+        try:
+            if job.long:
+                with limits(seconds=JOB_SECONDS, cancel=job.cancel):
+                    job.work()
+            else:
+                job.work()
+        except Exception as exc:
+            if not isinstance(exc, PlannerError):
+                print(f"error: {job.name}: {type(exc).__name__}: {exc}", file=sys.stderr)
+            if job.failed is not None:
+                try:
+                    job.failed(exc)
+                except Exception as again:
+                    print(f"error: {job.name}: {type(again).__name__}: {again}", file=sys.stderr)
