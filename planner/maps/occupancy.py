@@ -46,6 +46,9 @@ MAX_PIXELS = 20_000_000
 (:data:`BYTES_PER_PIXEL`); the largest real map we know is ~2 MP. It also stops decompression
 bombs (a 48 KB PNG of 7071 x 7071 pixels)."""
 
+ROWS_AT_ONCE = 256
+"""Rows of the distance field computed at a time (bounds its temporary arrays)."""
+
 MAX_FILE_BYTES = 256 * 1024 * 1024
 DEFAULT_RESOLUTION = 0.01
 """Metres per pixel of a bare image without a roadmap file (docs/design/contracts.md, "Map")."""
@@ -135,7 +138,16 @@ class OccupancyMap:
         (exact Euclidean distance transform).
         """
         padded = np.pad(self.free, 1, constant_values=False)
-        distance = ndimage.distance_transform_edt(padded)[1:-1, 1:-1] * self.resolution
+        nearest = ndimage.distance_transform_edt(padded, return_distances=False, return_indices=True)
+        del padded
+        height, width = self.free.shape
+        distance = np.empty((height, width))
+        columns = np.arange(1, width + 1)
+        for top in range(0, height, ROWS_AT_ONCE):
+            rows = np.arange(top + 1, min(top + ROWS_AT_ONCE, height) + 1)
+            dv = nearest[0, rows, 1:-1] - rows[:, None]
+            du = nearest[1, rows, 1:-1] - columns
+            distance[rows - 1] = np.sqrt((dv * dv + du * du).astype(float)) * self.resolution
         distance.setflags(write=False)
         return distance
 
@@ -195,14 +207,19 @@ def classify(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(occupied, free, unknown) boolean arrays of a Pillow image by map_server's rules.
 
+    The shade is a pixel's channel sum over its channel count (over 257 for 16-bit greyscale),
+    so each possible sum is classified once, in a table, and the pixels are looked up in it:
+    a few bytes per pixel, not the float arrays of the formulas (docs/security.md).
+
     >>> img = Image.fromarray(np.array([[0, 205, 254]], dtype=np.uint8))
     >>> [a.tolist() for a in classify(img)]
     [[[True, False, False]], [[False, False, True]], [[False, True, False]]]
     """
-    channels, alpha = _channels(image)
+    total, divisor, alpha = _channel_sums(image)
     if mode == "trinary" and alpha is not None:
-        channels = np.concatenate([channels, alpha[..., None]], axis=-1)
-    shade = channels.mean(axis=-1)
+        total = total.astype(np.uint16) + alpha
+        divisor += 1
+    shade = np.arange(int(total.max()) + 1) / divisor
     if mode == "raw":
         value = np.rint(255.0 - shade if negate else shade)
         occ = value / 100.0
@@ -210,26 +227,29 @@ def classify(
     else:
         occ = shade / 255.0 if negate else (255.0 - shade) / 255.0
         valid = np.ones(shade.shape, dtype=bool)
-        if mode == "scale" and alpha is not None:
-            valid = alpha >= 255
-    occupied = valid & (occ > occupied_thresh)
-    free = valid & (occ < free_thresh)
+    occupied = (valid & (occ > occupied_thresh))[total]
+    free = (valid & (occ < free_thresh))[total]
+    if mode == "scale" and alpha is not None:
+        opaque = alpha >= 255
+        occupied &= opaque
+        free &= opaque
     unknown = ~(occupied | free)
     return occupied, free, unknown
 
 
-def _channels(image: Image.Image) -> tuple[np.ndarray, np.ndarray | None]:
-    """Colour channels (H, W, C) on a 0 … 255 scale, and the alpha channel (H, W) if any."""
+def _channel_sums(image: Image.Image) -> tuple[np.ndarray, int, np.ndarray | None]:
+    """(H, W) sums of the colour channels, what to divide them by for the shade on a 0 … 255
+    scale (the channel count; 257 for 16-bit greyscale), and the alpha channel (H, W) if any."""
     if image.mode in SIXTEEN_BIT:
-        return (np.asarray(image, dtype=float) / 257.0)[..., None], None
+        return np.clip(np.asarray(image), 0, 65535).astype(np.uint16), 257, None
     has_alpha = image.mode in ("RGBA", "LA", "PA") or "transparency" in image.info
     if image.mode in ("L", "1") and not has_alpha:
-        return np.asarray(image.convert("L"), dtype=float)[..., None], None
+        return np.asarray(image.convert("L")), 1, None
     if image.mode in ("L", "LA") or (image.mode == "P" and _grey_palette(image)):
-        la = np.asarray(image.convert("LA"), dtype=float)
-        return la[..., :1], (la[..., 1] if has_alpha else None)
-    rgba = np.asarray(image.convert("RGBA"), dtype=float)
-    return rgba[..., :3], (rgba[..., 3] if has_alpha else None)
+        la = np.asarray(image.convert("LA"))
+        return la[..., 0], 1, (la[..., 1] if has_alpha else None)
+    rgba = np.asarray(image.convert("RGBA"))
+    return rgba[..., :3].sum(axis=-1, dtype=np.uint16), 3, (rgba[..., 3] if has_alpha else None)
 
 
 def _grey_palette(image: Image.Image) -> bool:
