@@ -35,6 +35,7 @@ LIMITS: dict[str, int] = {
     "terms": 4_096,
     "product": 20_000_000,
     "pairs": 200_000_000,
+    "pixels": 1_500_000,
 }
 """The default size limits: operators and propositions of a formula written out in negation
 normal form (``<->`` writes each side twice, so a chain of 200 ``<->`` would have 2^200),
@@ -54,6 +55,8 @@ WHAT = {
     "terms": "this formula's automaton would pass {limit:,} transitions out of one state",
     "product": "the product of the roadmap and the automaton would pass {limit:,} states",
     "pairs": "the roadmap has too many nodes for this formula's automaton ({limit:,} node-state pairs)",
+    "pixels": "the robot fits on more than {limit:,} pixels of this map, too many to build a roadmap on "
+              "(about 300 bytes each); use an image of lower resolution",
 }
 
 

@@ -180,6 +180,6 @@ def test_orphan_temporary_files_of_killed_writes_are_removed(tmp_path: Path) -> 
 def test_an_image_too_large_to_build_is_refused_before_decoding_with_what_it_would_cost() -> None:
     buffer = io.BytesIO()
     Image.new("1", (5000, 5000), 1).save(buffer, format="PNG")  # 25 MP in a few KB
-    with pytest.raises(MapError, match=r"5000 x 5000 pixels would take about 0\.7 GB to build; maps up to 20 megapixels"):
+    with pytest.raises(MapError, match=r"5000 x 5000 pixels would take about 0\.6 GB to build; maps up to 20 megapixels"):
         load_map_bytes(buffer.getvalue(), name="bomb.png")
     assert len(buffer.getvalue()) < 100_000

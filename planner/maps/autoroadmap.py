@@ -36,6 +36,7 @@ from scipy import ndimage
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from planner.budget import check
 from planner.errors import MapError
 from planner.maps.clearance import DEFAULT_CLEARANCE
 from planner.maps.files import map_ref
@@ -97,12 +98,15 @@ def auto_roadmap(
     region's area in m²) bounds how far any point of the region is from a node. ``samples=N``
     places N random nodes (seeded by ``seed``) instead of the greedy cover, with the same
     connections; it does not promise coverage.
-    Raises :class:`~planner.errors.MapError` when the robot fits nowhere.
+    Raises :class:`~planner.errors.MapError` when the robot fits nowhere, and
+    :class:`~planner.budget.BudgetError` when the robot fits on more pixels than the ``pixels``
+    budget (its graph and search take about 300 bytes a pixel).
     """
     clearance = DEFAULT_CLEARANCE if clearance is None else float(clearance)
     if not math.isfinite(clearance) or clearance < 0:
         raise MapError("auto roadmap", "clearance", f"must be a distance of at least 0 m, got {clearance}")
     space = robot_space(occupancy_map, clearance)
+    check("pixels", int(np.count_nonzero(space)))
     labels, count = ndimage.label(space, structure=_EIGHT)
     if count == 0:
         raise MapError(
@@ -175,6 +179,7 @@ def _greedy_cover(occupancy_map: OccupancyMap, main: np.ndarray, spacing: float)
     disc = dv**2 + du**2 <= radius**2
     chosen = []
     while True:
+        check("pixels")  # the deadline and Cancel
         best = int(np.argmax(key))
         if key[best] < 0:
             break
@@ -248,6 +253,7 @@ def _connect(
     ends_b = world[seed_numbers[ob[pairs]]]
     direct = np.asarray(occupancy_map.segment_clearance(ends_a, ends_b)) >= need
     for k, pair in enumerate(pairs):
+        check("pixels")
         i, j = int(oa[pair]), int(ob[pair])
         if direct[k]:
             edges.add((i, j))

@@ -35,14 +35,16 @@ from PIL import Image, UnidentifiedImageError
 from scipy import ndimage
 
 from planner.errors import MapError, PlannerError
+from planner.maps import netpbm
 from planner.maps.files import roadmap_path
-from planner.roadmap import Roadmap
+from planner.roadmap import MAX_COORDINATE, Roadmap
 from planner.reading import read_bounded
 
-BYTES_PER_PIXEL = 30
-"""Memory that building a map costs per image pixel (measured on 2026-12-17: 16 MP took 489 MB)."""
+BYTES_PER_PIXEL = 25
+"""Memory that a map and its distance field cost per image pixel (measured on 2026-12-25: a
+20 MP greyscale PNG peaked at 537 MB resident with its distance field, 242 MB without)."""
 MAX_PIXELS = 20_000_000
-"""Larger images are refused before they are decoded: 20 MP cost about 600 MB to build
+"""Larger images are refused before they are decoded: 20 MP cost about 500 MB
 (:data:`BYTES_PER_PIXEL`); the largest real map we know is ~2 MP. It also stops decompression
 bombs (a 48 KB PNG of 7071 x 7071 pixels)."""
 
@@ -50,6 +52,14 @@ ROWS_AT_ONCE = 256
 """Rows of the distance field computed at a time (bounds its temporary arrays)."""
 
 MAX_FILE_BYTES = 256 * 1024 * 1024
+MAX_YAML_BYTES = 64 * 1024
+"""A map_server YAML is a few lines (the bundled ones about 150 bytes); a larger one is refused
+before it is parsed (an 18 MB one kept a job busy for minutes)."""
+MAX_RESOLUTION = 1000.0
+"""The largest resolution, metres per pixel (a kilometre: ``1e308`` would overflow the areas
+and distances computed from it)."""
+MAX_NAME = 255
+"""The longest image name a map YAML may give (a file name's limit on Linux)."""
 DEFAULT_RESOLUTION = 0.01
 """Metres per pixel of a bare image without a roadmap file (docs/design/contracts.md, "Map")."""
 
@@ -268,7 +278,11 @@ def _display(image: Image.Image) -> np.ndarray:
 
 
 def decode_image(data: bytes, what: str) -> Image.Image:
-    """Decode PNG / JPEG / PGM bytes with Pillow, refusing bombs, other formats and broken files."""
+    """Decode PNG / JPEG / PGM bytes with Pillow, refusing bombs, other formats and broken files
+    (a plain, ASCII, Netpbm file is rewritten raw first, :mod:`planner.maps.netpbm`)."""
+    if netpbm.is_plain(data):
+        _check_size(*netpbm.plain_size(data, what), what)
+        data = netpbm.plain_to_raw(data, what)
     try:
         image = Image.open(io.BytesIO(data), formats=IMAGE_FORMATS)
     except UnidentifiedImageError:
@@ -277,7 +291,18 @@ def decode_image(data: bytes, what: str) -> Image.Image:
         raise MapError(what, "image", f"too large (more than {MAX_PIXELS:,} pixels)") from None
     except (OSError, SyntaxError, ValueError) as exc:
         raise MapError(what, "image", f"not a readable image ({exc})") from None
-    width, height = image.size
+    _check_size(*image.size, what)
+    try:
+        image.load()
+    except Image.DecompressionBombError:
+        raise MapError(what, "image", f"too large (more than {MAX_PIXELS:,} pixels)") from None
+    except (OSError, SyntaxError, ValueError, EOFError) as exc:
+        raise MapError(what, "image", f"corrupt or truncated image ({exc})") from None
+    return image
+
+
+def _check_size(width: int, height: int, what: str) -> None:
+    """Refuse an image of no pixels or of more than :data:`MAX_PIXELS`, before decoding it."""
     if width * height > MAX_PIXELS:
         raise MapError(
             what, "image", f"too large: {width} x {height} pixels would take about "
@@ -286,13 +311,6 @@ def decode_image(data: bytes, what: str) -> Image.Image:
         )
     if width == 0 or height == 0:
         raise MapError(what, "image", "the image has no pixels")
-    try:
-        image.load()
-    except Image.DecompressionBombError:
-        raise MapError(what, "image", f"too large (more than {MAX_PIXELS:,} pixels)") from None
-    except (OSError, SyntaxError, ValueError, EOFError) as exc:
-        raise MapError(what, "image", f"corrupt or truncated image ({exc})") from None
-    return image
 
 
 @dataclass(frozen=True)
@@ -314,54 +332,79 @@ REQUIRED_KEYS = ("image", "resolution", "origin", "negate", "occupied_thresh", "
 """Keys ROS map_server requires in a map YAML (``mode`` is optional, default ``trinary``)."""
 
 
+class _NoAliases(yaml.SafeLoader):
+    """PyYAML's safe loader without aliases: ``*name`` repeats the value anchored as ``&name``,
+    so nine nested lists of nine aliases each (a "billion laughs", 1 KB) would be 9^9 values."""
+
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        if self.check_event(yaml.AliasEvent):
+            raise yaml.composer.ComposerError(
+                None, None, "aliases (*name) are not accepted in a map YAML", self.peek_event().start_mark
+            )
+        return super().compose_node(parent, index)
+
+
 def parse_map_yaml(text: str | bytes, what: str = "map yaml") -> MapMeta:
-    """Read and check a map_server YAML text.
+    """Read and check a map_server YAML text: at most :data:`MAX_YAML_BYTES`, UTF-8, no aliases;
+    no message formats more than a few dozen characters of a value.
 
     >>> parse_map_yaml("image: a.pgm\\nresolution: 0.05\\norigin: [-1, 2, 0]\\nnegate: 0\\n"
     ...                "occupied_thresh: 0.65\\nfree_thresh: 0.196\\n").origin
     (-1.0, 2.0)
+    >>> parse_map_yaml("image: a.pgm\\nresolution: &r [1, 2]\\norigin: *r\\n")
+    Traceback (most recent call last):
+    ...
+    planner.errors.MapError: map yaml: line 3 column 9: not valid YAML: aliases (*name) are not accepted in a map YAML
     """
+    if len(text) > MAX_YAML_BYTES:
+        raise MapError(what, "file", f"larger than {MAX_YAML_BYTES // 1024} KiB; a map_server YAML is a few lines")
+    if isinstance(text, bytes):
+        try:
+            text = text.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise MapError(what, f"byte {exc.start + 1}", "not UTF-8 text") from None
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_NoAliases)  # noqa: S506 (a safe loader)
+    except yaml.reader.ReaderError as exc:
+        raise MapError(what, f"character {exc.position + 1}", f"not valid YAML: the character U+{exc.character:04X} is not allowed") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1} column {mark.column + 1}" if mark is not None else "file"
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise MapError(what, where, f"not valid YAML: {problem}") from None
-    except UnicodeDecodeError:
-        raise MapError(what, "file", "not UTF-8 text") from None
+        problem = " ".join(str(getattr(exc, "problem", None) or exc).split())
+        raise MapError(what, where, f"not valid YAML: {_brief_text(problem, 120)}") from None
     except RecursionError:
         raise MapError(what, "file", "nested too deeply") from None
     except ValueError as exc:  # e.g. an integer of more digits than Python converts
-        raise MapError(what, "file", f"not a map_server YAML: {exc}") from None
+        raise MapError(what, "file", f"not a map_server YAML: {_brief_text(str(exc), 120)}") from None
     if not isinstance(data, dict):
         raise MapError(what, "file", "expected a map_server YAML mapping (image, resolution, origin, …)")
     for key in REQUIRED_KEYS:
         if key not in data:
             raise MapError(what, key, "required key is missing")
     image = data["image"]
-    if not isinstance(image, str) or not image.strip():
-        raise MapError(what, "image", "must be the image file's name")
-    resolution = _number(data["resolution"], what, "resolution")
-    if resolution <= 0:
-        raise MapError(what, "resolution", f"must be positive metres per pixel, got {resolution}")
+    if not isinstance(image, str) or not image.strip() or len(image) > MAX_NAME or not image.isprintable():
+        raise MapError(what, "image", f"must be the image file's name (printable, at most {MAX_NAME} characters)")
+    resolution = check_resolution(_number(data["resolution"], what, "resolution"), what)
     origin = data["origin"]
     if not isinstance(origin, list) or len(origin) not in (2, 3):
         raise MapError(what, "origin", "must be [x, y, yaw]")
     ox, oy, *yaw = (_number(c, what, f"origin[{i}]") for i, c in enumerate(origin))
+    for i, value in enumerate((ox, oy)):
+        if abs(value) > MAX_COORDINATE:
+            raise MapError(what, f"origin[{i}]", f"must be within {MAX_COORDINATE:g} m of 0, got {value:g}")
     negate = data["negate"]
     if negate not in (0, 1) or isinstance(negate, float):
-        raise MapError(what, "negate", f"must be 0 or 1, got {negate!r}")
+        raise MapError(what, "negate", f"must be 0 or 1, got {_brief(negate)}")
     occupied_thresh = _number(data["occupied_thresh"], what, "occupied_thresh")
     free_thresh = _number(data["free_thresh"], what, "free_thresh")
     for key, value in (("occupied_thresh", occupied_thresh), ("free_thresh", free_thresh)):
         if not 0 <= value <= 1:
-            raise MapError(what, key, f"must be a probability between 0 and 1, got {value}")
+            raise MapError(what, key, f"must be a probability between 0 and 1, got {value:g}")
     if free_thresh > occupied_thresh:
-        raise MapError(what, "free_thresh", f"must not exceed occupied_thresh ({occupied_thresh})")
+        raise MapError(what, "free_thresh", f"must not exceed occupied_thresh ({occupied_thresh:g})")
     mode = data.get("mode", "trinary")
     if mode not in ("trinary", "scale", "raw"):
-        raise MapError(what, "mode", f"must be trinary, scale or raw, got {mode!r}")
+        raise MapError(what, "mode", f"must be trinary, scale or raw, got {_brief(mode)}")
     return MapMeta(
         image=image,
         resolution=resolution,
@@ -372,6 +415,36 @@ def parse_map_yaml(text: str | bytes, what: str = "map yaml") -> MapMeta:
         free_thresh=free_thresh,
         mode=mode,
     )
+
+
+def check_resolution(resolution: float, what: str) -> float:
+    """``resolution`` when it is a positive number of metres per pixel up to :data:`MAX_RESOLUTION`.
+
+    >>> check_resolution(1e308, "map")
+    Traceback (most recent call last):
+    ...
+    planner.errors.MapError: map: resolution: must be positive metres per pixel, at most 1000, got 1e+308
+    """
+    if not math.isfinite(resolution) or not 0 < resolution <= MAX_RESOLUTION:
+        raise MapError(what, "resolution", f"must be positive metres per pixel, at most {MAX_RESOLUTION:g}, got {resolution:g}")
+    return float(resolution)
+
+
+def _brief(value: Any) -> str:
+    """A value of a YAML file for a message, in a few dozen characters whatever its size."""
+    if isinstance(value, str):
+        return repr(_brief_text(value, 40))
+    if value is None or isinstance(value, (bool, float)):
+        return repr(value)
+    if isinstance(value, int):
+        return _brief_text(repr(value), 40)
+    if isinstance(value, (list, dict)):
+        return f"a {'list' if isinstance(value, list) else 'mapping'} of {len(value)} items"
+    return f"a value of type {type(value).__name__}"
+
+
+def _brief_text(text: str, size: int) -> str:
+    return text if len(text) <= size else text[: size - 1] + "…"
 
 
 YAML_SUFFIXES = (".yaml", ".yml")
@@ -396,7 +469,8 @@ def read_map_yaml(path: str | Path) -> tuple[MapMeta, Path]:
     ('lab.pgm', 0.01)
     """
     path = Path(path)
-    meta = parse_map_yaml(_read(path, f"map yaml {path}"), what=f"map yaml {path}")
+    what = f"map yaml {path}"
+    meta = parse_map_yaml(read_bounded(path, MAX_YAML_BYTES, MapError, what), what=what)
     image = Path(meta.image)
     return meta, image if image.is_absolute() else path.parent / image
 
@@ -414,7 +488,7 @@ def _number(value: Any, what: str, where: str) -> float:
     except OverflowError:
         number = None
     if number is None or not math.isfinite(number):
-        raise MapError(what, where, f"must be a finite number, got {str(value)[:40]!r}")
+        raise MapError(what, where, f"must be a finite number, got {_brief(value)}")
     return number
 
 
@@ -459,9 +533,7 @@ def map_from_array(
     name: str = "array.png",
 ) -> OccupancyMap:
     """A map from a uint8 greyscale or RGB array with map_server's default thresholds (tests, demos)."""
-    if resolution <= 0 or not math.isfinite(resolution):
-        raise MapError("map", "resolution", f"must be positive metres per pixel, got {resolution}")
-    meta = MapMeta(image=name, resolution=float(resolution), origin=(float(origin[0]), float(origin[1])))
+    meta = MapMeta(image=name, resolution=check_resolution(resolution, "map"), origin=(float(origin[0]), float(origin[1])))
     return map_from_image(Image.fromarray(np.asarray(pixels, dtype=np.uint8)), meta)
 
 
@@ -487,9 +559,7 @@ def load_map_bytes(
     else:
         if resolution is None:
             resolution = DEFAULT_RESOLUTION
-        if not math.isfinite(resolution) or resolution <= 0:
-            raise MapError(what, "resolution", f"must be positive metres per pixel, got {resolution}")
-        meta = MapMeta(image=Path(name).name, resolution=float(resolution), origin=origin)
+        meta = MapMeta(image=Path(name).name, resolution=check_resolution(resolution, what), origin=origin)
     image = decode_image(image_data, what)
     return map_from_image(image, meta, sha256=hashlib.sha256(image_data).hexdigest())
 
@@ -519,9 +589,7 @@ def load_map(path: str | Path, resolution: float | None = None) -> OccupancyMap:
     origin = (0.0, 0.0)
     if resolution is None:
         resolution, origin = _placement_from_roadmap(path)
-    if not math.isfinite(resolution) or resolution <= 0:
-        raise MapError(what, "resolution", f"must be positive metres per pixel, got {resolution}")
-    meta = MapMeta(image=path.name, resolution=float(resolution), origin=origin)
+    meta = MapMeta(image=path.name, resolution=check_resolution(resolution, what), origin=origin)
     return map_from_image(decode_image(data, what), meta, source=path, sha256=hashlib.sha256(data).hexdigest())
 
 
