@@ -37,6 +37,7 @@ from typing import Any, Callable, ClassVar, Iterator, Literal, Mapping
 
 from pydantic import Field, TypeAdapter, ValidationError
 
+from planner.budget import BudgetError
 from planner.errors import NoPlanError, PlannerError
 from planner.fileformat import FileModel
 
@@ -333,7 +334,8 @@ def perform(
 
     Actions are counted from 1, as a person counts them in the file. An unknown intent or bad
     arguments raise ``SessionError`` at ``action N``; an intent that fails raises its error
-    located as ``action N (name)`` (a ``NoPlanError`` stays one).
+    located as ``action N (name)`` (a ``NoPlanError`` stays one; a budget error keeps its
+    ``budget: <kind>``).
 
     >>> from eltlvis_web.session import Session
     >>> perform(Session(), [{"do": "add_node", "x": 0, "y": 0}, {"do": "remove_node", "id": "q7"}])
@@ -358,4 +360,6 @@ def perform(
             what = f"action {number} ({name})"
             if isinstance(exc, NoPlanError):
                 raise NoPlanError(exc.why, what) from exc
+            if isinstance(exc, BudgetError):
+                raise SessionError(what, f"budget: {exc.where}", exc.why) from exc
             raise SessionError(what, exc.where, exc.why or exc.what) from exc
