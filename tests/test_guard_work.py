@@ -27,7 +27,7 @@ from eltlvis_web.jobs import Jobs
 from eltlvis_web.session import Session
 from planner import ltlvis
 from planner.budget import LIMITS, BudgetError, check, limits
-from planner.ltl import Formula, Not, parse, to_nnf
+from planner.ltl import Formula, Not, to_nnf
 
 CHAIN = " <-> ".join(f"p{i}" for i in range(200))
 """1.7 KB; its negation normal form written out has 2^200 leaves (it took 3.4 GB in the server)."""
