@@ -36,6 +36,7 @@ LIMITS: dict[str, int] = {
     "product": 20_000_000,
     "pairs": 200_000_000,
     "pixels": 1_500_000,
+    "nodes": 20_000,
 }
 """The default size limits: operators and propositions of a formula written out in negation
 normal form (``<->`` writes each side twice, so a chain of 200 ``<->`` would have 2^200),
@@ -57,6 +58,7 @@ WHAT = {
     "pairs": "the roadmap has too many nodes for this formula's automaton ({limit:,} node-state pairs)",
     "pixels": "the robot fits on more than {limit:,} pixels of this map, too many to build a roadmap on "
               "(about 300 bytes each); use an image of lower resolution",
+    "nodes": "the automatic roadmap would pass {limit:,} nodes; give a larger spacing or fewer samples",
 }
 
 

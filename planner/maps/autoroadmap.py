@@ -100,7 +100,8 @@ def auto_roadmap(
     connections; it does not promise coverage.
     Raises :class:`~planner.errors.MapError` when the robot fits nowhere, and
     :class:`~planner.budget.BudgetError` when the robot fits on more pixels than the ``pixels``
-    budget (its graph and search take about 300 bytes a pixel).
+    budget (its graph and search take about 300 bytes a pixel) or the roadmap would have more
+    nodes than the ``nodes`` budget.
     """
     clearance = DEFAULT_CLEARANCE if clearance is None else float(clearance)
     if not math.isfinite(clearance) or clearance < 0:
@@ -124,6 +125,7 @@ def auto_roadmap(
         raise MapError("auto roadmap", "spacing", f"must be a positive distance, got {spacing}")
     if samples is not None and samples < 1:
         raise MapError("auto roadmap", "samples", f"must be at least 1, got {samples}")
+    check("nodes", samples or 0)
     pockets = _pockets(occupancy_map, labels, sizes, main_label)
     pixels = np.flatnonzero(main)
     if samples is None:
@@ -179,7 +181,7 @@ def _greedy_cover(occupancy_map: OccupancyMap, main: np.ndarray, spacing: float)
     disc = dv**2 + du**2 <= radius**2
     chosen = []
     while True:
-        check("pixels")  # the deadline and Cancel
+        check("nodes", len(chosen))  # each node scans the map once; also the deadline and Cancel
         best = int(np.argmax(key))
         if key[best] < 0:
             break

@@ -1,10 +1,12 @@
 """Plain (ASCII) Netpbm images, P1 / P2 / P3, rewritten as their raw forms P4 / P5 / P6.
 
-Pillow reads the plain forms a number at a time and its memory grows with the square of the
-image (a 4000 x 4000 P2 PGM took 5.4 GB); the raw forms it reads at once. :func:`plain_to_raw`
-parses the header, then the numbers a chunk of text at a time into one numpy array (2 bytes a
-value), and writes the same image raw, so Pillow decodes the same pixels (docs/security.md).
-A value above the header's maximum is refused, as Pillow refuses it in a plain file.
+Pillow reads the plain forms a number at a time, in a loop no budget can stop (a 4000 x 4000
+P2 PGM took 11.8 s, in an interface job whose Cancel cannot reach it); the raw forms it reads at
+once. :func:`plain_to_raw` parses the header, then the numbers a chunk of text at a time into
+one numpy array (2 bytes a value; the same file in 3 s), checking the deadline and Cancel
+between chunks (:func:`planner.budget.check`), and writes the same image raw, so Pillow decodes
+the same pixels (docs/security.md). A value above the header's maximum is refused, as Pillow
+refuses it in a plain file.
 
 >>> raw = plain_to_raw(b"P2\\n# a comment\\n3 1\\n15\\n0 7 15\\n", "map")
 >>> raw
@@ -20,6 +22,7 @@ import warnings
 
 import numpy as np
 
+from planner.budget import check
 from planner.errors import MapError
 
 RAW = {b"P1": b"P4", b"P2": b"P5", b"P3": b"P6"}
@@ -81,6 +84,7 @@ def _numbers(data: bytes, pos: int, count: int, maxval: int, what: str) -> np.nd
     out = np.empty(count, dtype=np.uint16)
     filled = 0
     while filled < count and pos < len(data):
+        check("pixels", 0)
         end = min(pos + CHUNK, len(data))
         if end < len(data):  # end the chunk after a space, not inside a number
             cut = max(data.rfind(space, pos, end) for space in (b" ", b"\n", b"\r", b"\t"))
