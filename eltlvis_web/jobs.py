@@ -6,11 +6,12 @@ browser; in the pool it holds the session's lock while the next clicks run in an
 lose. So the binding hands every event to :class:`Jobs`, which does them one at a time, in the
 order they came, on its own thread: clicks are queued, never dropped, and never reordered.
 
-Long work (plan, robot run, automatic roadmap, loading a map) is a *long* job: it runs under a
-:func:`planner.budget.limits` block with a deadline of :data:`JOB_SECONDS` and the job's
-cancel event, so :meth:`Jobs.cancel` (the panel's Cancel button, which is handled at once, not
-queued) stops it at the planner's next budget check. Listeners hear when a long job starts and
-ends (the panel shows its progress); events that arrive meanwhile wait in the queue.
+Every job runs under a :func:`planner.budget.limits` block with a deadline of
+:data:`JOB_SECONDS` and the job's cancel event. Long work (plan, robot run, automatic roadmap,
+loading a map) is a *long* job: :meth:`Jobs.cancel` (the panel's Cancel button, which is
+handled at once, not queued) stops it at the planner's next budget check. Listeners hear when a
+long job starts and ends (the panel shows its progress); events that arrive meanwhile wait in
+the queue.
 
 A view of the latest state that can take long, such as drawing the formula's automaton, is
 done *aside* (:meth:`Jobs.aside`): on a second thread, under the same deadline and cancel, so
@@ -39,7 +40,7 @@ from planner.budget import limits
 from planner.errors import PlannerError
 
 JOB_SECONDS = 30.0
-"""The deadline of a long job (s): past it, the planner stops with a budget error."""
+"""The deadline of a job (s): past it, the planner stops with a budget error."""
 
 
 @dataclass
@@ -180,13 +181,11 @@ class Jobs:
                 self._tell(None)
 
     def _do(self, job: Job) -> None:
-        """Do one job; a long one under its deadline and cancel event. Its failure goes to
+        """Do one job under the deadline and its cancel event (a short one too: its edits, such
+        as writing an LTLvis graph's formula, stop at the same budgets). Its failure goes to
         ``job.failed``, never further."""
         try:
-            if job.long:
-                with limits(seconds=JOB_SECONDS, cancel=job.cancel):
-                    job.work()
-            else:
+            with limits(seconds=JOB_SECONDS, cancel=job.cancel):
                 job.work()
         except Exception as exc:
             if not isinstance(exc, PlannerError):

@@ -119,6 +119,15 @@ def test_work_aside_is_replaced_by_newer_work_and_keeps_the_queue_free() -> None
     jobs.close()
 
 
+def test_a_short_job_has_the_deadline_too(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr("eltlvis_web.jobs.JOB_SECONDS", 0.05)
+    jobs, failures = Jobs(), []
+    jobs.submit("edit", lambda: spin(threading.Event()), failed=failures.append)
+    jobs.wait()
+    jobs.close()
+    assert [str(f) for f in failures] == ["budget: automaton: it took longer than 0.05 s"]
+
+
 @pytest.fixture()
 def served(tmp_path: Path) -> Iterator[tuple[App, Browserless]]:
     shutil.copytree(LAB, tmp_path / "lab")
