@@ -56,3 +56,8 @@ def capped(code: str, cap: int = GB, cwd: Path | None = None) -> Outcome:
 def cli(*args: str, cap: int = GB, cwd: Path | None = None) -> Outcome:
     """``eltlvis ARGS`` in a capped child."""
     return capped(f"import sys\nfrom eltlvis_web.cli import main\nsys.exit(main({list(args)!r}))", cap, cwd)
+
+
+def one_error_line(err: str, start: str) -> bool:
+    """Whether ``err`` is a single line that starts with ``start`` (no traceback, no second line)."""
+    return len(err.splitlines()) == 1 and err.startswith(start)

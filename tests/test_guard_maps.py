@@ -21,7 +21,7 @@ from hypothesis.extra import numpy as hnp
 from PIL import Image
 from scipy import ndimage
 
-from capped import GB, cli
+from capped import GB, cli, one_error_line
 from conftest import examples
 from eltlvis_web.cli import main
 from planner.budget import LIMITS, BudgetError, limits
@@ -48,10 +48,6 @@ def png(pixels: np.ndarray) -> bytes:
     buffer = io.BytesIO()
     Image.fromarray(pixels).save(buffer, format="PNG")
     return buffer.getvalue()
-
-
-def one_error_line(err: str, start: str) -> bool:
-    return len(err.splitlines()) == 1 and err.startswith(start)
 
 
 ROOM = png(np.pad(np.full((40, 60), 254, np.uint8), 1))

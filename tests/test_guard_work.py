@@ -16,7 +16,7 @@ from typing import Iterator
 import pytest
 from hypothesis import given, settings
 
-from capped import GB, ROOT, cli
+from capped import GB, ROOT, cli, one_error_line
 from conftest import examples
 from ltl_strategies import formulas
 from test_binding import LAB, Browserless, serving, wait_for
@@ -33,10 +33,6 @@ CHAIN = " <-> ".join(f"p{i}" for i in range(200))
 """1.7 KB; its negation normal form written out has 2^200 leaves (it took 3.4 GB in the server)."""
 LAB_CHAIN = " <-> ".join(f"q{i % 6}" for i in range(200))
 """The same over the lab's own propositions (not replaced by ``false`` before translating)."""
-
-
-def one_error_line(err: str, start: str) -> bool:
-    return len(err.splitlines()) == 1 and err.startswith(start)
 
 
 @pytest.mark.slow
