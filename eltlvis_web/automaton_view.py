@@ -27,6 +27,10 @@ from planner.buchi.output import guard_text
 
 MAX_DRAWN = 14
 """Automata with more states are listed, not drawn."""
+MAX_LISTED = 200
+"""Transitions listed below the drawing; the rest are counted (an automaton may have 200,000)."""
+MAX_GUARD = 160
+"""Characters of a listed guard (a guard over many propositions can have thousands of cubes)."""
 ROW = 58
 """Vertical distance between two states (px)."""
 RADIUS = 13
@@ -43,15 +47,15 @@ def order(ba: BuchiAutomaton) -> list[int]:
     >>> order(translate("F q1"))
     [0, 1]
     """
-    seen: list[int] = []
+    seen: dict[int, None] = {}  # in order, and looked up in constant time
     queue = deque(ba.initial)
     while queue:
         s = queue.popleft()
         if s in seen:
             continue
-        seen.append(s)
+        seen[s] = None
         queue.extend(t for _, t in ba.out_edges(s) if t not in seen)
-    return seen + [s for s in range(ba.num_states) if s not in seen]
+    return [*seen, *(s for s in range(ba.num_states) if s not in seen)]
 
 
 def states_after(ba: BuchiAutomaton, word: Iterable[Iterable[str]]) -> frozenset[int]:
@@ -90,12 +94,14 @@ def automaton_svg(ba: BuchiAutomaton, current: Iterable[int] = ()) -> str:
     """The automaton as an SVG drawing plus a list of its transitions (HTML)."""
     now = set(current)
     states = order(ba)
+    listed = transitions(ba)
     head = (f"<div style='font-size:0.85em'><b>Büchi automaton</b>: {ba.num_states} states, "
-            f"{len(transitions(ba))} transitions; double ring = accepting"
+            f"{len(listed)} transitions; double ring = accepting"
             + (", yellow = where the run is now" if now else "") + "</div>")
     listing = "".join(
-        f"<div>s{u} → s{v}: {_escape(g)}</div>" for u, g, v in transitions(ba)
-    )
+        f"<div>s{u} → s{v}: {_escape(g if len(g) <= MAX_GUARD else g[: MAX_GUARD - 1] + '…')}</div>"
+        for u, g, v in listed[:MAX_LISTED]
+    ) + (f"<div>… and {len(listed) - MAX_LISTED:,} more</div>" if len(listed) > MAX_LISTED else "")
     details = f"<details><summary style='font-size:0.85em'>Transitions</summary><div style='font-size:0.8em'>{listing}</div></details>"
     if ba.num_states > MAX_DRAWN:
         return head + "<div style='font-size:0.85em'>(too many states to draw; the list:)</div>" + details
@@ -104,7 +110,7 @@ def automaton_svg(ba: BuchiAutomaton, current: Iterable[int] = ()) -> str:
     parts = ['<defs><marker id="ah" viewBox="0 0 10 10" refX="9" refY="5" markerWidth="7" markerHeight="7" '
              'orient="auto-start-reverse"><path d="M0,0 L10,5 L0,10 z" fill="#343a40"/></marker></defs>']
     labels = []
-    for u, g, v in transitions(ba):
+    for u, g, v in listed:
         if u == v:
             cy = y[u]
             x0 = COLUMN - RADIUS

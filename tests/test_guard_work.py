@@ -22,10 +22,12 @@ from ltl_strategies import formulas
 from test_binding import LAB, Browserless, serving, wait_for
 
 from eltlvis_web.app import App
+from eltlvis_web.automaton_view import MAX_LISTED, automaton_svg, transitions
 from eltlvis_web.cli import main
 from eltlvis_web.jobs import Jobs
 from eltlvis_web.session import Session
 from planner import ltlvis
+from planner.buchi import translate
 from planner.budget import LIMITS, BudgetError, check, limits
 from planner.ltl import Formula, Not, to_nnf
 
@@ -89,6 +91,13 @@ def test_an_ltlvis_graph_whose_formula_would_be_huge_is_a_budget_error() -> None
             graph = ltlvis.add_edge(graph, f"n{i}", f"n{i + 2}")
     with pytest.raises(BudgetError, match=f"budget: spec: the graph's formula would pass {LIMITS['spec']:,} characters"):
         ltlvis.to_formula(graph)
+
+
+def test_the_panel_lists_a_bounded_part_of_a_large_automaton() -> None:
+    ba = translate(" & ".join(f"F p{i}" for i in range(9)))  # 512 states, thousands of transitions
+    html = automaton_svg(ba)
+    assert html.count("<div>s") == MAX_LISTED and f"… and {len(transitions(ba)) - MAX_LISTED:,} more" in html
+    assert len(html) < 100 * MAX_LISTED + 2_000  # it was 700 KB, sent again at every node a run entered
 
 
 def spin(started: threading.Event) -> None:
