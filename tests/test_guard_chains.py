@@ -17,7 +17,8 @@ from eltlvis_web import cli
 from planner.budget import BudgetError, limits
 from planner.buchi import translate
 from planner.ltl import holds, parse, progress, simplify, to_nnf
-from planner.ltl.formula import conjuncts
+from planner.buchi.rewrite import chain
+from planner.ltl.formula import Prop, conjuncts
 from planner.team.mission import split_mission
 
 LAB = str(Path(__file__).resolve().parent.parent / "maps" / "lab" / "lab.roadmap.json")
@@ -64,5 +65,8 @@ def test_translate_stops_at_its_timeout(capsys: pytest.CaptureFixture[str]) -> N
 def test_the_rewriting_of_a_long_chain_checks_the_budget() -> None:
     cancel = threading.Event()
     cancel.set()
+    disjuncts = [Prop(f"r{i}") for i in range(1000)]  # names not rewritten before (cached)
     with limits(cancel=cancel), pytest.raises(BudgetError, match="budget: rewrite: cancelled"):
-        translate(" | ".join(f"r{i}" for i in range(1000)))  # names not translated before (cached)
+        chain(disjuncts, "|")
+    with limits(cancel=cancel), pytest.raises(BudgetError, match="budget: formula: cancelled"):
+        translate(" | ".join(f"s{i}" for i in range(1000)))  # the negation normal form, before
