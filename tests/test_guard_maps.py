@@ -24,6 +24,7 @@ from scipy import ndimage
 from capped import GB, cli, one_error_line
 from conftest import examples
 from eltlvis_web.cli import main
+from eltlvis_web.session import Session
 from planner.budget import LIMITS, BudgetError, limits
 from planner.maps.netpbm import plain_to_raw
 from planner.errors import MapError
@@ -73,6 +74,13 @@ def test_a_hostile_map_yaml_is_one_clear_error_line(
     assert main(["roadmap", str(path)]) == 2
     err = capsys.readouterr().err
     assert one_error_line(err, "error: map yaml ") and why in err and len(err) < 300
+
+
+def test_an_uploaded_billion_laughs_is_the_same_error_in_the_page(tmp_path: Path) -> None:
+    session = Session(workdir=tmp_path)
+    yaml = (LAUGHS + YAML.format(image="big.png", resolution="*i")).encode()
+    with pytest.raises(MapError, match="map yaml lab.yaml: line 2 column 8: not valid YAML: aliases"):
+        session.upload_map("big.png", ROOM, "lab.yaml", yaml)
 
 
 def test_yaml_text_with_a_lone_surrogate_is_refused_in_one_line() -> None:
