@@ -255,6 +255,8 @@ class App:
         self._fitted: dict[int, tuple[float, tuple[float, ...]]] = {}
         self._pending_yaml: tuple[str, bytes] | None = None
         self._automaton: tuple[str, Any] | None = None
+        self._translating: str | None = None
+        """The formula whose automaton is being translated aside, if any."""
         self._spacing: tuple[Any, float] | None = None
         self._node_px: float | None = None
         self._labels_mpp: float | None = None
@@ -444,6 +446,9 @@ class App:
             if self._automaton[1] is not None:
                 self.panel.automaton.content = automaton_svg(self._automaton[1], current)
             return
+        if self._translating == formula:  # under way: a redraw does not start it again
+            return
+        self._translating = formula
         self.panel.automaton.content = "<small>Translating the formula into its automaton…</small>"
         self.jobs.aside("automaton", lambda: self._translated(formula),
                         failed=lambda exc: self._no_automaton(formula, exc))
@@ -452,14 +457,14 @@ class App:
         ba = translate(formula)
         with self._drawing:
             if formula == self.session.formula:
-                self._automaton = (formula, ba)
+                self._automaton, self._translating = (formula, ba), None
                 self.panel.automaton.content = automaton_svg(ba)
 
     def _no_automaton(self, formula: str, exc: Exception) -> None:
         with self._drawing:
             if formula != self.session.formula:
                 return
-            self._automaton = (formula, None)
+            self._automaton, self._translating = (formula, None), None
             why = str(exc) if isinstance(exc, PlannerError) else f"internal error: {type(exc).__name__}: {exc}"
             self.panel.automaton.content = f"<small>No automaton: {html.escape(why)}</small>"
 
