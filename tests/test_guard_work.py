@@ -151,11 +151,13 @@ def test_the_page_started_drawing_of_a_slow_automaton_blocks_no_click_and_shows_
 ) -> None:
     app, client = served
     s = app.session
-    started = threading.Event()
-    monkeypatch.setattr("eltlvis_web.app.translate", lambda formula: spin(started))  # ends only at a budget
+    started, calls = threading.Event(), []
+    monkeypatch.setattr("eltlvis_web.app.translate", lambda formula: calls.append(formula) or spin(started))
     type_formula(app, client, "G F q1")
     assert started.wait(10)
     wait_for(lambda: app.panel.cancel.visible and "Translating" in app.panel.automaton.content)
+    app.draw_automaton()  # a redraw meanwhile (a run enters a node) does not start it again
+    assert calls == ["G F q1"]
     client.gui(app.panel.mode, "Roadmap")
     wait_for(lambda: s.state.mode == "roadmap")
     nodes = len(s.state.roadmap.nodes)
