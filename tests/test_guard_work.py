@@ -157,7 +157,7 @@ def test_the_page_started_drawing_of_a_slow_automaton_blocks_no_click_and_shows_
     assert started.wait(10)
     wait_for(lambda: app.panel.cancel.visible and "Translating" in app.panel.automaton.content)
     app.draw_automaton()  # a redraw meanwhile (a run enters a node) does not start it again
-    assert calls == ["G F q1"]
+    assert calls == ["G F q1"] and not app.jobs.running_aside.cancel.is_set()
     client.gui(app.panel.mode, "Roadmap")
     wait_for(lambda: s.state.mode == "roadmap")
     nodes = len(s.state.roadmap.nodes)
