@@ -26,6 +26,7 @@ from conftest import examples
 from eltlvis_web.cli import main
 from eltlvis_web.session import Session
 from planner.budget import LIMITS, BudgetError, limits
+from planner.maps.autoroadmap import MAX_POCKETS, auto_roadmap
 from planner.maps.netpbm import plain_to_raw
 from planner.errors import MapError
 from planner.maps.occupancy import classify, map_from_array, parse_map_yaml
@@ -127,6 +128,17 @@ def test_the_automatic_roadmap_bounds_its_nodes(capsys: pytest.CaptureFixture[st
     for option in (["--spacing", "1e-9"], ["--prm", str(LIMITS["nodes"] + 1)]):
         assert main(["roadmap", str(path), *option]) == 2
         assert one_error_line(capsys.readouterr().err, "error: budget: nodes: the automatic roadmap would pass 20,000 nodes")
+
+
+def test_a_noisy_map_reports_its_largest_pockets_and_counts_the_rest() -> None:
+    pixels = np.zeros((201, 201), np.uint8)
+    pixels[::2, ::2] = 254  # 10,201 single free pixels
+    pixels[100:130, 100:140] = 254  # and one room, the main region
+    result = auto_roadmap(map_from_array(pixels, resolution=0.05), clearance=0)
+    _, regions = ndimage.label(pixels > 0, structure=np.ones((3, 3)))  # clearance 0: every free pixel
+    assert len(result.pockets) == MAX_POCKETS and len(result.warnings) == MAX_POCKETS + 1
+    assert len(result.pockets) + result.smaller_pockets == regions - 1
+    assert result.warnings[-1].startswith(f"and {result.smaller_pockets:,} smaller free pockets")
 
 
 def map_server(pixels: np.ndarray, negate: bool, occupied: float, free: float, mode: str) -> list[np.ndarray]:

@@ -43,5 +43,6 @@ def run(args: argparse.Namespace) -> int:
         "spacing": round(result.spacing, 4),
         "clearance": result.clearance,
         "pockets": [{"x": round(p.x, 3), "y": round(p.y, 3), "area": round(p.area, 4)} for p in result.pockets],
+        "smaller_pockets": result.smaller_pockets,
     })
     return 0

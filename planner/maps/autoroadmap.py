@@ -46,6 +46,9 @@ from planner.roadmap import Roadmap
 TARGET_NODES = 150
 """The default spacing aims at about this many nodes on a large map (but never below 4 × clearance)."""
 
+MAX_POCKETS = 10
+"""The pockets reported one by one; the others are counted."""
+
 _EIGHT = np.ones((3, 3), dtype=bool)
 
 
@@ -69,13 +72,19 @@ class AutoRoadmap:
 
     roadmap: Roadmap
     pockets: tuple[Pocket, ...]
+    """The :data:`MAX_POCKETS` largest pockets, largest first."""
     spacing: float
     clearance: float
+    smaller_pockets: int = 0
+    """How many more pockets there are, none larger than the last of ``pockets``."""
 
     @property
     def warnings(self) -> list[str]:
-        """One line per pocket, largest first."""
-        return [pocket.describe() for pocket in self.pockets]
+        """One line per pocket, largest first, and one for the smaller ones."""
+        lines = [pocket.describe() for pocket in self.pockets]
+        if self.smaller_pockets:
+            lines.append(f"and {self.smaller_pockets:,} smaller free pockets that the roadmap cannot reach")
+        return lines
 
 
 def robot_space(occupancy_map: OccupancyMap, clearance: float) -> np.ndarray:
@@ -126,7 +135,7 @@ def auto_roadmap(
     if samples is not None and samples < 1:
         raise MapError("auto roadmap", "samples", f"must be at least 1, got {samples}")
     check("nodes", samples or 0)
-    pockets = _pockets(occupancy_map, labels, sizes, main_label)
+    pockets, smaller = _pockets(occupancy_map, labels, sizes, main_label)
     pixels = np.flatnonzero(main)
     if samples is None:
         seeds = _greedy_cover(occupancy_map, main, spacing)
@@ -135,7 +144,7 @@ def auto_roadmap(
         seeds = rng.choice(pixels, size=min(samples, len(pixels)), replace=False)
     nodes, edges = _connect(occupancy_map, main, pixels, seeds, clearance)
     roadmap = _roadmap(occupancy_map, nodes, edges, clearance)
-    return AutoRoadmap(roadmap=roadmap, pockets=pockets, spacing=spacing, clearance=clearance)
+    return AutoRoadmap(roadmap=roadmap, pockets=pockets, spacing=spacing, clearance=clearance, smaller_pockets=smaller)
 
 
 def default_spacing(occupancy_map: OccupancyMap, clearance: float | None = None) -> float:
@@ -159,16 +168,21 @@ def _spacing_for(occupancy_map: OccupancyMap, pixels: int, clearance: float) -> 
     return max(4 * clearance, math.sqrt(float(pixels) * occupancy_map.resolution**2 / TARGET_NODES))
 
 
-def _pockets(occupancy_map: OccupancyMap, labels: np.ndarray, sizes: np.ndarray, main_label: int) -> tuple[Pocket, ...]:
-    others = [label for label in range(1, len(sizes) + 1) if label != main_label]
-    if not others:
-        return ()
-    best = ndimage.maximum_position(occupancy_map.distance_to_obstacle, labels, others)
+def _pockets(
+    occupancy_map: OccupancyMap, labels: np.ndarray, sizes: np.ndarray, main_label: int
+) -> tuple[tuple[Pocket, ...], int]:
+    """The :data:`MAX_POCKETS` largest regions besides the main one, and how many others there
+    are (a noisy map can have hundreds of thousands)."""
+    others = np.delete(np.arange(1, len(sizes) + 1), main_label - 1)
+    largest = others[np.argsort(-sizes[others - 1], kind="stable")[:MAX_POCKETS]]
+    if len(largest) == 0:
+        return (), 0
+    best = ndimage.maximum_position(occupancy_map.distance_to_obstacle, labels, largest)
     pockets = []
-    for label, (v, u) in zip(others, best):
+    for label, (v, u) in zip(largest, best):
         x, y = occupancy_map.pixel_to_world(u, v)
         pockets.append(Pocket(x=x, y=y, area=float(sizes[label - 1]) * occupancy_map.resolution**2))
-    return tuple(sorted(pockets, key=lambda p: (-p.area, p.x, p.y)))
+    return tuple(sorted(pockets, key=lambda p: (-p.area, p.x, p.y))), len(others) - len(largest)
 
 
 def _greedy_cover(occupancy_map: OccupancyMap, main: np.ndarray, spacing: float) -> np.ndarray:
