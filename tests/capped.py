@@ -39,13 +39,14 @@ class Outcome:
 def capped(code: str, cap: int = GB, cwd: Path | None = None) -> Outcome:
     """Run Python ``code`` in a child whose address space is capped at ``cap`` bytes.
 
-    One BLAS thread (each thread's arena counts against the cap)."""
+    One BLAS thread and two malloc arenas: each thread's arena is address space too (a served
+    app's threads reserved 1 GB with glibc's default, and used 140 MB)."""
 
     def limit() -> None:
         resource.setrlimit(resource.RLIMIT_AS, (cap, cap))
 
     env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
-           "PYTHONPATH": str(ROOT)}
+           "MALLOC_ARENA_MAX": "2", "PYTHONPATH": f"{ROOT}{os.pathsep}{ROOT / 'tests'}"}
     done = subprocess.run([sys.executable, "-c", REPORT + code], capture_output=True, text=True, env=env,
                           cwd=cwd, preexec_fn=limit, timeout=600)
     lines = done.stderr.splitlines()

@@ -16,7 +16,7 @@ from typing import Iterator
 import pytest
 from hypothesis import given, settings
 
-from capped import GB, ROOT, cli, one_error_line
+from capped import GB, ROOT, capped, cli, one_error_line
 from conftest import examples
 from ltl_strategies import formulas
 from test_binding import LAB, Browserless, serving, wait_for
@@ -171,6 +171,34 @@ def test_the_page_started_drawing_of_a_slow_automaton_blocks_no_click_and_shows_
     wait_for(lambda: "No automaton: budget: automaton: cancelled" in app.panel.automaton.content)
     wait_for(lambda: not app.panel.cancel.visible)
     other.close()
+
+
+SERVED = f"""
+import shutil, tempfile
+from pathlib import Path
+from test_binding import LAB, Browserless, serving, wait_for
+from eltlvis_web.session import Session
+folder = Path(tempfile.mkdtemp())
+shutil.copytree(LAB, folder / "lab")
+with serving(Session(folder / "lab" / "lab.yaml", workdir=folder / "work"), {{}}) as (app, client):
+    client.gui(app.panel.typed, {LAB_CHAIN!r})
+    wait_for(lambda: app.panel.typed.value == {LAB_CHAIN!r})
+    client.gui(app.panel.formula_buttons, "Use typed formula")
+    wait_for(lambda: "No automaton: budget: formula" in app.panel.automaton.content)
+    other = Browserless(app.server.get_port())
+    other.camera()
+    wait_for(lambda: len(app.server.get_clients()) == 2)
+    other.close()
+    print("served a second client")
+shutil.rmtree(folder)
+"""
+
+
+@pytest.mark.slow
+def test_the_server_drawing_the_chains_automaton_stays_under_a_gigabyte() -> None:
+    done = capped(SERVED, cap=GB)
+    assert done.code == 0, done.err
+    assert "served a second client" in done.out
 
 
 def test_the_page_shows_the_budget_error_of_a_chain_of_equivalences(served: tuple[App, Browserless]) -> None:
