@@ -364,7 +364,7 @@ def parse_map_yaml(text: str | bytes, what: str = "map yaml") -> MapMeta:
         except UnicodeDecodeError as exc:
             raise MapError(what, f"byte {exc.start + 1}", "not UTF-8 text") from None
     try:
-        data = yaml.load(text, Loader=_NoAliases)  # noqa: S506 (a safe loader)
+        data = yaml.load(text, Loader=_NoAliases)  # a safe loader (_NoAliases extends SafeLoader)
     except yaml.reader.ReaderError as exc:
         raise MapError(what, f"character {exc.position + 1}", f"not valid YAML: the character U+{exc.character:04X} is not allowed") from None
     except yaml.YAMLError as exc:
