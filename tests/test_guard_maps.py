@@ -26,7 +26,8 @@ from conftest import examples
 from eltlvis_web.cli import main
 from eltlvis_web.session import Session
 from planner.budget import LIMITS, BudgetError, limits
-from planner.maps.autoroadmap import MAX_POCKETS, auto_roadmap
+from planner.maps.autoroadmap import MAX_POCKETS, auto_roadmap, robot_space
+from planner.maps.clearance import DEFAULT_CLEARANCE
 from planner.maps.netpbm import plain_to_raw
 from planner.errors import MapError
 from planner.maps.occupancy import classify, map_from_array, parse_map_yaml
@@ -105,6 +106,15 @@ def test_a_20_megapixel_free_png_opens_and_its_automatic_roadmap_is_a_budget_err
     done = cli("roadmap", str(write_map(tmp_path, image)), cap=GB)
     assert done.code == 2 and one_error_line(done.err, "error: budget: pixels: the robot fits on more than 1,500,000 pixels")
     assert done.peak < GB
+
+
+@pytest.mark.slow
+def test_an_automatic_roadmap_just_under_the_pixel_budget_is_built_under_a_gigabyte(tmp_path: Path) -> None:
+    room = np.pad(np.full((1233, 1233), 254, np.uint8), 1)
+    fits = int(robot_space(map_from_array(room, resolution=0.05), DEFAULT_CLEARANCE).sum())
+    assert LIMITS["pixels"] - 10_000 < fits <= LIMITS["pixels"]
+    done = cli("roadmap", str(write_map(tmp_path, png(room))), "--out", str(tmp_path / "room.roadmap.json"), cap=GB)
+    assert done.code == 0, done.err
 
 
 @pytest.mark.slow
