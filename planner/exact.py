@@ -60,6 +60,7 @@ from planner.budget import check
 from planner.errors import PlannerError
 from planner.laps import Laps
 from planner.paths import TIE, csr
+from planner.tour_bound import penalties, spanning_tree
 from planner.ts import TransitionSystem
 
 
@@ -437,12 +438,16 @@ class _Missing:
     """A lower bound on the rest of a loop from the marks it has still to collect: a loop
     whose relation so far is e closes only when ``marks(e ; rest)`` holds all relevant marks of
     some accepting component C, so the rest visits a *collector* (a key node whose moves collect
-    the mark) of each mark M of C missing from ``marks(e)``. A walk from q through one collector
-    of each missing mark back to the root r costs at least λ·(d(q, M) + a minimum spanning tree
-    over M + d(M, r)), the distance between two marks being that of their nearest collectors
-    (the walk without its first and last legs spans M). The smallest over the components; 0 when
-    a component has no relevant marks. This is what makes a patrol of 20 rooms a search of
-    thousands of states, not Held–Karp's 20·2^20.
+    the mark) of each mark M of C missing from ``marks(e)``, in some order m1 … mk, from q back to
+    the root r: at least λ·(d(q, m1) + d(m1, m2) + … + d(mk, r)), the distance between two marks
+    being that of their nearest collectors. With the Held–Karp penalties π of C's marks
+    (:func:`~planner.tour_bound.penalties`, for the tour through all of them) added to every
+    leg's ends, that order gains 2·Σπ over the missing marks and is one of the shapes "q joined
+    to one mark, a spanning tree over the missing marks, one mark joined to r", so the rest costs
+    at least min_m (d(q, m) + π_m) + the cheapest such tree + min_m (d(m, r) + π_m) − 2·Σπ,
+    whatever π (π = 0: the plain spanning-tree bound). The smallest over the components; 0 when
+    a component has no relevant marks. This is what makes a patrol of 30 rooms a search of
+    thousands of states, not Held–Karp's 30·2^30.
 
     >>> from planner.ltl.parser import parse
     >>> laps = Laps(parse("G F a & G F b"))
@@ -460,14 +465,26 @@ class _Missing:
         self.bits = sorted({1 << b for need in self.needs for b in range(need.bit_length()) if need >> b & 1})
         self.to = np.full((len(self.bits), sym.shape[0]), np.inf)
         """Per mark: λ·the distance from its nearest collector to every key node."""
-        for row, bit in enumerate(self.bits):
-            keys = sorted({i for i, rel in collectors if laps.marks(rel) & bit})
-            if keys:
-                self.to[row] = lam * dijkstra(sym, indices=keys, min_only=True)
-        self.between = np.array([[min((self.to[row][i] for i, rel in collectors if laps.marks(rel) & b2),
-                                      default=math.inf) for b2 in self.bits] for row in range(len(self.bits))])
-        self.trees: dict[int, float] = {}
-        self.near: dict[int, np.ndarray] = {}
+        self.between = np.full((len(self.bits), len(self.bits)), np.inf)
+        """Per two marks: λ·the distance between their nearest collectors."""
+        marks = [(i, laps.marks(rel)) for i, rel in collectors]
+        keys = [sorted({i for i, got in marks if got & bit}) for bit in self.bits]
+        for row, of_mark in enumerate(keys):
+            if of_mark:
+                self.to[row] = lam * dijkstra(sym, indices=of_mark, min_only=True)
+        for column, of_mark in enumerate(keys):
+            if of_mark:
+                self.between[:, column] = self.to[:, of_mark].min(axis=1)
+        self.pi: dict[int, np.ndarray] = {}
+        """Per component's marks: the Held–Karp penalties of their tour, one per row of ``bits``."""
+        for need in self.needs:
+            rows = self._rows(need)
+            self.pi[need] = np.zeros(len(self.bits))
+            self.pi[need][rows] = penalties(self.between[np.ix_(rows, rows)])
+        self.parts: dict[tuple[int, int], tuple[np.ndarray, float]] = {}
+
+    def _rows(self, marks: int) -> list[int]:
+        return [row for row, bit in enumerate(self.bits) if marks & bit]
 
     def rooted(self, r: int):
         """The bound for loops through root ``r``, as a function of (key node, relation so far)."""
@@ -490,28 +507,20 @@ class _Missing:
             missing = need & ~got
             if not missing:
                 return [0.0] * len(best)
-            rows = [row for row, bit in enumerate(self.bits) if missing & bit]
-            near = self.near.get(missing)
-            if near is None:
-                near = self.near[missing] = self.to[rows].min(axis=0)
-            best = np.minimum(best, near + (self.tree(missing, rows) + near[r]))
+            near, rest = self.part(need, missing)
+            best = np.minimum(best, near + (rest + near[r]))
         return best.tolist()
 
-    def tree(self, missing: int, rows: list[int]) -> float:
-        """Prim's minimum spanning tree over the marks of ``missing`` (their ``rows``)."""
-        found = self.trees.get(missing)
+    def part(self, need: int, missing: int) -> tuple[np.ndarray, float]:
+        """For the marks ``missing`` of the component that needs ``need``: min_m λ·d(q, m) + π_m
+        at every key node q, and the cheapest spanning tree of the raised distances − 2·Σπ."""
+        found = self.parts.get((need, missing))
         if found is None:
-            far = self.between[rows[0], rows].copy()
-            far[0] = np.inf
-            left = np.ones(len(rows), dtype=bool)
-            left[0] = False
-            found = 0.0
-            for _ in range(len(rows) - 1):
-                k = int(np.argmin(np.where(left, far, np.inf)))
-                found += float(far[k])
-                left[k] = False
-                far = np.minimum(far, self.between[rows[k], rows])
-            self.trees[missing] = found
+            rows = self._rows(missing)
+            pi = self.pi[need][rows]
+            near = (self.to[rows] + pi[:, None]).min(axis=0)
+            tree = spanning_tree(self.between[np.ix_(rows, rows)] + pi[:, None] + pi[None, :])[0]
+            found = self.parts[(need, missing)] = near, tree - 2.0 * float(pi.sum())
         return found
 
 
