@@ -5,7 +5,6 @@ tour or walk they bound, checked against brute force over every visiting order."
 from __future__ import annotations
 
 import itertools
-import math
 
 import numpy as np
 from conftest import examples
