@@ -219,6 +219,43 @@ class _Keys:
         return [origin] + [node % n for node in walk[::-1][1:]]
 
 
+class _Moves:
+    """The moves of the search out of each key node, built the first time a search leaves it (a
+    prefix search that stops early leaves most key nodes alone): (key, cost, relation read,
+    kind) of each move, the wait first, of the moves to one key with one relation only the
+    cheapest, then the ``extra`` ones (shortcuts); and the automaton successors of each."""
+
+    def __init__(self, laps: Laps, g: _Keys, kgen: list[int], kthrough: list[list[int]], p: int,
+                 extra: dict[int, list[tuple[int, float, int, int]]]) -> None:
+        self.laps, self.g, self.kgen, self.kthrough, self.p, self.extra = laps, g, kgen, kthrough, p, extra
+        self.built: dict[int, tuple[list[tuple[int, float, int, int]], list]] = {}
+
+    def out(self, i: int) -> list[tuple[int, float, int, int]]:
+        return self._build(i)[0]
+
+    def successors(self, i: int) -> list:
+        return self._build(i)[1]
+
+    def every(self) -> list[list[tuple[int, float, int, int]]]:
+        return [self.out(i) for i in range(len(self.kgen))]
+
+    def _build(self, i: int) -> tuple[list[tuple[int, float, int, int]], list]:
+        found = self.built.get(i)
+        if found is None:
+            laps, g, rel_i, p = self.laps, self.g, self.kgen[i], self.p
+            cheapest: dict[tuple[int, int], tuple[float, int]] = {(i, rel_i): (0.0, MOVE)}
+            walks = [(j, c, rel_i, MOVE) for j, c in sorted(g.direct[i].items())]
+            for layer, ends in enumerate(g.through[i]):
+                rel = self.kthrough[i][min(layer + 1, p)]
+                walks += [(j, c, rel, CORRIDOR - layer) for j, c in sorted(ends.items())]
+            for j, c, rel, kind in walks:
+                if c < cheapest.get((j, rel), (math.inf,))[0] and any(laps.relations[rel]):
+                    cheapest[(j, rel)] = (c, kind)
+            out = [(j, c, rel, kind) for (j, rel), (c, kind) in cheapest.items()] + self.extra.get(i, [])
+            found = self.built[i] = out, [laps.successors(rel) for _, _, rel, _ in out]
+        return found
+
+
 def _below(value: float, best: float) -> bool:
     """Whether ``value`` is below ``best`` by more than the tie tolerance."""
     return value < best - TIE * max(1.0, abs(best)) if math.isfinite(best) else value < best
@@ -333,22 +370,11 @@ def cheapest_run(
     kthrough = [[laps.then(rel, e) for e in power] for rel in kgen]
     """Per key and k: the relation of its label, then k corridor nodes."""
     start = g.index[ts.init]
-    moves: list[list[tuple[int, float, int, int]]] = []
-    """Per key: (key, cost, relation read, kind) of each move, the wait first; of the moves
-    to one key with one relation only the cheapest."""
-    for i in range(K):
-        cheapest: dict[tuple[int, int], tuple[float, int]] = {(i, kgen[i]): (0.0, MOVE)}
-        walks = [(j, c, kgen[i], MOVE) for j, c in sorted(g.direct[i].items())]
-        for layer, ends in enumerate(g.through[i]):
-            walks += [(j, c, kthrough[i][min(layer + 1, p)], CORRIDOR - layer) for j, c in sorted(ends.items())]
-        for j, c, rel, kind in walks:
-            if c < cheapest.get((j, rel), (math.inf,))[0] and any(laps.relations[rel]):
-                cheapest[(j, rel)] = (c, kind)
-        moves.append([(j, c, rel, kind) for (j, rel), (c, kind) in cheapest.items()])
+    extra: dict[int, list[tuple[int, float, int, int]]] = {}
     for k in usable:
         cut = shortcuts[k]
-        moves[g.index[cut.walk[0]]].append((g.index[cut.walk[-1]], cut.cost, cut.relation, k))
-    msucc = [[laps.successors(rel) for _, _, rel, _ in out] for out in moves]
+        extra.setdefault(g.index[cut.walk[0]], []).append((g.index[cut.walk[-1]], cut.cost, cut.relation, k))
+    moves = _Moves(laps, g, kgen, kthrough, p, extra)
 
     # 1. the prefix: (key, state before its label) from (start, initial state)
     reached = [[math.inf] * size for _ in range(K)]
@@ -370,7 +396,7 @@ def cheapest_run(
         if stays[i] >> s & 1 and enough == math.inf:
             enough = d / min(1.0, lam)
         budget.settle()
-        for (j, c, _, kind), succ in zip(moves[i], msucc[i]):
+        for (j, c, _, kind), succ in zip(moves.out(i), moves.successors(i)):
             nd, row, targets = d + c, reached[j], succ[s]
             budget.relaxed += len(targets)
             for t in targets:
@@ -423,7 +449,8 @@ def cheapest_run(
 
     # 2. the loop searches, one per root (none when a wait costs no more than the floor)
     if _below(floor, best):
-        looped = _loops(laps, moves, msucc, kthrough, psucc, knots, d0, start, lam, floor, best, budget)
+        msucc = [moves.successors(i) for i in range(K)]
+        looped = _loops(laps, moves.every(), msucc, kthrough, psucc, knots, d0, start, lam, floor, best, budget)
         if looped is not None:
             best, found = looped
     if found is None:
