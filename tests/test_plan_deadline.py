@@ -5,7 +5,7 @@ before the cap kills it. No wall-clock time is asserted: CPU time is what the ca
 
 The roadmaps are ones where the exact search once ran for minutes past its deadline: a grid
 crossed by bands of ``a`` (thousands of key nodes whose corridor knots were computed without a
-look at the clock) with ``F c & G (a -> X !a)`` and a long ``X`` chain, and a patrol of 40 rooms
+look at the clock) with ``F c & G (a -> X !a)`` and a long ``X`` chain, and a patrol of 60 rooms
 (a loop search of far more than a second)."""
 
 from __future__ import annotations
@@ -58,7 +58,7 @@ def rooms(n: int, count: int) -> tuple[dict, str]:
 CASES = {
     "bands, F c & G (a -> X !a)": (banded(60), "F c & G (a -> X !a)"),
     "bands, G (a -> X X X X !a) & F c": (banded(60), "G (a -> X X X X !a) & F c"),
-    "40 rooms": rooms(60, 40),
+    "60 rooms": rooms(60, 60),
 }
 
 
