@@ -443,7 +443,7 @@ def cheapest_run(
         for s0, d in enumerate(row):
             if stay >> s0 & 1 and _below(d, best):
                 best, found = d, ("stay", i, s0)
-    floor = 0.0 if usable else min(1.0, lam) * _floor(ts, laps, gen, dead, g, d0, d0n)
+    floor = 0.0 if usable else min(1.0, lam) * _floor(ts, laps, dead, g, d0, d0n)
     """No lasso costs less: it reads each letter that every accepted word reads."""
     knots = _knots(g, d0n, pre, lam, p) if _below(floor, best) else [[] for _ in range(K)]
     built = time.perf_counter()
@@ -636,7 +636,7 @@ FLOOR_LETTERS = 64
 each over every label)."""
 
 
-def _floor(ts: TransitionSystem, laps: Laps, gen: list[int], dead: list[bool], g: _Keys, d0: np.ndarray,
+def _floor(ts: TransitionSystem, laps: Laps, dead: list[bool], g: _Keys, d0: np.ndarray,
            d0n: np.ndarray) -> float:
     """A lower bound on the cost of every walk from the start that an accepted lasso begins
     with, up to its first node of a *necessary* letter (one without which the automaton accepts
@@ -644,24 +644,22 @@ def _floor(ts: TransitionSystem, laps: Laps, gen: list[int], dead: list[bool], g
     a node of that letter, the largest over the necessary letters. A lasso u·v^ω reads such a
     node in u or on the first lap of v, so it costs at least min(1, λ) times this; when a wait
     costs no more, no loop search is needed."""
+    of_label = {label: laps.letter(label) for label in dict.fromkeys(ts.labels)}
     letters: dict[int, list[int]] = {}
     for q, label in enumerate(ts.labels):
         if not dead[q]:
-            letters.setdefault(laps.letter(label), []).append(q)
+            letters.setdefault(of_label[label], []).append(q)
     if len(letters) > FLOOR_LETTERS:
         return 0.0
-    position = {int(q): i for i, q in enumerate(g.corridor)}
+    prefix = np.full(ts.num_states, np.inf)
+    """The cheapest prefix to every node: to a key node, or to a corridor node in any layer."""
+    prefix[g.keys] = d0.min(axis=1)
+    if d0n.shape[2]:
+        prefix[g.corridor] = d0n.min(axis=(0, 1))
     floor = 0.0
     for letter, nodes in letters.items():
-        if laps.accepts_over(x for x in letters if x != letter):
-            continue
-        cheapest = math.inf
-        for q in nodes:
-            if q in g.index:
-                cheapest = min(cheapest, float(d0[g.index[q]].min()))
-            elif d0n.shape[2]:
-                cheapest = min(cheapest, float(d0n[:, :, position[q]].min()))
-        floor = max(floor, cheapest)
+        if not laps.accepts_over(x for x in letters if x != letter):
+            floor = max(floor, float(prefix[nodes].min()))
     return floor
 
 
