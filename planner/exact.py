@@ -29,12 +29,13 @@ of corridor letters read (a wait at a corridor node reads one more), each readin
 The cheapest closing over all roots is the optimum over all lassos. The A* potentials also
 count the marks a loop has still to collect (:class:`_Missing`: a spanning tree over them
 raised by Held–Karp penalties, :mod:`planner.tour_bound`, the TSP bound of a patrol); the moves
-out of a key node are built when a search first leaves it (:class:`_Moves`); no loop is searched when a wait already costs the *floor* (the cheapest
-prefix to a letter every accepted word reads, :func:`_floor`); corridors of a letter that is
-not the identity are dropped when their walks between any two key nodes would outnumber the
-roadmap's edges. ``max_states`` bounds the
-number of settled search states (prefix and loop searches together); past it the search raises
-:class:`~planner.errors.PlannerError`, so a budget can stop a search that would take too long.
+out of a key node are built when a search first leaves it (:class:`_Moves`); no loop is
+searched when a wait already costs the *floor* (the cheapest prefix to a letter every accepted
+word reads, :func:`_floor`); corridors of a letter that is not the identity are dropped when
+their walks between any two key nodes would outnumber the roadmap's edges. ``max_states``
+bounds the number of settled search states (prefix and loop searches together); past it the
+search raises :class:`~planner.errors.PlannerError`, so a budget can stop a search that would
+take too long.
 
 >>> from planner.roadmap import Roadmap
 >>> from planner.ltl.parser import parse
