@@ -15,7 +15,8 @@ lab experiments and 300×300 with 3 regions (exact only, once).
 Two families on new layouts, the exact planner and the product search (``classic``) side by
 side, one call each (CPU ms, the machine being shared), a product search past a budget shown as
 its error: **patrols** ``G F r1 & … & G F rk`` of k rooms (one node each) on N×N grids with
-random walls (N/5 segments of N/10 to N/3 nodes) and rooms and start at random free nodes;
+random walls (N/5 segments of N/10 to N/3 nodes) and rooms and start at random free nodes,
+with the cost of an independent Held–Karp DP up to 14 rooms;
 **next-step responses** ``F c & G (a -> X^j !a)`` (j = 1…4) on N×N grids with a share of the
 nodes labelled ``a`` at random, ``c`` and the start at random free nodes (seeded, so the same
 layouts every run).
@@ -33,9 +34,13 @@ import time
 from pathlib import Path
 from typing import Callable
 
+import numpy as np
+from scipy.sparse.csgraph import dijkstra
+
 from planner.buchi import translate
 from planner.errors import PlannerError
 from planner.ltl.parser import parse
+from planner.paths import csr
 from planner.plan import Plan, cheapest_lasso, optimal_plan, plan_from_lasso
 from planner.product import build_product
 from planner.roadmap import Roadmap
@@ -149,6 +154,36 @@ def response(n: int, share: float, nexts: int, seed: int) -> tuple[Roadmap, str]
     return layout(free, props, picks[0]), f"F c & G (a -> {'X ' * nexts}!a)"
 
 
+HELD_KARP_ROOMS = 14
+"""Patrols of up to this many rooms get the Held–Karp column (its DP has rooms·2^rooms states)."""
+
+
+def held_karp(roadmap: Roadmap, rooms: int) -> float:
+    """The cheapest lasso of the patrol of rooms r1 … rk (one node each), independently of the
+    planner: a tour through the rooms (Held–Karp over (rooms visited, last room, whether the
+    knot is placed)) in which one leg u → v is replaced by the cheapest walk u → x → v plus the
+    prefix start → x, min over x of d(u, x) + d(x, v) + d(start, x) (the knot x on that leg)."""
+    ts = TransitionSystem.from_roadmap(roadmap)
+    nodes = [ts.labels.index(frozenset({f"r{i + 1}"})) for i in range(rooms)]
+    dist = dijkstra(csr(ts.num_states, np.repeat(np.arange(ts.num_states), np.diff(ts.indptr)), ts.indices,
+                        ts.weights), indices=nodes + [ts.init])
+    leg = dist[:rooms, nodes]
+    knot = np.array([[np.min(dist[u] + dist[v] + dist[rooms]) for v in range(rooms)] for u in range(rooms)])
+    cost = np.full((1 << rooms, rooms, 2), np.inf)
+    cost[1, 0, 0] = 0.0
+    for mask in range(1, 1 << rooms, 2):
+        for j in np.nonzero([mask >> j & 1 for j in range(rooms)])[0]:
+            ahead = np.array([l for l in range(rooms) if not mask >> l & 1], dtype=np.int64)
+            if len(ahead):
+                wider = mask | (1 << ahead)
+                without, placed = cost[mask, j]
+                cost[wider, ahead, 0] = np.minimum(cost[wider, ahead, 0], without + leg[j, ahead])
+                cost[wider, ahead, 1] = np.minimum(cost[wider, ahead, 1],
+                                                   np.minimum(placed + leg[j, ahead], without + knot[j, ahead]))
+    full = cost[(1 << rooms) - 1]
+    return float(np.minimum(full[:, 1] + leg[:, 0], full[:, 0] + knot[:, 0]).min())
+
+
 def side_by_side(roadmap: Roadmap, formula: str, repeat: int) -> str:
     """Exact and product-search (classic) cells: CPU ms and cost, or the error of a refusal."""
     cells = []
@@ -182,13 +217,15 @@ def main() -> None:
         lab_table(args)
     if "patrols" in args.tables:
         print()
-        print("| grid | rooms | seed | exact CPU ms | exact cost | product search CPU ms | product search cost |")
-        print("|---|---:|---:|---:|---:|---:|---:|")
+        print("| grid | rooms | seed | exact CPU ms | exact cost | product search CPU ms | product search cost "
+              "| Held–Karp cost |")
+        print("|---|---:|---:|---:|---:|---:|---:|---:|")
         for n in args.room_sizes:
             for rooms in args.rooms:
                 for seed in range(args.seeds):
                     roadmap, formula = patrol(n, rooms, seed)
-                    print(f"| {n}×{n} | {rooms} | {seed} | {side_by_side(roadmap, formula, 1)} |", flush=True)
+                    oracle = f"{held_karp(roadmap, rooms):g}" if 2 <= rooms <= HELD_KARP_ROOMS else "–"
+                    print(f"| {n}×{n} | {rooms} | {seed} | {side_by_side(roadmap, formula, 1)} | {oracle} |", flush=True)
     if "next" in args.tables:
         print()
         print("| grid | formula | share of a | seed | exact CPU ms | exact cost | product search CPU ms "
