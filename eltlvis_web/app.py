@@ -14,7 +14,6 @@ as one batched update.
 from __future__ import annotations
 
 import contextlib
-import html
 import math
 import os
 import socket
@@ -32,6 +31,7 @@ from eltlvis_web import scene as S
 from eltlvis_web.automaton_view import automaton_svg, states_after
 from eltlvis_web.jobs import Jobs
 from eltlvis_web.guard import Guard, page_url
+from eltlvis_web.markup import as_text
 from eltlvis_web.panel import LAYERS, SECTION, Panel
 from eltlvis_web.labels import LABELS_UP_TO, leaders
 from eltlvis_web.picture import png_bytes, session_picture
@@ -466,7 +466,7 @@ class App:
                 return
             self._automaton, self._translating = (formula, None), None
             why = str(exc) if isinstance(exc, PlannerError) else f"internal error: {type(exc).__name__}: {exc}"
-            self.panel.automaton.content = f"<small>No automaton: {html.escape(why)}</small>"
+            self.panel.automaton.content = f"<small>No automaton: {as_text(why)}</small>"
 
     def draw_run_state(self, reached: tuple[str, ...], times: list[float]) -> None:
         """During a run: the automaton states the run is in after the nodes it entered, and the
@@ -483,7 +483,7 @@ class App:
         try:
             statuses = conjunct_progress(formula, word, times[: len(word)])
         except PlannerError as exc:
-            self.panel.spec_progress.content = f"<small>No progress: {exc}</small>"
+            self.panel.spec_progress.content = f"<small>No progress: {as_text(exc)}</small>"
             return
         self.panel.spec_progress.content = progress_html(statuses)
 
@@ -967,7 +967,7 @@ class App:
                 return
             self._pending_yaml = (name, data)
             self.panel.show_error("files", "")
-            self.panel.show_pending(f"**{name}** waits for its image, **{Path(meta.image).name}**: upload it now.")
+            self.panel.show_pending(name, Path(meta.image).name)
             return
         pending = self._pending_yaml
         if pending is not None and Path(parse_map_yaml(pending[1]).image).name == Path(name).name:
@@ -981,7 +981,7 @@ class App:
 
     def _cancel_yaml(self, client: Any) -> None:
         self._pending_yaml = None
-        self.panel.show_pending("")
+        self.panel.show_pending("", "")
 
     def _download_session(self, client: Any) -> None:
         client.send_file_download("session.eltlvis.json", self.session.script().dumps().encode(), save_immediately=True)

@@ -22,6 +22,7 @@ from __future__ import annotations
 from collections import deque
 from typing import Iterable, Sequence
 
+from eltlvis_web.markup import as_text
 from planner.buchi import BuchiAutomaton
 from planner.buchi.output import guard_text
 
@@ -72,13 +73,9 @@ def _guard(ba: BuchiAutomaton, guard: Sequence[tuple[int, int]]) -> str:
     return guard_text(tuple(guard), ba.aps).replace("!", "¬").replace(" & ", " ∧ ").replace(" | ", " ∨ ")
 
 
-def _escape(text: str) -> str:
-    return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
-
-
 def _text(x: float, y: float, text: str, anchor: str = "start", size: int = 11) -> str:
     return (f'<text x="{x:.0f}" y="{y:.0f}" font-size="{size}" text-anchor="{anchor}" '
-            f'paint-order="stroke" stroke="#fff" stroke-width="3">{_escape(text)}</text>')
+            f'paint-order="stroke" stroke="#fff" stroke-width="3">{as_text(text)}</text>')
 
 
 def transitions(ba: BuchiAutomaton) -> list[tuple[int, str, int]]:
@@ -99,7 +96,7 @@ def automaton_svg(ba: BuchiAutomaton, current: Iterable[int] = ()) -> str:
             f"{len(listed)} transitions; double ring = accepting"
             + (", yellow = where the run is now" if now else "") + "</div>")
     listing = "".join(
-        f"<div>s{u} → s{v}: {_escape(g if len(g) <= MAX_GUARD else g[: MAX_GUARD - 1] + '…')}</div>"
+        f"<div>s{u} → s{v}: {as_text(g if len(g) <= MAX_GUARD else g[: MAX_GUARD - 1] + '…')}</div>"
         for u, g, v in listed[:MAX_LISTED]
     ) + (f"<div>… and {len(listed) - MAX_LISTED:,} more</div>" if len(listed) > MAX_LISTED else "")
     details = f"<details><summary style='font-size:0.85em'>Transitions</summary><div style='font-size:0.8em'>{listing}</div></details>"

@@ -41,7 +41,14 @@ import viser
 import viser._messages as m
 
 MAX_UPLOAD_BYTES = 20 * 1024 * 1024
-"""An upload (declared or received) above this size is refused while it streams."""
+"""An upload (declared or received) above this size is refused while it streams; one client has
+at most this much in flight."""
+MAX_STREAMING_BYTES = 3 * MAX_UPLOAD_BYTES
+"""What all unfinished uploads of all clients together may declare: the most their buffered
+parts hold (a part beyond what its upload declared is refused)."""
+MAX_STREAMING = 16
+"""How many uploads may be unfinished at a time, over all clients (each keeps a buffer in viser
+until its last part)."""
 MAX_MESSAGE_BYTES = 2 * 1024 * 1024
 """The largest websocket message a browser needs to send (viser uploads in 512 KiB parts)."""
 MAX_TEXT = 10_000
@@ -90,7 +97,8 @@ def origin_allowed(origin: str | None, host: str | None, loopback: bool) -> bool
 
 
 def token_in(path: str) -> str | None:
-    """The ``token`` query parameter of a request path, if there is one."""
+    """The ``token`` query parameter of a request path, if there is one (a raw byte the request
+    line carried, which the websocket library keeps as a lone surrogate, stays in it as such)."""
     try:
         values = parse_qs(urlsplit(path).query).get("token")
     except ValueError:
@@ -122,9 +130,19 @@ def refusal(headers: Any, path: str, loopback: bool, token: str | None) -> str:
     origin = origins[0] if origins else None
     if not origin_allowed(origin, hosts[0], loopback):
         return f"origin {origin!r} is not this server's page"
-    if token is not None and not hmac.compare_digest((token_in(path) or "").encode(), token.encode()):
+    if token is not None and not hmac.compare_digest(_raw(token_in(path) or ""), _raw(token)):
         return "missing or wrong token"
     return ""
+
+
+def _raw(text: str) -> bytes:
+    """``text`` as bytes, whatever it holds: websockets decodes a request's path with
+    ``surrogateescape``, so a raw ``0xff`` byte is a lone surrogate, which plain UTF-8 refuses.
+
+    >>> _raw("/?token=\\udcff")
+    b'/?token=\\xed\\xb3\\xbf'
+    """
+    return text.encode("utf-8", "surrogatepass")
 
 
 def _number(value: Any) -> float | None:
@@ -262,7 +280,10 @@ class Guard:
             return
         connection.protocol.max_message_size = MAX_MESSAGE_BYTES
         request = connection.request
-        why = refusal(request.headers, request.path, self.loopback, self.token) if request is not None else "no handshake"
+        try:
+            why = refusal(request.headers, request.path, self.loopback, self.token) if request is not None else "no handshake"
+        except Exception as exc:  # a connect callback that raises leaks viser's state for the connection
+            why = f"unreadable handshake ({type(exc).__name__})"
         client_dispatch = conn._handle_incoming_message
 
         async def handle(client_id: int, message: Any) -> None:
@@ -323,11 +344,18 @@ class Guard:
             self._tell(client_id, "Upload refused", "the browser sent a malformed upload")
             return "upload: malformed start"
         with self._lock:
-            streaming = sum(declared for owner, declared, _ in self._uploads.values() if owner == client_id)
-            if size + streaming > self.max_upload:
+            if message.transfer_uuid in self._uploads:
+                return "upload: a second start of one transfer"
+            mine = sum(declared for owner, declared, _ in self._uploads.values() if owner == client_id)
+            everyone = sum(declared for _, declared, _ in self._uploads.values())
+            if size + mine > self.max_upload:
                 self._tell(client_id, "Upload refused", f"{name[:80]} is {size / 2**20:.1f} MB; maps up to "
                            f"{self.max_upload // 2**20} MB are accepted")
                 return f"upload {name[:80]!r}: declared {size} bytes"
+            if size + everyone > MAX_STREAMING_BYTES or len(self._uploads) >= MAX_STREAMING:
+                self._tell(client_id, "Upload refused", f"{name[:80]}: the server is receiving other uploads "
+                           f"({len(self._uploads)}, {everyone / 2**20:.1f} MB); try again when they are done")
+                return f"upload {name[:80]!r}: {len(self._uploads)} uploads, {everyone} bytes in flight"
             self._uploads[message.transfer_uuid] = [client_id, size, 0]
         return ""
 

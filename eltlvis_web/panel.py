@@ -20,11 +20,13 @@ What a student reads at a glance (docs/interface.md):
 
 from __future__ import annotations
 
+import html
 from pathlib import Path
 from typing import Any, Callable
 
 import viser
 
+from eltlvis_web.markup import as_text, code
 from eltlvis_web.palette import LEGEND, hex_colour
 from eltlvis_web.patterns_panel import PatternsControl
 from eltlvis_web.session import Session
@@ -115,12 +117,11 @@ def error_html(text: str) -> str:
     """An error line in the panel (red, with a cross), or nothing for ``""``.
 
     >>> error_html("plan: no run satisfies G !q0")
-    '<div style="color:#c0282d;font-size:0.85em;padding:2px 0 4px 0">✗ plan: no run satisfies G !q0</div>'
+    '<div style="color:#c0282d;font-size:0.85em;padding:2px 0 4px 0">✗ plan&#58; no run satisfies G &#33;q0</div>'
     """
     if not text:
         return ""
-    safe = text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
-    return f'<div style="color:#c0282d;font-size:0.85em;padding:2px 0 4px 0">✗ {safe}</div>'
+    return f'<div style="color:#c0282d;font-size:0.85em;padding:2px 0 4px 0">✗ {as_text(text)}</div>'
 
 
 def legend_html(kinds: list[str] | None = None) -> str:
@@ -264,21 +265,23 @@ class Panel:
 
     def show_notice(self, text: str) -> None:
         """A note that is not an error (a load warning, where the roadmap was saved)."""
-        _set(self.notice, content=f"<small>ℹ {text}</small>" if text else "", visible=bool(text))
+        _set(self.notice, content=f"<small>ℹ {as_text(text)}</small>" if text else "", visible=bool(text))
 
     def show_busy(self, text: str) -> None:
         """Say that long work is under way (an animated bar and ``text``); ``""`` hides both."""
-        _set(self.busy, content=f"**{text}**" if text else "", visible=bool(text))
+        _set(self.busy, content=f"**{as_text(text)}**" if text else "", visible=bool(text))
         _set(self.busy_bar, value=100.0 if text else 0.0, visible=bool(text))
 
-    def show_pending(self, text: str) -> None:
-        """The map_server YAML waiting for its image, with its cancel button; ``""`` hides them."""
+    def show_pending(self, yaml_name: str, image: str) -> None:
+        """The map_server YAML ``yaml_name`` waiting for its ``image``, with its cancel button;
+        ``""`` hides them."""
+        text = f"**{as_text(yaml_name)}** waits for its image, **{as_text(image)}**: upload it now." if yaml_name else ""
         _set(self.pending, content=text, visible=bool(text))
         _set(self.pending_cancel, visible=bool(text))
 
     def error(self, section: str) -> str:
-        """The error shown in ``section`` (HTML), ``""`` when none."""
-        return self.errors[section].content
+        """The error shown in ``section`` (HTML, its text's references read back), ``""`` when none."""
+        return html.unescape(self.errors[section].content)
 
     # ------------------------------------------------------------------ callbacks
 
@@ -450,8 +453,8 @@ class Panel:
             _set(self.sketch_folder, visible=st.mode == "sketch")
             _set(self.ltl_folder, visible=st.mode == "ltl")
         if changed & {"roadmap", "sketches", "spec", "formula_text", "map", "mode"}:
-            formula = s.formula or (f"*none: {s.formula_error}*" if s.formula_error else "*none yet*")
-            shown = f"`{formula}`" if s.formula else formula
+            shown = code(s.formula) if s.formula else (f"*none: {as_text(s.formula_error)}*" if s.formula_error
+                                                        else "*none yet*")
             source = " (typed)" if st.formula_text else ""
             _set(self.status, content=(
                 f"**Nodes: {len(st.roadmap.nodes)} · Edges: {len(st.roadmap.edges)} · Sketches: {len(st.sketches)}**"
@@ -463,7 +466,7 @@ class Panel:
             _set(self.clearance, value=roadmap_clearance(st.roadmap))
             found = s.breaches
             _set(self.breaches, content="<br/>".join(
-                [f"**{len(found)} in red, left out of planning:**"] + [b.describe() for b in found[:8]]
+                [f"**{len(found)} in red, left out of planning:**"] + [as_text(b.describe()) for b in found[:8]]
                 + ([f"… and {len(found) - 8} more"] if len(found) > 8 else [])) if found else "")
         if changed & {"sketches", "distance", "angle_deg", "map"}:
             self._refresh_sketches()
@@ -513,7 +516,7 @@ class Panel:
             _set(self.node_props, value="")
             return
         start = " (start)" if node.id == st.roadmap.start else ""
-        _set(self.selected, content=f"Selected **{node.id}**{start} at ({node.x:.2f}, {node.y:.2f}) m")
+        _set(self.selected, content=f"Selected **{as_text(node.id)}**{start} at ({node.x:.2f}, {node.y:.2f}) m")
         _set(self.node_id, value=node.id)
         _set(self.node_props, value=" ".join(node.props))
 
@@ -522,11 +525,11 @@ class Panel:
         lines = []
         for i, sk in enumerate(st.sketches):
             if sk.match is None:
-                lines.append(f"{i + 1}. *no match:* {sk.error}")
+                lines.append(f"{i + 1}. *no match:* {as_text(sk.error)}")
             else:
-                lines.append(f"{i + 1}. {' → '.join(sk.match.nodes)} (CWPD {sk.match.cwpd:.2f} m)")
+                lines.append(f"{i + 1}. {as_text(' → '.join(sk.match.nodes))} (CWPD {sk.match.cwpd:.2f} m)")
             if sk.robot:
-                lines[-1] += f", for robot {sk.robot}"
+                lines[-1] += f", for robot {as_text(sk.robot)}"
         _set(self.sketch_list, content="\n".join(lines) if lines else "*No sketches yet: drag across the map.*")
         options = tuple(f"Sketch {i + 1}" for i in range(len(st.sketches))) or (NO_SKETCH,)
         if tuple(self.sketch_pick.options) != options:
@@ -553,13 +556,14 @@ class Panel:
         if node_id is not None:
             node = spec.node(node_id)
             start = " (start v0)" if spec.start == node_id else ""
-            _set(self.spec_selected, content=f"Selected graph node **{node.label}**{start}, {node.color}")
+            _set(self.spec_selected, content=f"Selected graph node **{as_text(node.label)}**{start}, {as_text(node.color)}")
             _set(self.spec_label, value=node.label)
             _set(self.spec_color, value=node.color)
         elif edge is not None:
             e = spec.edge(*edge)
             text = f"{spec.node(edge[0]).label} → {spec.node(edge[1]).label}"
-            _set(self.spec_selected, content=f"Selected edge **{text}**: {explain(e.label, spec.node(edge[1]).color)}")
+            _set(self.spec_selected, content=f"Selected edge **{as_text(text)}**: "
+                                             f"{as_text(explain(e.label, spec.node(edge[1]).color))}")
         elif spec is not None and spec.nodes:
             _set(self.spec_selected, content="*Click a graph node, or pick an edge below.*")
         else:
@@ -598,8 +602,8 @@ class Panel:
         c = plan.cost
         lines = [
             f"**Cost {c.total:.2f} m** = prefix {c.prefix:.2f} + {c.suffix_weight:g} × suffix {c.suffix:.2f}",
-            f"Prefix: {' → '.join(plan.prefix) or '(empty)'}",
-            f"Suffix (forever): {' → '.join(plan.suffix)}",
+            f"Prefix: {as_text(' → '.join(plan.prefix)) or '(empty)'}",
+            f"Suffix (forever): {as_text(' → '.join(plan.suffix))}",
         ]
         if plan.automaton is not None and plan.product is not None:
             lines.append(f"Automaton: {plan.automaton.states} states · search: {plan.product.states:,} states")
@@ -616,7 +620,7 @@ class Panel:
         _set(self.time, max=round(max(float(run.trajectory[-1, 0]), 0.05), 2))
         _set(self.run_text, content=(
             f"Run: {run.duration:.1f} s, {run.distance:.2f} m, collisions {run.collisions}, "
-            f"reached {' → '.join(run.reached)}; LTL monitor: {run.monitor}"
+            f"reached {as_text(' → '.join(run.reached))}; LTL monitor: {as_text(run.monitor)}"
         ))
 
 
@@ -625,9 +629,9 @@ def sketch_report(report: Any) -> str:
     ``Sketch 2: **adjusted** (q2 must be avoided: G !q2; CWPD 0.10 → 0.45 m)``."""
     text = f"Sketch {report.index + 1}: **{report.status}**"
     if report.status == "adjusted":
-        text += f" ({report.reason}; CWPD {report.cwpd_drawn:.2f} → {report.cwpd_used:.2f} m)"
+        text += f" ({as_text(report.reason)}; CWPD {report.cwpd_drawn:.2f} → {report.cwpd_used:.2f} m)"
     elif report.reason:
-        text += f" ({report.reason})"
+        text += f" ({as_text(report.reason)})"
     return text
 
 
@@ -640,14 +644,14 @@ def live_text(run: Any) -> str:
     if run is None:
         return ""
     left = run.states[-1][2] if run.states else str(run.formula)
-    place = f"at {run.word[-1]}" if not run.off_roadmap else (
-        f"off the roadmap, driving back to {run.replans[-1].start}" if run.way else "off the roadmap")
-    lines = [f"**Live** t = {run.time:.1f} s · {place} · left to do: `{left}`"]
+    place = f"at {as_text(run.word[-1])}" if not run.off_roadmap else (
+        f"off the roadmap, driving back to {as_text(run.replans[-1].start)}" if run.way else "off the roadmap")
+    lines = [f"**Live** t = {run.time:.1f} s · {place} · left to do: {code(left)}"]
     if run.stopped is not None:
-        lines.append(f"**Stopped:** {run.stopped}")
-    lines += [f"{STATUS_MARKS[c.status]} {c}" for c in run.monitor]
+        lines.append(f"**Stopped:** {as_text(run.stopped)}")
+    lines += [f"{STATUS_MARKS[c.status]} {as_text(c)}" for c in run.monitor]
     for r in reversed(run.replans[-6:]):
         did = f"stopped ({r.ms:.1f} ms)" if r.stopped is not None else (
-            f"{' → '.join(r.prefix + r.suffix)} ↻ ({r.ms:.1f} ms)")
-        lines.append(f"{r.time:.1f} s, {r.reason}: {did}")
+            f"{as_text(' → '.join(r.prefix + r.suffix))} ↻ ({r.ms:.1f} ms)")
+        lines.append(f"{r.time:.1f} s, {as_text(r.reason)}: {did}")
     return "<br/>".join(lines)

@@ -13,6 +13,7 @@ from typing import Any, Callable
 
 import viser
 
+from eltlvis_web.markup import code
 from eltlvis_web.session import Session
 from planner.patterns import PATTERNS
 
@@ -98,7 +99,7 @@ class PatternsControl:
         _set(self.times, visible=bool(entry.parameters))
         if pick.times is not None:
             _set(self.times, value=pick.times)
-        so_far = ", ".join(f"`{loc}`" for loc in pick.locations) or "none yet"
+        so_far = ", ".join(code(loc) for loc in pick.locations) or "none yet"
         _set(self.about, content=(
             f"**{entry.name}** ({entry.group}): {entry.intent}<br/>`{entry.template}`<br/>"
             f"Locations: {so_far}. Next: {wanted(pick.name, pick.locations)}."

@@ -20,6 +20,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from eltlvis_web.markup import code
+
 PLOT_W, PLOT_H, PAD = 320, 110, 28
 MAX_POINTS = 300
 """The speed plot draws at most this many points of the trajectory."""
@@ -88,10 +90,7 @@ def progress_html(statuses: Sequence[Any]) -> str:
         when = f" at {st.time:.1f} s" if st.time is not None else ""
         rows.append(
             f'<div data-status="{st.status}" style="font-size:0.85em;color:{colour}">'
-            f"{STATUS_MARK.get(st.status, '')} <code>{_escape(st.conjunct)}</code>: {st.status}{when}</div>"
+            f"{STATUS_MARK.get(st.status, '')} {code(st.conjunct)}: {st.status}{when}</div>"
         )
     return '<div style="font-size:0.85em"><b>Specification progress</b></div>' + "".join(rows)
 
-
-def _escape(text: str) -> str:
-    return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")

@@ -29,6 +29,7 @@ import numpy as np
 import viser
 
 from eltlvis_web import scene as S
+from eltlvis_web.markup import as_text, code
 from eltlvis_web.panel import from_user, sketch_report
 from eltlvis_web.picture import TEAM
 from eltlvis_web.scene import SceneView, plan_walks, polyline
@@ -60,15 +61,15 @@ def team_text(session: Session) -> str:
     tasks = dict(st.team_tasks)
     lines = []
     for name, start in st.robots:
-        text = f"**{name}** at {start}"
+        text = f"**{as_text(name)}** at {as_text(start)}"
         if plan is not None and name in plan.plans:
-            text += f": `{plan.shares[name]}`, cost {plan.plans[name].cost.total:.2f}"
+            text += f": {code(plan.shares[name])}, cost {plan.plans[name].cost.total:.2f}"
         elif st.team_mode == "tasks":
-            text += f": `{tasks.get(name, 'stays')}`"
+            text += f": {code(tasks.get(name, 'stays'))}"
         if run is not None and name in run.detours:
             text += f"; took a detour to wait less, cost {run.detours[name].cost.total:.2f}"
         if run is not None and name in run.runs:
-            text += f"; waited {run.runs[name].waited:.0f} s, {run.runs[name].verdict}"
+            text += f"; waited {run.runs[name].waited:.0f} s, {as_text(run.runs[name].verdict)}"
         lines.append(f"- {text}")
         if plan is not None and name in plan.plans:
             lines += [f"    - {sketch_report(report)}" for report in plan.plans[name].sketches]

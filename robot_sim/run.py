@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
+from planner.errors import PlannerError
 from planner.plan import Plan
 from planner.roadmap import Roadmap
 from robot_sim.follower import Pursuit, Stop, pursuit, stops, turn_at
@@ -47,6 +48,21 @@ WAIT = 1.0
 GIVE_UP = 6.0
 #: Trajectory columns.
 COLUMNS = ("t", "x", "y", "theta", "v", "omega")
+#: The most times a run drives a plan's loop (the interface's Loops field stops there too).
+MAX_LOOPS = 100
+
+
+def check_loops(loops: int) -> int:
+    """``loops`` if it is a whole number from 1 to :data:`MAX_LOOPS`, else a ``PlannerError``.
+
+    >>> check_loops(1000)
+    Traceback (most recent call last):
+    ...
+    planner.errors.PlannerError: loops: 1000: a plan's loop is driven 1 to 100 times
+    """
+    if isinstance(loops, bool) or not isinstance(loops, int) or not 1 <= loops <= MAX_LOOPS:
+        raise PlannerError("loops", str(loops)[:20], f"a plan's loop is driven 1 to {MAX_LOOPS} times")
+    return loops
 
 
 @dataclass(frozen=True)
@@ -173,7 +189,7 @@ class Simulation(Driving):
         seed: int = 0,
         segments: list[tuple[float, float, float, float]] | None = None,
     ) -> None:
-        self.stops: list[Stop] = stops(roadmap, plan, loops, WAIT)
+        self.stops: list[Stop] = stops(roadmap, plan, check_loops(loops), WAIT)
         self.word = [roadmap.node(s.node).props for s in self.stops]
         self.labels = {node.id: node.props for node in roadmap.nodes}
         begin = roadmap.node(plan.start)

@@ -32,7 +32,7 @@ from planner.team import Conflicts, Schedule, TeamPlan, dependencies, schedule_t
 from robot_sim.follower import Pursuit, pursuit, wrap
 from robot_sim.monitor import ConjunctStatus, Verdict, check_word, conjunct_progress
 from robot_sim.robot import ROBOT, Robot, TurtleBot
-from robot_sim.run import COLUMNS, GIVE_UP, MAX_SUBSTEP
+from robot_sim.run import COLUMNS, GIVE_UP, MAX_SUBSTEP, check_loops
 from robot_sim.world import WALL, Occupancy, add_walls, map_segments
 
 #: Room between two robots' discs that the schedule keeps (metres).
@@ -134,7 +134,8 @@ class TeamSimulation:
         improve: bool = True,
     ) -> None:
         clearance = 2 * robot.radius + MARGIN
-        self.schedule: Schedule = schedule_team(roadmap, team, loops=loops, clearance=clearance, improve=improve)
+        self.schedule: Schedule = schedule_team(roadmap, team, loops=check_loops(loops), clearance=clearance,
+                                                improve=improve)
         self.needs = dependencies(self.schedule, Conflicts(roadmap, clearance))
         self.team = team
         self.robot = robot

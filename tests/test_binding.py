@@ -9,6 +9,7 @@ It uses viser's private message module, so viser's version is pinned (pyproject.
 
 from __future__ import annotations
 
+import html
 import io
 from contextlib import contextmanager
 import shutil
@@ -252,7 +253,7 @@ def test_leaving_roadmap_mode_saves_and_a_sketch_drag_makes_a_stroke_and_bmp(ser
     wait_for(lambda: "Sketches: 1" in app.panel.status.content)  # drawn after the state changed
     assert app.view.bands["/bmp/paths"].handle.visible and app.view.bands["/bmp/paths"].count == 2
     assert len(app.view.points["/sketch/samples"].points) == len(s.state.sketches[0].match.samples)
-    assert "q0 & F (q1 & F q3)" in app.panel.status.content
+    assert "q0 & F (q1 & F q3)" in html.unescape(app.panel.status.content)
 
 
 def test_a_bad_typed_formula_stays_marked_and_plan_refuses_it(served: tuple[App, Browserless, Path]) -> None:
@@ -407,7 +408,7 @@ def test_upload_refuses_a_non_image_and_opens_a_good_one(served: tuple[App, Brow
     wait_for(lambda: "upload refused: huge.png" in app.panel.error("files"))  # in the panel, not a toast
     assert s.state is before
     client.upload(app.panel.upload, "hall.yaml", b"image: hall.png\nresolution: 0.01\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n")
-    wait_for(lambda: app.panel.pending.visible and "hall.png" in app.panel.pending.content)
+    wait_for(lambda: app.panel.pending.visible and "hall.png" in html.unescape(app.panel.pending.content))
     client.gui(app.panel.pending_cancel, True)  # the waiting YAML can be cancelled
     wait_for(lambda: not app.panel.pending.visible)
     pixels = np.full((60, 90), 254, dtype=np.uint8)

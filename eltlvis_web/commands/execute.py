@@ -22,7 +22,7 @@ from planner.ltlvis import SpecGraph, to_formula
 from planner.maps import load_map
 from planner.roadmap import Roadmap
 from planner.sketch import Sketch
-from robot_sim.live import BlockEdge, Event, Obstacle, Push, UnblockEdge, execute
+from robot_sim.live import MAX_DURATION, BlockEdge, Event, Obstacle, Push, UnblockEdge, execute
 
 NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 SHAPES = {
@@ -60,7 +60,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--map", help="map YAML or image for walls (default: the roadmap's map)")
     parser.add_argument("--sketch", action="append", default=[], help="an eltlvis-sketch file (repeatable)")
     parser.add_argument("--start", help="start node (default: the roadmap's start)")
-    parser.add_argument("--duration", type=float, default=60.0, help="seconds of robot time (default 60)")
+    parser.add_argument("--duration", type=float, default=60.0,
+                        help=f"seconds of robot time (default 60, at most {MAX_DURATION:g})")
     parser.add_argument("--seed", type=int, default=0, help="seed of the wheel slip")
     for kind, (_, shape) in SHAPES.items():
         parser.add_argument(f"--{kind}", action="append", default=[], metavar=shape.split(" ")[0],
@@ -75,8 +76,6 @@ def run(args: argparse.Namespace) -> int:
     spec = SpecGraph.load(args.graph) if args.graph is not None else None
     formula = args.formula if args.formula is not None else to_formula(spec)
     mcap_file = ros_module("mcap_file") if args.mcap else None
-    if not args.duration > 0:
-        raise PlannerError("--duration", repr(args.duration), "must be a positive number of seconds")
     events = [parse_event(kind, text) for kind in SHAPES for text in getattr(args, kind)]
     occupancy = load_map(args.map) if args.map else roadmap_map(roadmap, roadmap_file)
     strokes = [Sketch.load(path).points for path in args.sketch]

@@ -232,8 +232,9 @@ def replay(script_path: str | Path, out: str | Path | None = None, mcap: str | P
 def replace_outputs(out: Path, files: dict[str, str]) -> Path:
     """Write ``out/manifest.json`` (the files this replay wrote) and remove the files an earlier
     replay's manifest lists that this one did not write (a stale ``plan.json`` or
-    ``trajectory.csv``). Only names of an earlier manifest, plain file names inside ``out``, are
-    ever removed: nothing else in the folder is touched. Returns the manifest's path."""
+    ``trajectory.csv``). Only names of an earlier manifest, plain file names inside ``out`` that
+    name a file or a link, are ever removed: nothing else in the folder is touched. Returns the
+    manifest's path."""
     manifest = out / MANIFEST
     names = sorted(Path(p).name for p in files.values())
     try:
@@ -242,7 +243,9 @@ def replace_outputs(out: Path, files: dict[str, str]) -> Path:
         earlier = []
     for name in earlier if isinstance(earlier, list) else []:
         if isinstance(name, str) and name not in names and name != MANIFEST and name == Path(name).name:
-            (out / name).unlink(missing_ok=True)
+            stale = out / name  # a file or a link (``..``, ``.`` and folders are not files: left alone)
+            if stale.is_symlink() or stale.is_file():
+                stale.unlink()
     write_text_atomic(manifest, json.dumps({"format": "eltlvis-replay-manifest", "version": 1, "files": names},
                                            indent=1) + "\n")
     return manifest

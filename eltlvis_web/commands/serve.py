@@ -2,27 +2,58 @@
 interface; ``--foxglove`` also streams the session's map, roadmap, plan and robot runs as ROS 2
 topics over the Foxglove WebSocket protocol on 127.0.0.1:PORT (default 8765; docs/ros.md). That
 protocol carries no token, so it listens on loopback only, whatever ``--host`` says
-(docs/security.md)."""
+(docs/security.md).
+
+The address is checked before the server starts, so that a bad one is an ``error:`` line at once:
+viser would try the next port a thousand times, each time resolving the host again, and a port
+outside 0–65535 stops its server thread before it says it is ready, which leaves ``serve``
+waiting for ever.
+"""
 
 from __future__ import annotations
 
 import argparse
+import socket
 
 from eltlvis_web.commands import ros_module
+from planner.errors import PlannerError
 
 FOXGLOVE_PORT = 8765
+MAX_PORT = 65535
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("map", nargs="?", help="map YAML or image (default: the bundled lab map)")
     parser.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
-    parser.add_argument("--port", type=int, default=8080, help="port (default 8080)")
+    parser.add_argument("--port", type=int, default=8080,
+                        help=f"port, 1 to {MAX_PORT} (default 8080; the next free one if it is taken)")
     parser.add_argument("--open", action="store_true", help="open the page in a web browser")
     parser.add_argument("--foxglove", type=int, nargs="?", const=FOXGLOVE_PORT, metavar="PORT",
                         help=f"also serve the session to Foxglove on 127.0.0.1:PORT (default {FOXGLOVE_PORT})")
 
 
+def check_address(host: str, port: int) -> None:
+    """A ``PlannerError`` unless ``port`` is 1 to :data:`MAX_PORT` and ``host`` is an address of
+    this machine (it is resolved once and bound on a free port, then let go).
+
+    >>> check_address("127.0.0.1", 70000)
+    Traceback (most recent call last):
+    ...
+    planner.errors.PlannerError: --port: 70000: a port is a whole number from 1 to 65535
+    """
+    if not 1 <= port <= MAX_PORT:
+        raise PlannerError("--port", str(port), f"a port is a whole number from 1 to {MAX_PORT}")
+    try:
+        family, kind, _, _, address = socket.getaddrinfo(host, 0, type=socket.SOCK_STREAM)[0]
+        with socket.socket(family, kind) as probe:
+            probe.bind(address)
+    except (OSError, UnicodeError) as exc:
+        why = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        raise PlannerError("--host", repr(host[:80]), f"cannot listen there: {why}") from None
+
+
 def run(args: argparse.Namespace) -> int:
+    check_address(args.host, args.port)
     from eltlvis_web.app import serve
 
     foxglove = None

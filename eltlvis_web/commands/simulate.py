@@ -19,16 +19,13 @@ import numpy as np
 
 from eltlvis_web.commands import emit, ros_module
 from planner.atomic import write_text_atomic
-from planner.errors import MapError, PlannerError
+from planner.errors import MapError
 from planner.maps import OccupancyMap, load_map, load_map_bytes
 from planner.maps.occupancy import MAX_FILE_BYTES
 from planner.plan import Plan
 from planner.roadmap import Roadmap
 from planner.reading import read_bounded
-from robot_sim.run import COLUMNS, simulate
-
-MAX_LOOPS = 100
-"""The most suffix loops one simulation drives (as in the interface)."""
+from robot_sim.run import COLUMNS, MAX_LOOPS, check_loops, simulate
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -69,8 +66,7 @@ def trajectory_csv(trajectory: np.ndarray) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    if not 1 <= args.loops <= MAX_LOOPS:
-        raise PlannerError("loops", str(args.loops), f"the suffix is driven 1 to {MAX_LOOPS} times")
+    check_loops(args.loops)
     roadmap_file = Path(args.roadmap)
     roadmap = Roadmap.load(roadmap_file)
     plan = Plan.load(args.plan)

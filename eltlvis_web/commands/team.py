@@ -25,6 +25,7 @@ from planner.maps import load_map
 from planner.roadmap import Roadmap
 from planner.sketch import Sketch
 from planner.team import plan_team
+from robot_sim.run import MAX_LOOPS, check_loops
 from robot_sim.team import simulate_team
 
 
@@ -40,7 +41,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--suffix-weight", type=float, default=1.0, help="λ: the weight of each loop's cost")
     parser.add_argument("--map", help="map YAML or image for walls (default: the roadmap's map)")
     parser.add_argument("--simulate", action="store_true", help="drive the robots together on the map")
-    parser.add_argument("--loops", type=int, default=1, help="with --simulate: rounds of each loop")
+    parser.add_argument("--loops", type=int, default=1, help=f"with --simulate: rounds of each loop (1 to {MAX_LOOPS})")
     parser.add_argument("--mcap", help="with --simulate: record the robots' run here as MCAP (docs/ros.md)")
 
 
@@ -63,6 +64,7 @@ def pairs(values: list[str], what: str) -> dict[str, str]:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_loops(args.loops)
     roadmap_file = Path(args.roadmap)
     roadmap = Roadmap.load(roadmap_file)
     robots = pairs(args.robot, "--robot")
@@ -82,8 +84,6 @@ def run(args: argparse.Namespace) -> int:
         raise PlannerError("--mcap", args.mcap, "records the team's run: give --simulate too")
     mcap_file = ros_module("mcap_file") if args.mcap else None
     if args.simulate:
-        if args.loops < 1 or args.loops > 1000:
-            raise PlannerError("--loops", str(args.loops), "drive each loop 1 to 1000 times")
         occupancy = load_map(args.map) if args.map else roadmap_map(roadmap, roadmap_file)
         result = simulate_team(roadmap, team, occupancy_map=occupancy, loops=args.loops)
         if mcap_file is not None:

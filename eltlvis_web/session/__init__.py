@@ -272,8 +272,6 @@ class Session(MapIntents, RoadmapIntents, GestureIntents, SketchIntents, LtlInte
         The map's walls are traced on the first run on a map and kept for the next runs."""
         if self._state.plan is None:
             raise SessionError("run robot", "", "there is no plan yet: press Plan first")
-        if not (isinstance(loops, int) and 1 <= loops <= 100):
-            raise SessionError("run robot", f"loops={loops!r}", "the suffix is driven 1 to 100 times")
         run = simulate_run(self._state.roadmap, self._state.plan, loops=loops, seed=seed, segments=self.walls())
         self._set(run=run)
         return run

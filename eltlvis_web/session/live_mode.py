@@ -43,8 +43,6 @@ STEP = 1 / 60
 """The live run's fixed step (s of robot time)."""
 BOX_RADIUS = 0.15
 """The radius of a box dropped by a click (m)."""
-MAX_DURATION = 3600.0
-"""The longest run ``execute`` drives (s of robot time)."""
 
 
 class LiveIntents(IntentMachine):
@@ -162,8 +160,6 @@ class LiveIntents(IntentMachine):
     def execute(self, duration: float, events: list[dict[str, Any]] = (), seed: int = 0) -> Execution:
         """Drive the specification live for ``duration`` s with ``events`` (records of
         :func:`robot_sim.live.event_record`), headless: what a live run in the browser recorded."""
-        if not (isinstance(duration, (int, float)) and 0 < duration <= MAX_DURATION):
-            raise SessionError("execute", f"duration={duration!r}", f"between 0 and {MAX_DURATION:g} s")
         parsed = [event_from_record(e, f"events[{i}]") for i, e in enumerate(events)]
         formula, sketches = self._live_inputs()
         result = execute(self._state.roadmap, formula, sketches=sketches, duration=float(duration),

@@ -10,6 +10,8 @@ exists; any other map keeps its roadmap beside it (``<map>.roadmap.json``).
 
 >>> _safe_name("../../etc/my map.png")
 'my_map.png'
+>>> len(_safe_name("a" * 300 + ".png"))
+100
 """
 
 from __future__ import annotations
@@ -42,6 +44,9 @@ from eltlvis_web.session.state import MODES, State
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".pgm")
 """What an uploaded map image may be named."""
+MAX_NAME = 100
+"""An uploaded file is stored under at most this many characters of its name (its suffix kept):
+file systems refuse names of more than 255 bytes, and its roadmap's name is longer still."""
 
 
 class MapIntents(IntentMachine):
@@ -128,8 +133,7 @@ class MapIntents(IntentMachine):
                 stored_yaml = _map_yaml(meta, image)
             load_map_bytes(data, name=name, yaml_text=stored_yaml)
             key = hashlib.sha256(data + b"\0" + (stored_yaml or "").encode()).hexdigest()[:16]
-            folder = self.workdir / "uploads" / key
-            folder.mkdir(parents=True, exist_ok=True)
+            folder = _upload_folder(self.workdir, key)
             target = folder / image
             write_bytes_atomic(target, data)
             if stored_yaml is not None:
@@ -202,6 +206,20 @@ class MapIntents(IntentMachine):
         return path
 
 
+def _upload_folder(workdir: Path, key: str) -> Path:
+    """``workdir/uploads/key``, made if need be; ``SessionError`` if it (or ``uploads``) is a link
+    or lies outside the data folder: an upload is never written through a link out of it."""
+    folder = workdir / "uploads" / key
+    if folder.resolve() != workdir.resolve() / "uploads" / key:
+        raise SessionError("upload", str(folder), "is a link; uploads are stored only inside the data folder "
+                           f"{workdir} (remove the link)")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise SessionError("upload", str(folder), exc.strerror or str(exc)) from None
+    return folder
+
+
 def _map_yaml(meta: MapMeta, image: str) -> str:
     """A map_server YAML of ``meta`` whose ``image`` is the file ``image`` beside it."""
     return yaml.safe_dump({
@@ -212,7 +230,10 @@ def _map_yaml(meta: MapMeta, image: str) -> str:
 
 
 def _safe_name(name: str) -> str:
-    """The base name of an uploaded file, with anything but letters, digits, ``._-`` replaced."""
-    base = "".join(c if c.isalnum() or c in "._-" else "_" for c in Path(name).name).lstrip(".")
-    return base or "upload"
+    """The base name of an uploaded file, with anything but ASCII letters, digits, ``._-``
+    replaced, shortened to :data:`MAX_NAME` characters (its suffix kept)."""
+    base = "".join(c if c.isascii() and c.isalnum() or c in "._-" else "_" for c in Path(name).name).lstrip(".")
+    stem, suffix = (base[: -len(Path(base).suffix)], Path(base).suffix) if Path(base).suffix else (base, "")
+    suffix = suffix[:MAX_NAME // 2]
+    return (stem[: MAX_NAME - len(suffix)] + suffix) or "upload"
 

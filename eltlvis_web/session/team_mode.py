@@ -155,8 +155,6 @@ class TeamIntents(IntentMachine):
         st = self._state
         if st.team_plan is None:
             raise SessionError("run robots", "", "there is no team plan yet: press Plan team first")
-        if not (isinstance(loops, int) and not isinstance(loops, bool) and 1 <= loops <= 100):
-            raise SessionError("run robots", f"loops={loops!r}", "each loop is driven 1 to 100 times")
         run = simulate_team(st.roadmap, st.team_plan, loops=loops, seed=seed, segments=self.walls())  # type: ignore[attr-defined]
         self._set(team_run=run)
         return run

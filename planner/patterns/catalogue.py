@@ -54,6 +54,9 @@ ORDER = "&_{i<n} (!l(i+1) U li)"
 RETURN = "&_{i≤n} G (l(succ i) -> X (!l(succ i) U li))"
 FAIR = "&_{i≤n} G (li -> X (!li W l(succ i)))"
 TIMES = {"times": 2}
+MAX_TIMES = 50
+"""The largest ``times`` of a restricted avoidance: each time nests about three operators, and
+a formula nested deeper than 200 cannot be planned (docs/ltl-syntax.md)."""
 
 _ENTRIES = (
     Pattern("visit", CORE, "Visit every location, in any order.", "&_i F li"),
@@ -122,6 +125,10 @@ def check_arguments(name: str, locations: Sequence[str], args: Mapping[str, obje
     Traceback (most recent call last):
     ...
     planner.errors.PlannerError: pattern wait: locations: takes 2 (location, condition), got 1
+    >>> check_arguments("lower_restricted_avoidance", ["kitchen"], {"times": 100000000})
+    Traceback (most recent call last):
+    ...
+    planner.errors.PlannerError: pattern lower_restricted_avoidance: times: must be a whole number from 1 to 50, got 100000000
     """
     entry = pattern(name)
     fewest, most = entry.arity
@@ -134,6 +141,7 @@ def check_arguments(name: str, locations: Sequence[str], args: Mapping[str, obje
         raise PlannerError(f"pattern {name}", unknown[0], f"unknown argument; this pattern takes: {known}")
     values = {**entry.parameters, **args}
     for key, value in values.items():
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise PlannerError(f"pattern {name}", key, f"must be a whole number of at least 1, got {value!r}")
+        if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_TIMES:
+            raise PlannerError(f"pattern {name}", key, f"must be a whole number from 1 to {MAX_TIMES}, "
+                               f"got {str(value)[:20]}")
     return values  # type: ignore[return-value]
