@@ -40,6 +40,8 @@ from urllib.parse import parse_qs, quote, urlsplit
 import viser
 import viser._messages as m
 
+from eltlvis_web.session.intents import MAX_TEXT
+
 MAX_UPLOAD_BYTES = 20 * 1024 * 1024
 """An upload (declared or received) above this size is refused while it streams; one client has
 at most this much in flight."""
@@ -51,8 +53,6 @@ MAX_STREAMING = 16
 until its last part)."""
 MAX_MESSAGE_BYTES = 2 * 1024 * 1024
 """The largest websocket message a browser needs to send (viser uploads in 512 KiB parts)."""
-MAX_TEXT = 10_000
-"""The longest text a panel field accepts."""
 MAX_COORDINATE = 1e9
 """The largest magnitude of a number in a pointer or camera message (metres)."""
 LOOPBACK_NAMES = frozenset({"localhost", "127.0.0.1", "::1"})

@@ -63,6 +63,8 @@ RED_DEFAULT: Label = ("AND", "AND", "ALWAYS", None)
 
 MAX_EXPANSIONS = 500
 """The most node expansions one translation may make (a node reached twice is expanded twice)."""
+MAX_LABEL = 10_000
+"""The longest label L(v) (as the panel's text fields): each is drawn as a label on the map."""
 
 Color = Literal["green", "red"]
 
@@ -245,6 +247,8 @@ class SpecNode(Part):
     @classmethod
     def _label(cls, value: str) -> str:
         text = value.strip()
+        if len(text) > MAX_LABEL:
+            raise ValueError(f"a label is a formula of at most {MAX_LABEL:,} characters, got {len(text):,}")
         try:
             parse(text)
         except FormulaSyntaxError as exc:

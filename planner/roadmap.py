@@ -25,13 +25,27 @@ from planner.fileformat import FileModel, LocatedError, Part
 from planner.ltl.formula import RESERVED_NAMES
 
 IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
+MAX_IDENTIFIER = 100
+"""The longest node id or proposition name: each is drawn as a label (a million letters made the
+picture a 448-megapixel image) and quoted in messages."""
 
 
 def check_identifier(name: str, kind: str) -> str:
-    """Return ``name`` if it is a valid node id / proposition name, else raise ``ValueError``."""
-    if not isinstance(name, str) or not IDENTIFIER.match(name):
+    """Return ``name`` if it is a valid node id / proposition name, else raise ``ValueError``.
+
+    >>> check_identifier("q" * 101, "node id")
+    Traceback (most recent call last):
+    ...
+    ValueError: bad node id 'qqqqqqqqqqqqqqqqqqqqqqqqqqqqqq…' (101 characters): at most 100 characters
+    """
+    if not isinstance(name, str):
+        raise ValueError(f"bad {kind}: a text, got {type(name).__name__}")
+    shown = repr(name) if len(name) <= 30 else f"{name[:30] + '…'!r} ({len(name)} characters)"
+    if len(name) > MAX_IDENTIFIER:
+        raise ValueError(f"bad {kind} {shown}: at most {MAX_IDENTIFIER} characters")
+    if not IDENTIFIER.match(name):
         raise ValueError(
-            f"bad {kind} {name!r}: use letters, digits and '_', starting with a letter"
+            f"bad {kind} {shown}: use letters, digits and '_', starting with a letter"
         )
     if name in RESERVED_NAMES:
         raise ValueError(f"bad {kind} {name!r}: it is an LTL keyword")

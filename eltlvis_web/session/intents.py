@@ -27,7 +27,6 @@ from __future__ import annotations
 import dataclasses
 import functools
 import inspect
-import math
 import threading
 import typing
 from collections import deque
@@ -278,6 +277,8 @@ class IntentMachine:
 
 MAX_NUMBER = 1e9
 """The largest magnitude of a number in a session script (coordinates, settings, a seed)."""
+MAX_TEXT = 10_000
+"""The longest text in a session script, as in the panel's text fields (a formula, a label)."""
 
 
 @functools.lru_cache(maxsize=None)
@@ -286,21 +287,24 @@ def _adapters(name: str) -> dict[str, TypeAdapter]:
     return {p: TypeAdapter(hints[p]) for p in inspect.signature(ACTIONS[name]).parameters if p in hints}
 
 
-def _bounded(value: Any) -> bool:
-    if isinstance(value, float):
-        return math.isfinite(value) and abs(value) <= MAX_NUMBER
-    if isinstance(value, int) and not isinstance(value, bool):
-        return abs(value) <= MAX_NUMBER
+def _out_of_bounds(value: Any) -> str:
+    """Why ``value`` (or a value in it) is too large for a script ("" when none is)."""
+    if isinstance(value, str) and len(value) > MAX_TEXT:
+        return f"a text is at most {MAX_TEXT:,} characters long, got {len(value):,}"
+    if isinstance(value, (int, float)) and not isinstance(value, bool) and not (
+            abs(value) <= MAX_NUMBER):  # also false for NaN
+        return f"numbers must be finite and at most {MAX_NUMBER:g} in size"
     if isinstance(value, (list, tuple)):
-        return all(_bounded(v) for v in value)
-    return True
+        return next((why for why in map(_out_of_bounds, value) if why), "")
+    return ""
 
 
 def check_arguments(name: str, args: dict[str, Any], what: str) -> dict[str, Any]:
     """A script action's arguments checked against the intent's types, strictly (the session
     model of a script is its methods' signatures): ``"0"`` is not an index, ``"abc"`` not a list
     of propositions, ``true`` not a number of loops; numbers are finite and at most
-    :data:`MAX_NUMBER`. Returns the validated arguments; raises ``SessionError`` at ``what``.
+    :data:`MAX_NUMBER`, texts at most :data:`MAX_TEXT` long. Returns the validated arguments;
+    raises ``SessionError`` at ``what``.
 
     >>> check_arguments("remove_sketch", {"index": "0"}, "action 1 (remove_sketch)")
     Traceback (most recent call last):
@@ -320,8 +324,9 @@ def check_arguments(name: str, args: dict[str, Any], what: str) -> dict[str, Any
             want = {"int_type": "a whole number", "float_type": "a number", "string_type": "a text",
                     "list_type": "a list", "bool_type": "true or false"}.get(kind, exc.errors()[0]["msg"].lower())
             raise SessionError(what, key, f"must be {want}, got {str(value)[:40]!r}") from None
-        if not _bounded(checked):
-            raise SessionError(what, key, f"numbers must be finite and at most {MAX_NUMBER:g} in size")
+        why = _out_of_bounds(checked)
+        if why:
+            raise SessionError(what, key, why)
         out[key] = checked
     return out
 

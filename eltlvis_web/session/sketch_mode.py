@@ -73,6 +73,9 @@ class SketchIntents(IntentMachine):
     @action
     def sketch(self, points: list[list[float]]) -> Sketch:
         """Add a whole stroke (map metres); its best matching path joins the preferred path set."""
+        for i, p in enumerate(points):
+            if len(p) != 2:
+                raise SketchError("sketch", f"points[{i}]", f"a point is two numbers [x, y], got {len(p)}")
         pts = tuple((float(p[0]), float(p[1])) for p in points)
         if len(pts) < 2:
             raise SketchError("sketch", f"{len(pts)} point(s)", "draw a stroke from one node to another")
