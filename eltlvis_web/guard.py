@@ -298,10 +298,13 @@ class Guard:
             await connection.close(1008, why[:120])
 
     async def _forget(self, conn: Any) -> None:
+        """A connection closed: forget it, and free its unfinished uploads' parts (viser frees
+        them only for a client that sent its camera first)."""
         self.refused.discard(conn.client_id)
         with self._lock:
             for uuid in [u for u, (owner, _, _) in self._uploads.items() if owner == conn.client_id]:
                 del self._uploads[uuid]
+                self.server.gui._current_file_upload_states.pop(uuid, None)
 
     def _tell(self, client_id: int, title: str, body: str) -> None:
         self._note(f"{title}: {body}")
