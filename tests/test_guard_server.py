@@ -37,14 +37,6 @@ TOKEN = "s3cret-token"
 
 
 @pytest.fixture(scope="module")
-def served(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[App, int]]:
-    app, port = serve(tmp_path_factory.mktemp("plain"))
-    yield app, port
-    app.close()
-    app.server.stop()
-
-
-@pytest.fixture(scope="module")
 def tokened(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[App, int]]:
     """A loopback server that still asks for a token (as one bound beyond loopback does)."""
     app, port = serve(tmp_path_factory.mktemp("token"), token=TOKEN)
@@ -191,8 +183,8 @@ def start_upload(client: Browserless, app: App, name: str, declared: int) -> str
     return client.upload(app.panel.upload, name, b"", declared=declared, parts=max(1, declared // (512 * 1024)))
 
 
-def test_unfinished_uploads_are_bounded_over_all_clients(served: tuple[App, int]) -> None:
-    app, port = served
+def test_unfinished_uploads_are_bounded_over_all_clients(tmp_path: Path) -> None:
+    app, port = serve(tmp_path)
     clients = [Browserless(port) for _ in range(4)]
     try:
         size = MAX_UPLOAD_BYTES - 1
@@ -221,6 +213,8 @@ def test_unfinished_uploads_are_bounded_over_all_clients(served: tuple[App, int]
     finally:
         for client in clients:
             client.close()
+        app.close()
+        app.server.stop()
 
 
 def png() -> bytes:
