@@ -5,8 +5,10 @@ A web page on another site, open in the same browser, can open a websocket to
 admits a connection only from the server's own page (its ``Origin`` names the address the
 browser connected to, and on a loopback bind that address is a loopback name, which also
 defeats DNS rebinding) and, when the server listens beyond loopback, only with the secret
-token of the printed URL, as notebook servers do. It refuses an upload as soon as its declared
-size or the bytes received pass the limit (freeing what was buffered), and it drops panel
+token of the printed URL, as notebook servers do; a handshake it cannot read is refused too (a
+connect check that raised left viser's state for the connection behind). It refuses an upload
+as soon as its declared size or the bytes received pass the limit (freeing what was buffered),
+or when all clients' unfinished uploads already hold too much, and it drops panel
 values the panel itself could not send: a string or NaN where a number belongs, a number
 outside the widget's range, an option the dropdown does not offer, a click on a disabled
 button, any property other than the value.

@@ -44,7 +44,9 @@ def check_address(host: str, port: int) -> None:
     if not 1 <= port <= MAX_PORT:
         raise PlannerError("--port", str(port), f"a port is a whole number from 1 to {MAX_PORT}")
     try:
-        family, kind, _, _, address = socket.getaddrinfo(host, 0, type=socket.SOCK_STREAM)[0]
+        # "" is every address, as asyncio binds it
+        family, kind, _, _, address = socket.getaddrinfo(host or None, 0, type=socket.SOCK_STREAM,
+                                                         flags=socket.AI_PASSIVE)[0]
         with socket.socket(family, kind) as probe:
             probe.bind(address)
     except (OSError, UnicodeError) as exc:
