@@ -26,23 +26,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("map", nargs="?", help="map YAML or image (default: the bundled lab map)")
     parser.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
     parser.add_argument("--port", type=int, default=8080,
-                        help=f"port, 1 to {MAX_PORT} (default 8080; the next free one if it is taken)")
+                        help=f"port, 0 to {MAX_PORT} (default 8080; the next free one if it is taken; 0: any free one)")
     parser.add_argument("--open", action="store_true", help="open the page in a web browser")
     parser.add_argument("--foxglove", type=int, nargs="?", const=FOXGLOVE_PORT, metavar="PORT",
                         help=f"also serve the session to Foxglove on 127.0.0.1:PORT (default {FOXGLOVE_PORT})")
 
 
 def check_address(host: str, port: int) -> None:
-    """A ``PlannerError`` unless ``port`` is 1 to :data:`MAX_PORT` and ``host`` is an address of
+    """A ``PlannerError`` unless ``port`` is 0 to :data:`MAX_PORT` and ``host`` is an address of
     this machine (it is resolved once and bound on a free port, then let go).
 
     >>> check_address("127.0.0.1", 70000)
     Traceback (most recent call last):
     ...
-    planner.errors.PlannerError: --port: 70000: a port is a whole number from 1 to 65535
+    planner.errors.PlannerError: --port: 70000: a port is a whole number from 0 (any free one) to 65535
     """
-    if not 1 <= port <= MAX_PORT:
-        raise PlannerError("--port", str(port), f"a port is a whole number from 1 to {MAX_PORT}")
+    if not 0 <= port <= MAX_PORT:
+        raise PlannerError("--port", str(port), f"a port is a whole number from 0 (any free one) to {MAX_PORT}")
     try:
         # "" is every address, as asyncio binds it
         family, kind, _, _, address = socket.getaddrinfo(host or None, 0, type=socket.SOCK_STREAM,
