@@ -59,6 +59,7 @@ def room() -> bytes:
     return buffer.getvalue()
 
 
+@pytest.mark.slow
 @settings(max_examples=examples(200), deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(map_yaml())
 def test_any_uploaded_map_yaml_is_a_map_or_a_clear_error(tmp_path_factory: pytest.TempPathFactory, text: bytes) -> None:
@@ -72,6 +73,7 @@ def test_any_uploaded_map_yaml_is_a_map_or_a_clear_error(tmp_path_factory: pytes
         assert Path(stored).is_file() and session.map is not None and session.map.resolution > 0
 
 
+@pytest.mark.slow
 @settings(max_examples=examples(200), deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(map_yaml())
 def test_any_map_yaml_on_disk_opens_or_is_a_clear_error(tmp_path_factory: pytest.TempPathFactory, text: bytes) -> None:

@@ -28,7 +28,7 @@ from conftest import examples
 from eltlvis_web import guard
 from eltlvis_web.app import App
 from eltlvis_web.cli import main
-from eltlvis_web.guard import MAX_STREAMING, MAX_STREAMING_BYTES, MAX_UPLOAD_BYTES, refusal
+from eltlvis_web.guard import MAX_STREAMING, MAX_STREAMING_BYTES, MAX_UPLOAD_BYTES, refusal, token_in
 from eltlvis_web.session import Session, SessionError
 from planner.errors import PlannerError
 from planner.roadmap import MAX_IDENTIFIER, Roadmap
@@ -112,7 +112,7 @@ TEXT = st.text(st.characters(min_codepoint=0, max_codepoint=0x10FFFF, blacklist_
 def test_the_handshake_check_answers_for_every_text(path: str, origin: list[str], host: list[str], loopback: bool) -> None:
     why = refusal(Headers(origin, host), "/?token=" + path, loopback, TOKEN)
     assert isinstance(why, str)
-    assert why or path == TOKEN  # only the token itself is let in
+    assert why or token_in("/?token=" + path) == TOKEN  # only the token itself is let in
 
 
 # ---------------------------------------------------------------- counts and durations
