@@ -250,13 +250,25 @@ def test_an_upload_is_never_written_through_a_linked_folder(tmp_path: Path) -> N
     folder = stored.parent
     shutil.rmtree(folder)
     folder.symlink_to(outside, target_is_directory=True)
-    with pytest.raises(SessionError, match="is a link; uploads are stored only inside the data folder"):
+    with pytest.raises(SessionError, match="is a link; files are stored only inside the data folder"):
         s.upload_map("room.png", png())
     assert not list(outside.iterdir())
     shutil.rmtree(work / "uploads")
     (work / "uploads").symlink_to(outside, target_is_directory=True)
     with pytest.raises(SessionError, match="is a link"):
         s.upload_map("room.png", png())
+    assert not list(outside.iterdir())
+
+
+def test_a_bundled_maps_roadmap_is_never_saved_through_a_linked_folder(tmp_path: Path) -> None:
+    work, outside = tmp_path / "work", tmp_path / "outside"
+    outside.mkdir()
+    work.mkdir()
+    (work / "roadmaps").symlink_to(outside, target_is_directory=True)
+    s = Session(Path(__file__).resolve().parents[1] / "maps" / "lab" / "lab.yaml", workdir=work)
+    s.add_node(1.0, 1.0)
+    with pytest.raises(SessionError, match=r"save roadmap: .*roadmaps.*: is a link"):
+        s.save_roadmap()
     assert not list(outside.iterdir())
 
 

@@ -133,7 +133,7 @@ class MapIntents(IntentMachine):
                 stored_yaml = _map_yaml(meta, image)
             load_map_bytes(data, name=name, yaml_text=stored_yaml)
             key = hashlib.sha256(data + b"\0" + (stored_yaml or "").encode()).hexdigest()[:16]
-            folder = _upload_folder(self.workdir, key)
+            folder = _data_folder(self.workdir, self.workdir / "uploads" / key, "upload")
             target = folder / image
             write_bytes_atomic(target, data)
             if stored_yaml is not None:
@@ -184,7 +184,9 @@ class MapIntents(IntentMachine):
         if self.map is None:
             raise SessionError("save roadmap", "", "there is no map to save the roadmap beside; open a map first")
         target = self.roadmap_file()
-        if target is not None:
+        if target is not None and self.workdir is not None and target.is_relative_to(self.workdir):
+            _data_folder(self.workdir, target.parent, "save roadmap")
+        elif target is not None:
             target.parent.mkdir(parents=True, exist_ok=True)
         path = save_roadmap(self._state.roadmap, self.map, target)
         self.saved_roadmap = self._state.roadmap
@@ -206,17 +208,16 @@ class MapIntents(IntentMachine):
         return path
 
 
-def _upload_folder(workdir: Path, key: str) -> Path:
-    """``workdir/uploads/key``, made if need be; ``SessionError`` if it (or ``uploads``) is a link
-    or lies outside the data folder: an upload is never written through a link out of it."""
-    folder = workdir / "uploads" / key
-    if folder.resolve() != workdir.resolve() / "uploads" / key:
-        raise SessionError("upload", str(folder), "is a link; uploads are stored only inside the data folder "
-                           f"{workdir} (remove the link)")
+def _data_folder(workdir: Path, folder: Path, what: str) -> Path:
+    """``folder`` (inside ``workdir``), made if need be; ``SessionError`` at ``what`` if it or a
+    folder above it is a link: nothing is written through a link out of the data folder."""
+    if folder.resolve() != workdir.resolve() / folder.relative_to(workdir):
+        raise SessionError(what, str(folder), f"is a link; files are stored only inside the data folder {workdir} "
+                           "(remove the link)")
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise SessionError("upload", str(folder), exc.strerror or str(exc)) from None
+        raise SessionError(what, str(folder), exc.strerror or str(exc)) from None
     return folder
 
 
