@@ -23,7 +23,7 @@ from hypothesis import strategies as st
 from test_binding import LAB
 
 from conftest import examples
-from eltlvis_web.commands.replay import perform
+from eltlvis_web.commands.replay import perform, write_results
 from eltlvis_web.session import ACTIONS, Session, SessionScript
 from planner.budget import limits
 from planner.errors import PlannerError
@@ -109,3 +109,21 @@ def test_hostile_action_arguments_in_a_replayed_script_are_clear_errors(folder: 
         except PlannerError as exc:
             assert exc.what and (exc.where or exc.why), repr(exc)
             assert len(str(exc)) <= MESSAGE, str(exc)[:200]
+
+
+@pytest.mark.slow
+@settings(max_examples=examples(40), deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+@given(st.lists(action(), min_size=1, max_size=6))
+@example([{"do": "load_map", "path": "lab/lab.yaml", "roadmap": {  # a 448-megapixel label
+    "format": "eltlvis-roadmap", "nodes": [{"id": "q" * 1_000_000, "x": 1.0, "y": 1.0}]}}])
+def test_whatever_a_hostile_script_did_its_results_are_written(folder: Path, actions: list[dict]) -> None:
+    session = Session(folder / "lab" / "lab.yaml", autosave=False)
+    for record in START + actions:
+        try:
+            with limits(seconds=3.0):
+                perform(session, SessionScript(map="lab/lab.yaml", actions=[record]), folder, folder / "out")
+        except PlannerError:
+            pass
+    files = write_results(session, folder / "out")  # the roadmap, the plan, the picture, …
+    assert Path(files["picture"]).stat().st_size > 0
