@@ -7,7 +7,8 @@ does the action or stops with a :class:`~planner.errors.PlannerError` that says 
 why in a bounded message, never a traceback. The actions run as ``eltlvis replay`` runs them
 (:func:`eltlvis_web.commands.replay.perform`: its ``load_map`` and ``save_roadmap``), under a
 deadline, so a budget error is a clear error too. (Random scripts of ordinary values, and the
-session staying consistent, are ``tests/test_guard_fuzz.py``'s.)
+session staying consistent, are ``tests/test_guard_fuzz.py``'s.) Whatever such a script did,
+its results are written, the picture too.
 """
 
 from __future__ import annotations
