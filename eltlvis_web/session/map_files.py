@@ -232,9 +232,9 @@ def _map_yaml(meta: MapMeta, image: str) -> str:
 
 def _safe_name(name: str) -> str:
     """The base name of an uploaded file, with anything but ASCII letters, digits, ``._-``
-    replaced, shortened to :data:`MAX_NAME` characters (its suffix kept)."""
+    replaced (so that its length is its size in bytes), shortened to :data:`MAX_NAME`
+    characters, its suffix kept."""
     base = "".join(c if c.isascii() and c.isalnum() or c in "._-" else "_" for c in Path(name).name).lstrip(".")
-    stem, suffix = (base[: -len(Path(base).suffix)], Path(base).suffix) if Path(base).suffix else (base, "")
-    suffix = suffix[:MAX_NAME // 2]
+    stem, suffix = base[: len(base) - len(Path(base).suffix)], Path(base).suffix[: MAX_NAME // 2]
     return (stem[: MAX_NAME - len(suffix)] + suffix) or "upload"
 
