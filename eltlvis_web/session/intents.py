@@ -291,8 +291,7 @@ def _out_of_bounds(value: Any) -> str:
     """Why ``value`` (or a value in it) is too large for a script ("" when none is)."""
     if isinstance(value, str) and len(value) > MAX_TEXT:
         return f"a text is at most {MAX_TEXT:,} characters long, got {len(value):,}"
-    if isinstance(value, (int, float)) and not isinstance(value, bool) and not (
-            abs(value) <= MAX_NUMBER):  # also false for NaN
+    if isinstance(value, (int, float)) and not isinstance(value, bool) and not abs(value) <= MAX_NUMBER:  # NaN too
         return f"numbers must be finite and at most {MAX_NUMBER:g} in size"
     if isinstance(value, (list, tuple)):
         return next((why for why in map(_out_of_bounds, value) if why), "")
