@@ -28,6 +28,7 @@ from conftest import examples
 from eltlvis_web import guard
 from eltlvis_web.app import App
 from eltlvis_web.cli import main
+from eltlvis_web.commands.serve import check_address
 from eltlvis_web.guard import MAX_STREAMING, MAX_STREAMING_BYTES, MAX_UPLOAD_BYTES, refusal, token_in
 from eltlvis_web.session import Session, SessionError
 from planner.errors import PlannerError
@@ -169,10 +170,15 @@ def test_a_session_run_keeps_to_the_same_bounds() -> None:
 @pytest.mark.parametrize("argv, line", [
     (["serve", "--port", "70000"], "error: --port: 70000: a port is a whole number from 0 (any free one) to 65535\n"),
     (["serve", "--port", "-5"], "error: --port: -5: a port is a whole number from 0 (any free one) to 65535\n"),
-    (["serve", "--host", "no-such-host.invalid"], "error: --host: 'no-such-host.invalid': cannot listen there: "),
+    (["serve", "--host", "no-such-host.invalid"], "error: --host: 'no-such-host.invalid' port 8080: cannot listen there: "),
 ])
 def test_serve_fails_at_once_on_a_bad_port_or_host(argv: list[str], line: str, capsys: pytest.CaptureFixture[str]) -> None:
     assert error_line(capsys, argv).startswith(line)  # returned: viser's server thread never started
+
+
+def test_a_port_another_program_holds_is_no_error() -> None:
+    with socket.create_server(("127.0.0.1", 0)) as taken:
+        check_address("127.0.0.1", taken.getsockname()[1])  # viser takes the next free one
 
 
 # ---------------------------------------------------------------- uploads, names, links

@@ -5,14 +5,17 @@ protocol carries no token, so it listens on loopback only, whatever ``--host`` s
 (docs/security.md).
 
 The address is checked before the server starts, so that a bad one is an ``error:`` line at once:
-viser would try the next port a thousand times, each time resolving the host again, and a port
-outside 0–65535 stops its server thread before it says it is ready, which leaves ``serve``
-waiting for ever.
+viser would try the next port a thousand times, each time resolving the host again (and each
+next port is refused too when the first one is refused for want of rights), then stop its
+server thread without saying so, and a port outside 0–65535 stops that thread before it says it
+is ready: either way ``serve`` waited for ever. A port that is taken is fine: viser takes the
+next free one.
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
 import socket
 
 from eltlvis_web.commands import ros_module
@@ -34,7 +37,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def check_address(host: str, port: int) -> None:
     """A ``PlannerError`` unless ``port`` is 0 to :data:`MAX_PORT` and ``host`` is an address of
-    this machine (it is resolved once and bound on a free port, then let go).
+    this machine on which the port may be opened (it is resolved once and the port bound, then
+    let go; a port another program holds is fine).
 
     >>> check_address("127.0.0.1", 70000)
     Traceback (most recent call last):
@@ -45,13 +49,16 @@ def check_address(host: str, port: int) -> None:
         raise PlannerError("--port", str(port), f"a port is a whole number from 0 (any free one) to {MAX_PORT}")
     try:
         # "" is every address, as asyncio binds it
-        family, kind, _, _, address = socket.getaddrinfo(host or None, 0, type=socket.SOCK_STREAM,
+        family, kind, _, _, address = socket.getaddrinfo(host or None, port, type=socket.SOCK_STREAM,
                                                          flags=socket.AI_PASSIVE)[0]
         with socket.socket(family, kind) as probe:
+            probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as asyncio's server
             probe.bind(address)
     except (OSError, UnicodeError) as exc:
+        if getattr(exc, "errno", None) == errno.EADDRINUSE:
+            return  # viser takes the next free port
         why = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
-        raise PlannerError("--host", repr(host[:80]), f"cannot listen there: {why}") from None
+        raise PlannerError("--host", f"{host[:80]!r} port {port}", f"cannot listen there: {why}") from None
 
 
 def run(args: argparse.Namespace) -> int:
