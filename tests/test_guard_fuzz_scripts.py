@@ -97,6 +97,7 @@ def folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
 @example(False, [{"do": "sketch", "points": [[0.5], [1.0]]}, {"do": "sketch", "points": [[], []]}])
 @example(False, [{"do": "add_pattern", "name": "lower_restricted_avoidance", "locations": ["q1"], "times": 10**9},
                  {"do": "arm_pattern", "name": "exact_restricted_avoidance", "times": 10**9}])
+@example(False, [{"do": "load_map", "path": "lab/\x00"}, {"do": "load_map", "path": "a" * 5_000}])
 @example(True, [{"do": "execute", "duration": 1e9}, {"do": "simulate", "loops": 10**9},
                 {"do": "add_node", "x": 1.0, "y": 1.0, "id": "q" * 1_000_000}])
 def test_hostile_action_arguments_in_a_replayed_script_are_clear_errors(folder: Path, start: bool, actions: list[dict]) -> None:

@@ -82,8 +82,12 @@ def resolve_path(name: str, script_dir: Path, where: str, root: Path = PROJECT_R
     eltlvis_web.session.intents.SessionError: session: map: '../../etc/passwd' lies outside the script's folder and the project's folder; a session script may only open files inside them
     """
     folders = list(dict.fromkeys([script_dir.resolve(), root.resolve()]))
-    candidates = [(folder / name).resolve() for folder in folders]
-    found = next((c for c in candidates if c.is_file() and _inside(c, folders)), None)
+    try:
+        candidates = [(folder / name).resolve() for folder in folders]
+        found = next((c for c in candidates if c.is_file() and _inside(c, folders)), None)
+    except (OSError, ValueError) as exc:  # a NUL in it, a name longer than the file system takes
+        why = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        raise SessionError("session", where, f"{name[:80]!r} is no file name here: {why}") from None
     if found is None:
         if any(not _inside(c, folders) for c in candidates):
             raise SessionError("session", where, f"{name!r} lies outside the script's folder and the project's "
