@@ -65,6 +65,20 @@ def check_loops(loops: int) -> int:
     return loops
 
 
+def wheel_slip(seed: int) -> np.random.Generator:
+    """The random source of a run's wheel slip; a ``PlannerError`` unless ``seed`` is a whole
+    number of at least 0 (numpy's seeds).
+
+    >>> wheel_slip(-1)
+    Traceback (most recent call last):
+    ...
+    planner.errors.PlannerError: seed: -1: a seed is a whole number of at least 0
+    """
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise PlannerError("seed", str(seed)[:20], "a seed is a whole number of at least 0")
+    return np.random.default_rng(seed)
+
+
 @dataclass(frozen=True)
 class Run:
     """What a simulated run did: trajectory rows (t, x, y, θ, v, ω), nodes reached, and metrics."""
@@ -116,7 +130,7 @@ class Driving:
             segments = map_segments(occupancy_map)
         if segments:
             add_walls(self.space, segments)
-        self.robot = Robot(self.space, robot, pose, np.random.default_rng(seed))
+        self.robot = Robot(self.space, robot, pose, wheel_slip(seed))
         self._touching = set()
         self.collisions = 0
         self.space.on_collision(ROBOT, WALL, begin=self._begin, separate=self._separate)

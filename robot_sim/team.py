@@ -32,7 +32,7 @@ from planner.team import Conflicts, Schedule, TeamPlan, dependencies, schedule_t
 from robot_sim.follower import Pursuit, pursuit, wrap
 from robot_sim.monitor import ConjunctStatus, Verdict, check_word, conjunct_progress
 from robot_sim.robot import ROBOT, Robot, TurtleBot
-from robot_sim.run import COLUMNS, GIVE_UP, MAX_SUBSTEP, check_loops
+from robot_sim.run import COLUMNS, GIVE_UP, MAX_SUBSTEP, check_loops, wheel_slip
 from robot_sim.world import WALL, Occupancy, add_walls, map_segments
 
 #: Room between two robots' discs that the schedule keeps (metres).
@@ -146,7 +146,7 @@ class TeamSimulation:
             segments = map_segments(occupancy_map)
         if segments:
             add_walls(self.space, segments)
-        rngs = np.random.default_rng(seed).spawn(len(team.plans))
+        rngs = wheel_slip(seed).spawn(len(team.plans))
         self.members = {name: _Member(self.space, robot, roadmap, self.schedule.positions[name], rng)
                         for name, rng in zip(team.plans, rngs)}
         self._owner = {m.robot.shape: m for m in self.members.values()}

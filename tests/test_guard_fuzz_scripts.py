@@ -26,20 +26,22 @@ from test_binding import LAB
 from conftest import examples
 from eltlvis_web.commands.replay import perform, write_results
 from eltlvis_web.session import ACTIONS, Session, SessionScript
+from eltlvis_web.session.intents import MAX_TEXT
 from planner.budget import limits
 from planner.errors import PlannerError
 
-MESSAGE = 2_000
-"""The longest error message: one never formats an unbounded value."""
+MESSAGE = 3 * MAX_TEXT
+"""The longest error message: it may quote a script's texts (each at most ``MAX_TEXT`` long),
+never an unbounded value."""
 HOSTILE = st.one_of(
     st.sampled_from([10**9, -10**9, 10**10, 10**400, 1e9, 1e308, -1e308, float("nan"), float("inf"), -0.0, 0, -1,
-                     True, None, "", "![](x)", "<img src=x>", "a\x00b", "\ud800", "x" * 20_001, "q" * 101, [], [[]],
+                     True, None, "", "![](x)", "<img src=x>", "a\x00b", "\ud800", "x" * MAX_TEXT, "x" * 20_001, "q" * 101, [], [[]],
                      {"x": 1}, [{"t": 1}]]),
     st.integers(), st.floats(), st.text(max_size=8), st.lists(st.integers(), max_size=3),
 )
 """Values wrong for any argument, or at the edge of every bound."""
 NODES = ["q0", "q1", "q3", "q9", "n0", "s0", "r1"]
-NUMBERS = st.one_of(st.floats(-1.0, 5.0), st.sampled_from([0, 1, 2, 50, 51, 100, 101, 3600, 3601, 10**9]))
+NUMBERS = st.one_of(st.floats(-1.0, 5.0), st.sampled_from([-1, 0, 1, 2, 50, 51, 100, 101, 3600, 3601, 10**9]))
 POINTS = st.lists(st.lists(st.floats(-1.0, 5.0), min_size=0, max_size=3), max_size=5)
 EVENTS = st.lists(st.fixed_dictionaries({"t": NUMBERS}, optional={
     "block": st.lists(st.sampled_from(NODES), max_size=3), "push": st.lists(NUMBERS, max_size=3),
@@ -99,6 +101,7 @@ def folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
                  {"do": "arm_pattern", "name": "exact_restricted_avoidance", "times": 10**9}])
 @example(False, [{"do": "load_map", "path": "lab/\x00"}, {"do": "load_map", "path": "a" * 5_000}])
 @example(True, [{"do": "execute", "duration": 1e9}, {"do": "simulate", "loops": 10**9},
+                {"do": "execute", "duration": 0.5, "seed": -1},
                 {"do": "add_node", "x": 1.0, "y": 1.0, "id": "q" * 1_000_000}])
 def test_hostile_action_arguments_in_a_replayed_script_are_clear_errors(folder: Path, start: bool, actions: list[dict]) -> None:
     session = Session(folder / "lab" / "lab.yaml", autosave=False)
