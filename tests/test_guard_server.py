@@ -145,10 +145,11 @@ def test_a_replayed_pattern_with_a_billion_times_is_a_clear_error(tmp_path: Path
 @pytest.mark.parametrize("argv, where", [
     (["execute", "ROADMAP", "--formula", "F q1", "--duration", "1e9"], "duration: 1000000000.0: a live run lasts"),
     (["execute", "ROADMAP", "--formula", "F q1", "--duration", "0"], "duration: 0.0: a live run lasts"),
+    (["execute", "ROADMAP", "--formula", "F q1", "--duration", "1", "--seed", "-1"], "seed: -1: a seed is a whole number"),
     (["simulate", "ROADMAP", "PLAN", "--loops", "101"], "loops: 101: a plan's loop is driven 1 to 100 times"),
     (["team", "ROADMAP", "--robot", "r1=q0", "--formula", "F q1", "--simulate", "--loops", "0"], "loops: 0:"),
 ])
-def test_durations_and_loops_have_upper_bounds(argv: list[str], where: str, tmp_path: Path,
+def test_durations_loops_and_seeds_are_bounded(argv: list[str], where: str, tmp_path: Path,
                                                capsys: pytest.CaptureFixture[str]) -> None:
     plan = tmp_path / "plan.json"
     plan.write_text(json.dumps({"formula": "F q1", "start": "q0", "prefix": ["q0", "q1"], "suffix": ["q1"],
