@@ -316,3 +316,21 @@ def test_a_node_id_of_a_million_letters_is_refused_where_the_file_is_read(tmp_pa
     assert f"(1000000 characters): at most {MAX_IDENTIFIER} characters" in line and len(line) < 200
     assert not (tmp_path / "out" / "session.png").exists()
     Roadmap.model_validate({**roadmap, "nodes": roadmap["nodes"][1:], "edges": [], "start": None})
+
+
+@pytest.mark.parametrize("spacing", [50.0, 1e308])
+def test_a_large_grid_spacing_takes_little_memory(spacing: float) -> None:
+    import tracemalloc
+
+    from planner.maps import auto_roadmap, load_map
+
+    lab = load_map(LAB / "lab.yaml")
+    lab.distance_to_obstacle  # noqa: B018 (the map's own field, computed once for any roadmap)
+    tracemalloc.start()
+    try:
+        made = auto_roadmap(lab, spacing=spacing)  # 50 m is the panel's largest; its grid was 3.2 GB
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 200 * 2**20, f"{peak / 2**20:.0f} MB"
+    assert made.roadmap.nodes  # one node a room, as the largest spacing that fits makes

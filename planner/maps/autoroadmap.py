@@ -190,8 +190,8 @@ def _greedy_cover(occupancy_map: OccupancyMap, main: np.ndarray, spacing: float)
     height, width = main.shape
     key = np.where(main, occupancy_map.distance_to_obstacle, -1.0).ravel()
     radius = spacing / occupancy_map.resolution
-    r = int(math.floor(radius))
-    dv, du = np.mgrid[-r : r + 1, -r : r + 1]
+    r = int(min(radius, max(height, width)))  # no offset inside the map is larger
+    dv, du = np.ogrid[-r : r + 1, -r : r + 1]  # the disc's only array: 50 m on the lab was 3.2 GB of grid
     disc = dv**2 + du**2 <= radius**2
     chosen = []
     while True:
