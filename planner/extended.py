@@ -61,7 +61,7 @@ from planner.exact import Shortcut, cheapest_run
 from planner.laps import Laps
 from planner.ltl.formula import Formula, conjuncts
 from planner.ltl.parser import parse
-from planner.plan import Plan, SketchReport, Size, explain_no_plan, optimal_plan, plan_of_walk
+from planner.plan import Plan, SketchReport, Size, check_suffix_weight, explain_no_plan, optimal_plan, plan_of_walk
 from planner.product import formula_for
 from planner.roadmap import Roadmap
 from planner.sketch import DEFAULT_ANGLE_DEG, Match, cwpd, match_sketch, segment_distance
@@ -433,8 +433,7 @@ def conflict_reason(
 
 
 def _check(suffix_weight: float, method: str) -> None:
-    if not (isinstance(suffix_weight, (int, float)) and math.isfinite(suffix_weight) and suffix_weight > 0):
-        raise PlannerError("suffix weight", repr(suffix_weight), "must be a positive number")
+    check_suffix_weight(suffix_weight)
     if method not in ("closest", "paper"):
         raise PlannerError("method", repr(method), "must be 'closest' or 'paper'")
 

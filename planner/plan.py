@@ -13,7 +13,6 @@ turns the lasso back into roadmap nodes. When no run exists, :func:`explain_no_p
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass
 from typing import ClassVar, Literal, Sequence
@@ -311,9 +310,20 @@ def plan_of_walk(
     )
 
 
+MAX_SUFFIX_WEIGHT = 1e6
+"""The largest λ: λ times a run's cost stays finite (1e308 overflowed the search, which then
+found no run where there are many)."""
+
+
+def check_suffix_weight(suffix_weight: float) -> None:
+    """A ``PlannerError`` unless ``suffix_weight`` (λ) is a number more than 0, at most
+    :data:`MAX_SUFFIX_WEIGHT`."""
+    if not (isinstance(suffix_weight, (int, float)) and 0 < suffix_weight <= MAX_SUFFIX_WEIGHT):
+        raise PlannerError("suffix weight", repr(suffix_weight), f"must be a positive number of at most {MAX_SUFFIX_WEIGHT:g}")
+
+
 def _check_options(suffix_weight: float, objective: str) -> None:
-    if not (isinstance(suffix_weight, (int, float)) and math.isfinite(suffix_weight) and suffix_weight > 0):
-        raise PlannerError("suffix weight", repr(suffix_weight), "must be a positive number")
+    check_suffix_weight(suffix_weight)
     if objective not in ("run", "classic"):
         raise PlannerError("objective", repr(objective), "must be 'run' or 'classic'")
 
