@@ -43,7 +43,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import astuple, dataclass
 from typing import Sequence
 
 import numpy as np
@@ -57,7 +57,7 @@ from planner.maps.clearance import roadmap_clearance
 from planner.maps.occupancy import OccupancyMap
 from planner.mission import plan_mission
 from planner.plan import Plan
-from planner.roadmap import Roadmap
+from planner.roadmap import MAX_COORDINATE, Roadmap
 from planner.sketch import Match, match_sketch
 from planner.ts import TransitionSystem
 from planner.buchi import translate
@@ -544,6 +544,9 @@ class LiveRun(Driving):
 
     def apply(self, event: Event) -> None:
         """Apply ``event`` now (its ``t`` is only when :func:`execute` applies it) and replan."""
+        if isinstance(event, (Obstacle, Push)) and not all(abs(v) <= MAX_COORDINATE for v in astuple(event)[1:]):
+            raise PlannerError("event", f"at ({event.x:g}, {event.y:g})",
+                               f"a place and a radius are at most {MAX_COORDINATE:g} m, as a roadmap's coordinates")
         if isinstance(event, (BlockEdge, UnblockEdge)):
             for name in (event.u, event.v):
                 if name not in self.nodes:

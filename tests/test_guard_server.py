@@ -146,6 +146,7 @@ def test_a_replayed_pattern_with_a_billion_times_is_a_clear_error(tmp_path: Path
     (["execute", "ROADMAP", "--formula", "F q1", "--duration", "1e9"], "duration: 1000000000.0: a live run lasts"),
     (["execute", "ROADMAP", "--formula", "F q1", "--duration", "0"], "duration: 0.0: a live run lasts"),
     (["execute", "ROADMAP", "--formula", "F q1", "--duration", "1", "--seed", "-1"], "seed: -1: a seed is a whole number"),
+    (["execute", "ROADMAP", "--formula", "F q1", "--duration", "1", "--push", "1e308,0@0"], "event: at (1e+308, 0): a place"),
     (["plan", "ROADMAP", "--formula", "G F q1 & G F q3", "--suffix-weight", "1e308"],
      "suffix weight: 1e+308: must be a positive number of at most 1e+06"),
     (["simulate", "ROADMAP", "PLAN", "--loops", "101"], "loops: 101: a plan's loop is driven 1 to 100 times"),
