@@ -174,6 +174,7 @@ def test_a_session_run_keeps_to_the_same_bounds() -> None:
 @pytest.mark.parametrize("argv, line", [
     (["serve", "--port", "70000"], "error: --port: 70000: a port is a whole number from 0 (any free one) to 65535\n"),
     (["serve", "--port", "-5"], "error: --port: -5: a port is a whole number from 0 (any free one) to 65535\n"),
+    (["serve", "--foxglove", "70000"], "error: --foxglove: 70000: a port is a whole number from 0 to 65535\n"),
     (["serve", "--host", "no-such-host.invalid"], "error: --host: 'no-such-host.invalid' port 8080: cannot listen there: "),
 ])
 def test_serve_fails_at_once_on_a_bad_port_or_host(argv: list[str], line: str, capsys: pytest.CaptureFixture[str]) -> None:

@@ -63,6 +63,8 @@ def check_address(host: str, port: int) -> None:
 
 def run(args: argparse.Namespace) -> int:
     check_address(args.host, args.port)
+    if args.foxglove is not None and not 0 <= args.foxglove <= MAX_PORT:
+        raise PlannerError("--foxglove", str(args.foxglove), f"a port is a whole number from 0 to {MAX_PORT}")
     from eltlvis_web.app import serve
 
     foxglove = None
