@@ -14,7 +14,7 @@ import argparse
 from pathlib import Path
 
 from eltlvis_web.commands import emit
-from eltlvis_web.commands.simulate import MAX_LOOPS, roadmap_map
+from eltlvis_web.commands.simulate import roadmap_map
 from planner.atomic import write_text_atomic
 from planner.errors import PlannerError
 from planner.maps import load_map
@@ -22,6 +22,7 @@ from planner.plan import Plan
 from planner.roadmap import Roadmap
 from robot_link.export import FORMATS, export_text
 from robot_link.frame import MapFrame
+from robot_sim.run import MAX_LOOPS, check_loops
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -36,8 +37,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    if not 1 <= args.loops <= MAX_LOOPS:
-        raise PlannerError("--loops", str(args.loops), f"the suffix is driven 1 to {MAX_LOOPS} times")
+    check_loops(args.loops)
     closed = []
     for text in args.closed:
         u, _, v = text.replace(" ", "").partition(",")
