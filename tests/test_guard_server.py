@@ -244,8 +244,8 @@ YAML = "image: {image}\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\noccupied
 
 def test_a_long_upload_name_is_shortened_and_opens(tmp_path: Path) -> None:
     s = Session(workdir=tmp_path / "work")
-    name = "a" * 300 + ".png"
-    stored = Path(s.upload_map(name, png(), "b" * 300 + ".yaml", YAML.format(image=name).encode()))
+    name = "a" * 240 + ".png"  # a YAML's image names at most 255 characters
+    stored = Path(s.upload_map(name, png(), "b" * 240 + ".yaml", YAML.format(image=name).encode()))
     assert stored.name == "b" * 95 + ".yaml" and stored.is_file()
     assert (stored.parent / ("a" * 96 + ".png")).is_file()
     s.add_node(0.5, 0.5)

@@ -7,6 +7,7 @@ child ends with one ``error: budget: …`` line, never a ``MemoryError``; nothin
 
 from __future__ import annotations
 
+import html
 import json
 import shutil
 import threading
@@ -168,13 +169,13 @@ def test_the_page_started_drawing_of_a_slow_automaton_blocks_no_click_and_shows_
     wait_for(lambda: len(app.server.get_clients()) == 2)
     assert app.jobs.running_aside is not None
     client.gui(app.panel.cancel, True)
-    wait_for(lambda: "No automaton: budget: automaton: cancelled" in app.panel.automaton.content)
+    wait_for(lambda: "No automaton: budget: automaton: cancelled" in html.unescape(app.panel.automaton.content))
     wait_for(lambda: not app.panel.cancel.visible)
     other.close()
 
 
 SERVED = f"""
-import shutil, tempfile
+import html, shutil, tempfile
 from pathlib import Path
 from test_binding import LAB, Browserless, serving, wait_for
 from eltlvis_web.session import Session
@@ -184,7 +185,7 @@ with serving(Session(folder / "lab" / "lab.yaml", workdir=folder / "work"), {{}}
     client.gui(app.panel.typed, {LAB_CHAIN!r})
     wait_for(lambda: app.panel.typed.value == {LAB_CHAIN!r})
     client.gui(app.panel.formula_buttons, "Use typed formula")
-    wait_for(lambda: "No automaton: budget: formula" in app.panel.automaton.content)
+    wait_for(lambda: "No automaton: budget: formula" in html.unescape(app.panel.automaton.content))
     other = Browserless(app.server.get_port())
     other.camera()
     wait_for(lambda: len(app.server.get_clients()) == 2)
@@ -204,6 +205,6 @@ def test_the_server_drawing_the_chains_automaton_stays_under_a_gigabyte() -> Non
 def test_the_page_shows_the_budget_error_of_a_chain_of_equivalences(served: tuple[App, Browserless]) -> None:
     app, client = served
     type_formula(app, client, LAB_CHAIN)
-    wait_for(lambda: "No automaton: budget: formula: this formula would pass" in app.panel.automaton.content)
+    wait_for(lambda: "No automaton: budget: formula: this formula would pass" in html.unescape(app.panel.automaton.content))
     type_formula(app, client, "G F q1")  # and the next formula is drawn
     wait_for(lambda: 'class="state"' in app.panel.automaton.content)
