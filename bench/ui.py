@@ -62,6 +62,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from eltlvis_web.app import App  # noqa: E402
+from eltlvis_web.commands.serve import bundled_maps  # noqa: E402
 from eltlvis_web.session import Session  # noqa: E402
 from planner.maps import load_map, save_roadmap  # noqa: E402
 from planner.maps.autoroadmap import auto_roadmap  # noqa: E402
@@ -177,7 +178,7 @@ def model_row(case: Case, binding: bool) -> list[float]:
     server = app = None
     if binding:
         server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-        app = App(s, server)
+        app = App(s, server, bundled_maps())
     stroke = stroke_for(s)
     s.sketch([list(p) for p in stroke])
     s.sketch([list(p) for p in reversed(stroke)])
@@ -226,7 +227,7 @@ def browser_row(case: Case) -> dict[str, list[float]]:
 
     session = Session(case.map_path, autosave=False)
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    app = App(session, server)
+    app = App(session, server, bundled_maps())
     drawn = threading.Event()
     session.subscribe(lambda changed: drawn.set())  # after the binding's listener: the drawing is sent
     click_at, stroke = free_point(session), stroke_for(session)
@@ -346,7 +347,7 @@ def labels_row(s: Session) -> list[float]:
     from eltlvis_web.picture import placed_labels
 
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    app = App(s, server)
+    app = App(s, server, bundled_maps())
     try:
         st = s.state
         x0, y0, x1, y1 = s.bounds

@@ -15,12 +15,8 @@ from __future__ import annotations
 
 import contextlib
 import math
-import os
-import socket
-import sys
 import threading
 import time
-import webbrowser
 from pathlib import Path
 from typing import Any, Callable
 
@@ -30,7 +26,7 @@ import viser
 from eltlvis_web import scene as S
 from eltlvis_web.automaton_view import automaton_svg, states_after
 from eltlvis_web.jobs import Jobs
-from eltlvis_web.guard import Guard, page_url
+from eltlvis_web.guard import Guard
 from eltlvis_web.markup import as_text
 from eltlvis_web.panel import LAYERS, SECTION, Panel
 from eltlvis_web.labels import LABELS_UP_TO, leaders
@@ -47,11 +43,6 @@ from robot_sim import TurtleBot
 from robot_sim.follower import Pursuit
 from robot_sim.monitor import conjunct_progress
 
-ROOT = Path(__file__).resolve().parent.parent
-BUNDLED_MAPS = ROOT / "maps"
-DEFAULT_MAP = BUNDLED_MAPS / "lab" / "lab.yaml"
-SAVE_DELAY = 0.5
-"""Seconds after the last roadmap edit at which ``eltlvis serve`` saves the roadmap (so Ctrl-C loses nothing)."""
 LABELS_REPLACED = 0.1
 """Labels are placed again when a zoom changes the metres per pixel by more than this fraction."""
 PANEL_EVERY = 0.2
@@ -67,11 +58,6 @@ EVERYTHING = frozenset({"map", "roadmap", "mode", "selected", "sketches", "strok
                         "robots", "robot_pick", "team_mode", "team_tasks", "team_plan", "team_run"})
 
 
-def bundled_maps() -> dict[str, Path]:
-    """The maps shipped in ``maps/<name>/<name>.yaml``, by name."""
-    return {p.parent.name: p for p in sorted(BUNDLED_MAPS.glob("*/*.yaml"))}
-
-
 def ground(origin: Any, direction: Any) -> tuple[float, float] | None:
     """Where the ray ``origin + t·direction`` (t ≥ 0) meets the map plane z = 0, if it does."""
     o, d = np.asarray(origin, dtype=float), np.asarray(direction, dtype=float)
@@ -81,13 +67,6 @@ def ground(origin: Any, direction: Any) -> tuple[float, float] | None:
     if t < 0:
         return None
     return (float(o[0] + t * d[0]), float(o[1] + t * d[1]))
-
-
-def data_dir() -> Path:
-    """Where uploaded maps (and their roadmaps) and the edits of bundled roadmaps are kept:
-    ``$XDG_DATA_HOME/eltlvis``."""
-    base = os.environ.get("XDG_DATA_HOME") or str(Path.home() / ".local" / "share")
-    return Path(base) / "eltlvis"
 
 
 BUSY_AFTER = 0.3
@@ -242,10 +221,10 @@ class LivePlayer:
 
 
 class App:
-    """One session shown by one viser server (every connected browser sees the same session)."""
+    """One session shown by one viser server (every connected browser sees the same session);
+    ``maps`` are the maps the Files tab offers by name (``eltlvis serve``: the bundled ones)."""
 
-    def __init__(self, session: Session, server: viser.ViserServer, maps: dict[str, Path] | None = None,
-                 token: str | None = None) -> None:
+    def __init__(self, session: Session, server: viser.ViserServer, maps: dict[str, Path], token: str | None = None) -> None:
         self.session = session
         self.server = server
         self.guard = Guard(server, server.get_host(), token,
@@ -263,7 +242,7 @@ class App:
         self._drawing = threading.RLock()
         """Held while drawing, so that a redraw on zoom never interleaves with one on an edit."""
         self.view = SceneView(server, self._bind_mesh)
-        self.panel = Panel(server, session, self.act, maps if maps is not None else bundled_maps(), {
+        self.panel = Panel(server, session, self.act, maps, {
             "plan": self._plan, "run": self._run, "pause": self._pause, "resume": self._resume,
             "reset": self._reset, "speed": self._speed, "scrub": self._scrub, "layers": self._layers,
             "auto_roadmap": self._auto_roadmap, "upload": self._upload, "cancel_yaml": self._cancel_yaml,
@@ -997,44 +976,3 @@ class App:
             client.send_file_download(f"{stem}-session.png", picture, save_immediately=True)
 
         self.jobs.submit("export_picture", export, failed=self.failed)
-
-
-def can_open_browser() -> bool:
-    """Whether a graphical browser can be opened here (not over a bare SSH session or in a
-    container, where Python's ``webbrowser`` would start a text browser in the terminal)."""
-    return sys.platform in ("darwin", "win32") or bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
-
-
-def serve(map_path: str | Path | None, host: str = "127.0.0.1", port: int = 8080, open_browser: bool = False,
-          foxglove: Callable[[Session], Callable[[], None]] | None = None) -> int:
-    """Run the interface until Ctrl-C; prints the URL. Returns the exit code (0).
-
-    Bound beyond loopback, the URL carries a secret token that every websocket must present.
-    ``foxglove`` starts a stream of the session (:func:`robot_link.foxglove.stream_session`) and
-    returns what stops it."""
-    session = Session(map_path if map_path is not None else DEFAULT_MAP, workdir=data_dir(), save_delay=SAVE_DELAY)
-    stop_foxglove = foxglove(session) if foxglove is not None else None
-    with contextlib.redirect_stdout(sys.stderr):  # viser's banner: stdout carries only the URL
-        server = viser.ViserServer(host=host, port=port, verbose=False)
-    token = Guard.new_token(host)
-    app = App(session, server, token=token)
-    url = page_url(socket.gethostname() if host in ("0.0.0.0", "", "::") else host, server.get_port(), token)
-    print(url, flush=True)
-    if open_browser:
-        if can_open_browser():
-            webbrowser.open(url)
-        else:
-            print(f"no graphical display here: open {url} in a browser", file=sys.stderr, flush=True)
-    try:
-        while True:
-            time.sleep(3600)
-    except KeyboardInterrupt:
-        pass
-    finally:
-        session.flush()
-        if stop_foxglove is not None:
-            stop_foxglove()
-        app.close()
-        with contextlib.redirect_stdout(sys.stderr):
-            server.stop()
-    return 0

@@ -9,7 +9,8 @@ from pathlib import Path
 import viser
 
 from conftest import wait_for
-from eltlvis_web.app import DEFAULT_MAP, App
+from eltlvis_web.app import App
+from eltlvis_web.commands.serve import DEFAULT_MAP
 from eltlvis_web.session import Session
 from planner.roadmap import Roadmap
 from test_binding import Browserless

@@ -602,7 +602,7 @@ def test_a_script_records_the_roadmap_it_started_from_and_replays_on_it(room: Pa
 
 
 def test_a_bundled_map_is_recorded_relative_to_the_project(tmp_path: Path) -> None:
-    from eltlvis_web.app import DEFAULT_MAP
+    from eltlvis_web.commands.serve import DEFAULT_MAP
 
     s = Session(DEFAULT_MAP, autosave=False)
     s.load_map(str(DEFAULT_MAP))
