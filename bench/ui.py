@@ -300,7 +300,7 @@ def browser_row(case: Case) -> dict[str, list[float]]:
 
 def views_row(case: Case) -> list[float]:
     """Milliseconds of the panel's views on this case: a plan and a run to the farthest node."""
-    from eltlvis_web.app import node_spacing
+    from eltlvis_web.geometry import node_spacing
     from eltlvis_web.automaton_view import automaton_svg, states_after
     from eltlvis_web.run_view import entry_times, progress_html, speed_svg
     from planner.buchi import translate

@@ -60,3 +60,20 @@ def edge_anchor(spec: Any, u: str, v: str, radius: float) -> tuple[float, float]
     dx, dy = b.x - a.x, b.y - a.y
     length = math.hypot(dx, dy) or 1.0
     return ((a.x + b.x) / 2 - dy / length * 1.5 * radius, (a.y + b.y) / 2 + dx / length * 1.5 * radius)
+
+
+def node_spacing(xy: Any) -> float:
+    """The median distance from a node (rows of ``xy``, (N, 2)) to its nearest neighbour
+    (``inf`` for fewer than 2 nodes): a dense roadmap's nodes are drawn smaller than this.
+
+    >>> import numpy as np
+    >>> node_spacing(np.array([[0.0, 0.0], [1.0, 0.0], [3.0, 0.0]]))
+    1.0
+    """
+    if len(xy) < 2:
+        return math.inf
+    import numpy as np
+    from scipy.spatial import cKDTree
+
+    distances, _ = cKDTree(xy).query(xy, k=2)
+    return float(np.median(distances[:, 1]))

@@ -12,7 +12,8 @@ What a student reads at a glance (docs/interface.md):
   belongs to); notifications (toasts) are only for success;
 - an editor shows the current selection or nothing: with no node or edge selected its fields
   are hidden, never greyed with an old value; choices name LTLvis nodes by their labels;
-- four tabs keep Plan and Run one click away in every mode: Edit, Plan & run, View, Files.
+- five tabs keep Plan and Run one click away in every mode: Edit, Plan & run, View, Files and
+  Robots (:mod:`eltlvis_web.team_panel`); the panel's texts are :mod:`eltlvis_web.panel_text`'s.
 
 >>> SECTION["plan"], SECTION["remove_sketch"], SECTION["load_map"]
 ('plan', 'sketch', 'files')
@@ -26,12 +27,15 @@ from typing import Any, Callable
 
 import viser
 
-from eltlvis_web.markup import as_text, code
-from eltlvis_web.palette import LEGEND, hex_colour
+from eltlvis_web.markup import as_text
+from eltlvis_web.panel_text import (HINTS, TERMS, breaches_text, error_html, from_user, legend_html, live_text,
+                                    node_text, plan_text, run_text, set_values, sketch_list, spec_text, status_text)
 from eltlvis_web.patterns_panel import PatternsControl
+from eltlvis_web.scene import SceneView
 from eltlvis_web.session import Session
 from eltlvis_web.session.roadmap_mode import SPACING_RANGE
-from planner.ltlvis import SLOTS, complete_label, explain, next_choices
+from eltlvis_web.team_panel import TeamControl
+from planner.ltlvis import SLOTS, complete_label, next_choices
 from planner.maps import default_spacing
 from planner.maps.clearance import DEFAULT_CLEARANCE, roadmap_clearance
 
@@ -39,30 +43,6 @@ MODE_NAMES = {"roadmap": "Roadmap", "sketch": "Sketch", "ltl": "LTL"}
 EPSILON = "ε"
 PICK_EDGE = "(pick an edge)"
 NO_SKETCH = "-"
-HINTS = {
-    "roadmap": (
-        "**Roadmap mode.** Click the map to add a node. Click a node to select it (green, its "
-        "neighbours red), then click another node to add or remove the edge between them. Drag "
-        "a node to move it. The roadmap is saved beside the map when you leave this mode."
-    ),
-    "sketch": (
-        "**Sketch mode.** Drag from near a node across the map to the node where the path ends: "
-        "the best matching path (gold) follows your stroke and stays when you let go."
-    ),
-    "ltl": (
-        "**LTL mode.** Green nodes are places to visit, red ones places to avoid. Click the map "
-        "for a new node (labelled from the nearest roadmap node); drag from one node to another "
-        "for an edge; click a node or an edge's label to edit it below. **Patterns** adds a "
-        "mission pattern: pick one, then click the roadmap nodes it names, in order."
-    ),
-}
-TERMS = (
-    "<small>**p⁰**: the samples of your stroke, one every d_m along it and wherever it turns "
-    "more than θ_m. **CWPD**: the sum of the samples' distances to the path (m); the best "
-    "matching path is the roadmap walk of least CWPD.</small>"
-)
-MAX_UPLOAD_BYTES = 20 * 1024 * 1024
-"""Uploads above this size are refused before they are decoded."""
 
 SECTION: dict[str, str] = {
     **dict.fromkeys(("add_node", "move_node", "remove_node", "rename_node", "set_node_props", "set_start",
@@ -95,58 +75,11 @@ def _unop(text: str) -> str | None:
     return None if text == EPSILON else text
 
 
-def _set(handle: Any, **values: Any) -> None:
-    """Set widget properties only where they differ (each set is a message to every browser)."""
-    for key, value in values.items():
-        if getattr(handle, key) != value:
-            setattr(handle, key, value)
-
-
-def from_user(handler: Callable[[Any], None]) -> Callable[[Any], Any]:
-    """A widget callback that runs ``handler`` only for a user's change, not for the echo of a
-    value set from Python (``event.client`` is None then). It is ``async``: viser runs it on its
-    event loop in the order the events came, the handler reads the widgets at once, and the
-    ``act`` it calls queues the intent (:mod:`eltlvis_web.jobs`), so the loop never waits."""
-    async def callback(event: Any) -> None:
-        if event.client is not None:
-            handler(event)
-    return callback
-
-
-def error_html(text: str) -> str:
-    """An error line in the panel (red, with a cross), or nothing for ``""``.
-
-    >>> error_html("plan: no run satisfies G !q0")
-    '<div style="color:#c0282d;font-size:0.85em;padding:2px 0 4px 0">✗ plan&#58; no run satisfies G &#33;q0</div>'
-    """
-    if not text:
-        return ""
-    return f'<div style="color:#c0282d;font-size:0.85em;padding:2px 0 4px 0">✗ {as_text(text)}</div>'
-
-
-def legend_html(kinds: list[str] | None = None) -> str:
-    """The legend: one swatch per kind of drawn thing, in the picture's colours (:data:`LEGEND`)."""
-    rows = []
-    for kind in kinds if kinds is not None else list(LEGEND):
-        shape, rgb, text = LEGEND[kind]
-        colour = hex_colour(rgb)
-        swatch = {
-            "disc": f'<circle cx="9" cy="7" r="5" fill="{colour}"/>',
-            "dot": f'<circle cx="9" cy="7" r="3.5" fill="{colour}"/>',
-            "line": f'<line x1="1" y1="7" x2="17" y2="7" stroke="{colour}" stroke-width="2.5"/>',
-            "band": f'<line x1="1" y1="7" x2="17" y2="7" stroke="{colour}" stroke-width="7" stroke-opacity="0.7"/>',
-            "arrow": f'<line x1="1" y1="7" x2="12" y2="7" stroke="{colour}" stroke-width="2.5"/>'
-                     f'<polygon points="11,3 17,7 11,11" fill="{colour}"/>',
-        }[shape]
-        rows.append(f'<div data-legend="{kind}" style="display:flex;align-items:center;gap:6px;font-size:0.85em">'
-                    f'<svg width="18" height="14">{swatch}</svg><span>{text.replace("p^0", "p⁰")}</span></div>')
-    return "".join(rows)
-
-
 class Panel:
     """All widgets of the control panel, docked to the right."""
 
-    def __init__(self, server: viser.ViserServer, session: Session, act: Act, maps: dict[str, Path], actions: dict[str, Callable[[Any], None]]) -> None:
+    def __init__(self, server: viser.ViserServer, session: Session, act: Act, maps: dict[str, Path],
+                 actions: dict[str, Callable[..., Any]], view: SceneView, drawn: Callable[[float], float]) -> None:
         self.session = session
         self.actions = actions
         """The binding's buttons by name; ``actions["do"](client, intent, *args)`` does an intent at
@@ -255,29 +188,32 @@ class Panel:
             self.download_roadmap = gui.add_button("Download roadmap")
             self.export_picture = gui.add_button("Export picture", hint="the map with roadmap, sketches, graph, plan and robot trail as a PNG (what eltlvis replay draws)")
 
+        with self.tabs.add_tab("Robots"):
+            self.team = TeamControl(server, session, view, drawn, lambda: float(self.speed.value))
+
         self._bind(act, actions)
 
     # ------------------------------------------------------------------ errors
 
     def show_error(self, section: str, text: str) -> None:
         """Show ``text`` in the error line of ``section`` (see :data:`SECTION`); ``""`` clears it."""
-        _set(self.errors.get(section, self.errors["top"]), content=error_html(text))
+        set_values(self.errors.get(section, self.errors["top"]), content=error_html(text))
 
     def show_notice(self, text: str) -> None:
         """A note that is not an error (a load warning, where the roadmap was saved)."""
-        _set(self.notice, content=f"<small>ℹ {as_text(text)}</small>" if text else "", visible=bool(text))
+        set_values(self.notice, content=f"<small>ℹ {as_text(text)}</small>" if text else "", visible=bool(text))
 
     def show_busy(self, text: str) -> None:
         """Say that long work is under way (an animated bar and ``text``); ``""`` hides both."""
-        _set(self.busy, content=f"**{as_text(text)}**" if text else "", visible=bool(text))
-        _set(self.busy_bar, value=100.0 if text else 0.0, visible=bool(text))
+        set_values(self.busy, content=f"**{as_text(text)}**" if text else "", visible=bool(text))
+        set_values(self.busy_bar, value=100.0 if text else 0.0, visible=bool(text))
 
     def show_pending(self, yaml_name: str, image: str) -> None:
         """The map_server YAML ``yaml_name`` waiting for its ``image``, with its cancel button;
         ``""`` hides them."""
         text = f"**{as_text(yaml_name)}** waits for its image, **{as_text(image)}**: upload it now." if yaml_name else ""
-        _set(self.pending, content=text, visible=bool(text))
-        _set(self.pending_cancel, visible=bool(text))
+        set_values(self.pending, content=text, visible=bool(text))
+        set_values(self.pending_cancel, visible=bool(text))
 
     def error(self, section: str) -> str:
         """The error shown in ``section`` (HTML, its text's references read back), ``""`` when none."""
@@ -307,6 +243,7 @@ class Panel:
             self.slots[slot].on_update(user(lambda e: self._set_slot(e.client, act)))
         self.edge_delete.on_click(user(lambda e: self._delete_edge(e.client, act)))
         self.patterns.bind(act, user)
+        self.team.bind(act)
         self.default.on_click(user(lambda e: act(e.client, s.default_spec)))
         self.typed.on_update(user(lambda e: self._typed_changed()))
         self.formula_buttons.on_click(user(lambda e: self._formula_button(e.client, act)))
@@ -330,10 +267,6 @@ class Panel:
     def _sketch_settings(self) -> tuple[float | None, float]:
         distance = float(self.distance.value)
         return (None if distance <= 0.01 else distance), float(self.angle.value)
-
-    def spacing_value(self) -> float:
-        """The auto roadmap's spacing (the field starts at the one auto roadmap picks by itself)."""
-        return float(self.spacing.value)
 
     def _apply_node(self, client: Any, act: Act) -> None:
         node = self.session.state.selected
@@ -437,7 +370,7 @@ class Panel:
                     self.show_error("plan", "")
                 self.refused_formula = ""
                 if not text:
-                    _set(self.typed, value="")
+                    set_values(self.typed, value="")
 
         act(client, apply)
 
@@ -447,27 +380,18 @@ class Panel:
         """Show what changed in the session (``changed`` as the session's events name it)."""
         s, st = self.session, self.session.state
         if changed & {"mode", "map"}:
-            _set(self.mode, value=MODE_NAMES[st.mode])
-            _set(self.hint, content=HINTS[st.mode])
-            _set(self.roadmap_folder, visible=st.mode == "roadmap")
-            _set(self.sketch_folder, visible=st.mode == "sketch")
-            _set(self.ltl_folder, visible=st.mode == "ltl")
+            set_values(self.mode, value=MODE_NAMES[st.mode])
+            set_values(self.hint, content=HINTS[st.mode])
+            set_values(self.roadmap_folder, visible=st.mode == "roadmap")
+            set_values(self.sketch_folder, visible=st.mode == "sketch")
+            set_values(self.ltl_folder, visible=st.mode == "ltl")
         if changed & {"roadmap", "sketches", "spec", "formula_text", "map", "mode"}:
-            shown = code(s.formula) if s.formula else (f"*none: {as_text(s.formula_error)}*" if s.formula_error
-                                                        else "*none yet*")
-            source = " (typed)" if st.formula_text else ""
-            _set(self.status, content=(
-                f"**Nodes: {len(st.roadmap.nodes)} · Edges: {len(st.roadmap.edges)} · Sketches: {len(st.sketches)}**"
-                f"<br/>Formula{source}: {shown}"
-            ))
+            set_values(self.status, content=status_text(s))
         if changed & {"roadmap", "selected", "mode"}:
             self._refresh_node()
         if changed & {"roadmap", "map"}:
-            _set(self.clearance, value=roadmap_clearance(st.roadmap))
-            found = s.breaches
-            _set(self.breaches, content="<br/>".join(
-                [f"**{len(found)} in red, left out of planning:**"] + [as_text(b.describe()) for b in found[:8]]
-                + ([f"… and {len(found) - 8} more"] if len(found) > 8 else [])) if found else "")
+            set_values(self.clearance, value=roadmap_clearance(st.roadmap))
+            set_values(self.breaches, content=breaches_text(s.breaches))
         if changed & {"sketches", "distance", "angle_deg", "map"}:
             self._refresh_sketches()
         if changed & {"spec", "spec_selected", "mode", "formula_text", "map"}:
@@ -477,6 +401,7 @@ class Panel:
         if changed & {"live", "execution"}:
             self.refresh_live()
         self.patterns.refresh(changed)
+        self.team.refresh(changed)
         if "map" in changed:
             self.refused_formula = ""
             for section in self.errors:
@@ -484,7 +409,7 @@ class Panel:
                     self.show_error(section, "")
             self._refresh_maps()
             if s.map is not None:
-                _set(self.spacing, value=default_spacing(s.map))
+                set_values(self.spacing, value=default_spacing(s.map))
 
     def _refresh_maps(self) -> None:
         """The map list: the bundled maps and every map opened since (uploads stay in it)."""
@@ -499,47 +424,33 @@ class Panel:
             self.map_pick.options = options
         name = next((k for k, p in self.maps.items() if str(p) == st.map_path), None)
         if name is not None:
-            _set(self.map_pick, value=name)
+            set_values(self.map_pick, value=name)
 
     def refresh_live(self) -> None:
         """The live run: where the robot is, why it stopped, each conjunct's status, the replans."""
-        _set(self.live_text, content=live_text(self.session.live))
+        set_values(self.live_text, content=live_text(self.session.live))
 
     def _refresh_node(self) -> None:
         st = self.session.state
         node = st.roadmap.node(st.selected) if st.selected is not None and st.selected in st.roadmap.ids else None
         for handle in (self.node_id, self.node_props, self.apply_node, self.node_buttons):
-            _set(handle, visible=node is not None)
-        if node is None:
-            _set(self.selected, content="*No node selected: click one.*")
-            _set(self.node_id, value="")
-            _set(self.node_props, value="")
-            return
-        start = " (start)" if node.id == st.roadmap.start else ""
-        _set(self.selected, content=f"Selected **{as_text(node.id)}**{start} at ({node.x:.2f}, {node.y:.2f}) m")
-        _set(self.node_id, value=node.id)
-        _set(self.node_props, value=" ".join(node.props))
+            set_values(handle, visible=node is not None)
+        set_values(self.selected, content=node_text(st))
+        set_values(self.node_id, value=node.id if node is not None else "")
+        set_values(self.node_props, value=" ".join(node.props) if node is not None else "")
 
     def _refresh_sketches(self) -> None:
         st = self.session.state
-        lines = []
-        for i, sk in enumerate(st.sketches):
-            if sk.match is None:
-                lines.append(f"{i + 1}. *no match:* {as_text(sk.error)}")
-            else:
-                lines.append(f"{i + 1}. {as_text(' → '.join(sk.match.nodes))} (CWPD {sk.match.cwpd:.2f} m)")
-            if sk.robot:
-                lines[-1] += f", for robot {as_text(sk.robot)}"
-        _set(self.sketch_list, content="\n".join(lines) if lines else "*No sketches yet: drag across the map.*")
+        set_values(self.sketch_list, content=sketch_list(st))
         options = tuple(f"Sketch {i + 1}" for i in range(len(st.sketches))) or (NO_SKETCH,)
         if tuple(self.sketch_pick.options) != options:
             self.sketch_pick.options = options
         if self.sketch_pick.value not in options:
             self.sketch_pick.value = options[-1]
-        _set(self.sketch_buttons, visible=bool(st.sketches))
+        set_values(self.sketch_buttons, visible=bool(st.sketches))
         if st.distance is not None:
-            _set(self.distance, value=round(min(2.0, max(0.01, st.distance)), 2))
-        _set(self.angle, value=round(st.angle_deg))
+            set_values(self.distance, value=round(min(2.0, max(0.01, st.distance)), 2))
+        set_values(self.angle, value=round(st.angle_deg))
 
     def _refresh_spec(self) -> None:
         st = self.session.state
@@ -553,105 +464,39 @@ class Panel:
         options = (PICK_EDGE, *choices)
         if tuple(self.edge_pick.options) != options:
             self.edge_pick.options = options
+        set_values(self.spec_selected, content=spec_text(spec, node_id, edge))
         if node_id is not None:
-            node = spec.node(node_id)
-            start = " (start v0)" if spec.start == node_id else ""
-            _set(self.spec_selected, content=f"Selected graph node **{as_text(node.label)}**{start}, {as_text(node.color)}")
-            _set(self.spec_label, value=node.label)
-            _set(self.spec_color, value=node.color)
-        elif edge is not None:
-            e = spec.edge(*edge)
-            text = f"{spec.node(edge[0]).label} → {spec.node(edge[1]).label}"
-            _set(self.spec_selected, content=f"Selected edge **{as_text(text)}**: "
-                                             f"{as_text(explain(e.label, spec.node(edge[1]).color))}")
-        elif spec is not None and spec.nodes:
-            _set(self.spec_selected, content="*Click a graph node, or pick an edge below.*")
+            set_values(self.spec_label, value=spec.node(node_id).label)
+            set_values(self.spec_color, value=spec.node(node_id).color)
         else:
-            _set(self.spec_selected, content="*No graph yet: click the map for a node, or sketch a path first.*")
-        if node_id is None:
-            _set(self.spec_label, value="")
+            set_values(self.spec_label, value="")
         if edge is None:
-            _set(self.edge_pick, value=PICK_EDGE)
+            set_values(self.edge_pick, value=PICK_EDGE)
         else:
             label = spec.edge(*edge).label
             chosen = next(text for text, pair in choices.items() if pair == edge)
-            _set(self.edge_pick, value=chosen)
+            set_values(self.edge_pick, value=chosen)
             for i, slot in enumerate(SLOTS):
                 allowed = tuple(_op(c) for c in next_choices(label[:i])[slot])
                 if tuple(self.slots[slot].options) != allowed:
                     self.slots[slot].options = allowed
-                _set(self.slots[slot], value=_op(label[i]))
+                set_values(self.slots[slot], value=_op(label[i]))
         if not self.refused_formula and self.typed.value.strip() != st.formula_text:
             self.typed.value = st.formula_text
         for handle in (self.spec_label, self.spec_color, self.spec_buttons):
-            _set(handle, visible=node_id is not None)
+            set_values(handle, visible=node_id is not None)
         for handle in (*self.slots.values(), self.edge_delete):
-            _set(handle, visible=edge is not None)
-        _set(self.edge_pick, visible=len(options) > 1)
+            set_values(handle, visible=edge is not None)
+        set_values(self.edge_pick, visible=len(options) > 1)
 
     def _refresh_plan(self) -> None:
         st = self.session.state
         plan = st.plan
-        _set(self.run, disabled=plan is None)
-        if plan is None:
-            _set(self.plan_text, content="No plan yet: press **Plan**.")
-            _set(self.run_text, content="")
-            for handle in (self.plot, self.time, self.run_buttons, self.progress):
-                _set(handle, visible=False)
-            return
-        c = plan.cost
-        lines = [
-            f"**Cost {c.total:.2f} m** = prefix {c.prefix:.2f} + {c.suffix_weight:g} × suffix {c.suffix:.2f}",
-            f"Prefix: {as_text(' → '.join(plan.prefix)) or '(empty)'}",
-            f"Suffix (forever): {as_text(' → '.join(plan.suffix))}",
-        ]
-        if plan.automaton is not None and plan.product is not None:
-            lines.append(f"Automaton: {plan.automaton.states} states · search: {plan.product.states:,} states")
-        if plan.timing_ms:
-            lines.append("Time: " + ", ".join(f"{k} {v:.1f} ms" for k, v in plan.timing_ms.items()))
-        lines += [sketch_report(report) for report in plan.sketches]
-        _set(self.plan_text, content="<br/>".join(lines))
-        run = st.run
+        set_values(self.run, disabled=plan is None)
+        set_values(self.plan_text, content=plan_text(plan))
+        run = st.run if plan is not None else None
+        set_values(self.run_text, content=run_text(run))
         for handle in (self.plot, self.time, self.run_buttons, self.progress):
-            _set(handle, visible=run is not None)
-        if run is None:
-            _set(self.run_text, content="")
-            return
-        _set(self.time, max=round(max(float(run.trajectory[-1, 0]), 0.05), 2))
-        _set(self.run_text, content=(
-            f"Run: {run.duration:.1f} s, {run.distance:.2f} m, collisions {run.collisions}, "
-            f"reached {as_text(' → '.join(run.reached))}; LTL monitor: {as_text(run.monitor)}"
-        ))
-
-
-def sketch_report(report: Any) -> str:
-    """A plan's report on one sketch (:class:`planner.plan.SketchReport`) as the panel says it:
-    ``Sketch 2: **adjusted** (q2 must be avoided: G !q2; CWPD 0.10 → 0.45 m)``."""
-    text = f"Sketch {report.index + 1}: **{report.status}**"
-    if report.status == "adjusted":
-        text += f" ({as_text(report.reason)}; CWPD {report.cwpd_drawn:.2f} → {report.cwpd_used:.2f} m)"
-    elif report.reason:
-        text += f" ({as_text(report.reason)})"
-    return text
-
-
-STATUS_MARKS = {"met": "✔", "pending": "…", "violated": "✘"}
-
-
-def live_text(run: Any) -> str:
-    """The panel's text for a live run (``""`` when there is none): time, place, what is left,
-    the status of each top-level conjunct and the last replans, newest first."""
-    if run is None:
-        return ""
-    left = run.states[-1][2] if run.states else str(run.formula)
-    place = f"at {as_text(run.word[-1])}" if not run.off_roadmap else (
-        f"off the roadmap, driving back to {as_text(run.replans[-1].start)}" if run.way else "off the roadmap")
-    lines = [f"**Live** t = {run.time:.1f} s · {place} · left to do: {code(left)}"]
-    if run.stopped is not None:
-        lines.append(f"**Stopped:** {as_text(run.stopped)}")
-    lines += [f"{STATUS_MARKS[c.status]} {as_text(c)}" for c in run.monitor]
-    for r in reversed(run.replans[-6:]):
-        did = f"stopped ({r.ms:.1f} ms)" if r.stopped is not None else (
-            f"{as_text(' → '.join(r.prefix + r.suffix))} ↻ ({r.ms:.1f} ms)")
-        lines.append(f"{r.time:.1f} s, {as_text(r.reason)}: {did}")
-    return "<br/>".join(lines)
+            set_values(handle, visible=run is not None)
+        if run is not None:
+            set_values(self.time, max=round(max(float(run.trajectory[-1, 0]), 0.05), 2))

@@ -14,6 +14,7 @@ from typing import Any, Callable
 import viser
 
 from eltlvis_web.markup import code
+from eltlvis_web.panel_text import set_values
 from eltlvis_web.session import Session
 from planner.patterns import PATTERNS
 
@@ -21,12 +22,6 @@ NONE = "(none)"
 PICK_LABEL = "(pick a label)"
 
 Act = Callable[..., Any]
-
-
-def _set(handle: Any, **values: Any) -> None:
-    for key, value in values.items():
-        if getattr(handle, key) != value:
-            setattr(handle, key, value)
 
 
 def labels(session: Session) -> tuple[str, ...]:
@@ -88,19 +83,19 @@ class PatternsControl:
         if not changed & {"pattern_pick", "roadmap", "map", "spec", "formula_text"}:
             return
         pick = self.session.state.pattern_pick
-        _set(self.label, value=PICK_LABEL)
-        _set(self.pattern, value=NONE if pick is None else pick.name)
-        _set(self.label, disabled=pick is None)
+        set_values(self.label, value=PICK_LABEL)
+        set_values(self.pattern, value=NONE if pick is None else pick.name)
+        set_values(self.label, disabled=pick is None)
         if pick is None:
-            _set(self.times, visible=False)
-            _set(self.about, content="*Pick a pattern to add it to the graph with AND.*")
+            set_values(self.times, visible=False)
+            set_values(self.about, content="*Pick a pattern to add it to the graph with AND.*")
             return
         entry = PATTERNS[pick.name]
-        _set(self.times, visible=bool(entry.parameters))
+        set_values(self.times, visible=bool(entry.parameters))
         if pick.times is not None:
-            _set(self.times, value=pick.times)
+            set_values(self.times, value=pick.times)
         so_far = ", ".join(code(loc) for loc in pick.locations) or "none yet"
-        _set(self.about, content=(
+        set_values(self.about, content=(
             f"**{entry.name}** ({entry.group}): {entry.intent}<br/>`{entry.template}`<br/>"
             f"Locations: {so_far}. Next: {wanted(pick.name, pick.locations)}."
         ))

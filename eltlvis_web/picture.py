@@ -14,7 +14,7 @@ roadmap nodes (black, red where they break the clearance, a red line from each b
 obstacle), the samples p^0 (blue dots), and over everything the labels, placed apart as the
 browser places its own (:mod:`eltlvis_web.labels`): node ids, the LTLvis graph's labels and
 operators, each breach's reason in red, a team's robot names. Below the map: the formula, the plan's cost
-and route, the robot's result, and a legend of what is drawn. Small maps are scaled up (nearest
+and route, the robot's result, and a legend of what is drawn (:mod:`eltlvis_web.picture_caption`). Small maps are scaled up (nearest
 neighbour) so that the longer side is about :data:`TARGET` pixels; everything is drawn at twice
 that size and scaled down, for smooth lines.
 
@@ -39,27 +39,24 @@ from PIL import Image, ImageDraw
 
 from eltlvis_web.geometry import node_radius, padded_bounds
 from eltlvis_web.labels import MapLabels, Placed, font, leaders, map_labels
-from eltlvis_web.palette import BMP, EDGE, GREEN, INK, LEGEND, NODE, PAPER, PREFIX, RED, RGB, SAMPLE, STROKE, SUFFIX, TEAM, TRAIL
+from eltlvis_web.palette import BMP, EDGE, GREEN, INK, NODE, PAPER, PREFIX, RED, RGB, SAMPLE, STROKE, SUFFIX, TEAM, TRAIL
+from eltlvis_web.picture_caption import (SUPER, SketchPiece, arrow_head, caption_lines, footer_image, legend_items,
+                                         team_lines)
 from planner.atomic import write_bytes_atomic
 from planner.ltlvis import SpecGraph
 from planner.maps import OccupancyMap
 from planner.maps.clearance import Breach
 from planner.plan import Plan
 from planner.roadmap import Roadmap
-from planner.sketch import Match
 from robot_sim import Run
 
 TARGET = 1100
 """The longer side of the map area in pixels (maps are scaled up or down to about this)."""
 MIN_WIDTH = 720
 """The picture is at least this wide, so the caption and legend have room."""
-SUPER = 2
-"""Everything is drawn this many times larger, then scaled down (anti-aliasing)."""
 
 
 Point = tuple[float, float]
-SketchPiece = tuple[Sequence[Sequence[float]], Match | None]
-"""A sketch as (raw stroke points in metres, its best matching path or ``None``)."""
 
 
 class _Frame:
@@ -118,16 +115,6 @@ def _map_layer(occupancy_map: OccupancyMap, size: tuple[int, int]) -> Image.Imag
     return Image.fromarray(light).resize(size, Image.NEAREST)
 
 
-def _arrow_head(draw: ImageDraw.ImageDraw, tip: Point, direction: Point, size: float, fill: Any) -> None:
-    dx, dy = direction
-    length = math.hypot(dx, dy) or 1.0
-    ux, uy = dx / length, dy / length
-    back = (tip[0] - ux * size, tip[1] - uy * size)
-    left = (back[0] - uy * size * 0.55, back[1] + ux * size * 0.55)
-    right = (back[0] + uy * size * 0.55, back[1] - ux * size * 0.55)
-    draw.polygon([tip, left, right], fill=fill)
-
-
 def _lane(a: Point, b: Point, shift: float) -> tuple[Point, Point]:
     """The segment a→b moved ``shift`` pixels to its left (as seen on the picture)."""
     dx, dy = b[0] - a[0], b[1] - a[1]
@@ -150,7 +137,7 @@ def _draw_spec(image: Image.Image, frame: _Frame, spec: SpecGraph) -> None:
         if edge.u == edge.v:
             loop = (a[0] - disc * 0.7, a[1] - disc * 2.0, a[0] + disc * 0.7, a[1] - disc * 0.6)
             draw.arc(loop, 140, 400, fill=INK + (255,), width=width)
-            _arrow_head(draw, (a[0] + disc * 0.45, a[1] - disc * 0.85), (-0.3, 1.0), 5 * SUPER + width, INK + (255,))
+            arrow_head(draw, (a[0] + disc * 0.45, a[1] - disc * 0.85), (-0.3, 1.0), 5 * SUPER + width, INK + (255,))
             continue
         if (edge.v, edge.u) in pairs:
             a, b = _lane(a, b, 0.3 * disc)
@@ -160,7 +147,7 @@ def _draw_spec(image: Image.Image, frame: _Frame, spec: SpecGraph) -> None:
         tip = (b[0] - dx / length * disc, b[1] - dy / length * disc)
         if length > 2 * disc:
             draw.line([start, tip], fill=INK + (255,), width=width)
-            _arrow_head(draw, tip, (dx, dy), 6 * SUPER + width, INK + (255,))
+            arrow_head(draw, tip, (dx, dy), 6 * SUPER + width, INK + (255,))
     for node in spec.nodes:
         x, y = pos[node.id]
         colour = GREEN if node.color == "green" else RED
@@ -194,7 +181,7 @@ def _draw_plan(draw: ImageDraw.ImageDraw, roadmap: Roadmap, plan: Plan, frame: _
             a, b = _lane(a, b, width * (0.9 + 1.3 * lane))
             draw.line([a, b], fill=colour, width=width)
             at = (a[0] + (b[0] - a[0]) * 0.6, a[1] + (b[1] - a[1]) * 0.6)
-            _arrow_head(draw, at, (b[0] - a[0], b[1] - a[1]), 6 * SUPER + width, colour)
+            arrow_head(draw, at, (b[0] - a[0], b[1] - a[1]), 6 * SUPER + width, colour)
 
 
 def _draw_sketches(image: Image.Image, roadmap: Roadmap, sketches: Sequence[SketchPiece], frame: _Frame,
@@ -256,30 +243,6 @@ def _draw_team(draw: ImageDraw.ImageDraw, roadmap: Roadmap, team: Any, team_run:
         x, y = frame(roadmap.node(plan.start).x, roadmap.node(plan.start).y)
         r = node_px + 5 * SUPER
         draw.rectangle((x - r, y - r, x + r, y + r), outline=colour, width=3 * SUPER)
-
-
-def team_lines(team: Any, team_run: Any) -> list[str]:
-    """The caption's lines for a team: its cost, then each robot's share, route and run."""
-    c = team.cost
-    exact = "exact" if c.exact else f"heuristic, lower bound {c.lower_bound:.2f}"
-    lines = [f"team ({team.mode}): cost max {c.max:.2f} m, sum {c.sum:.2f} m ({exact})"]
-    for name, plan in team.plans.items():
-        text = (f"{name} from {plan.start}: {team.shares[name]}; cost {plan.cost.total:.2f}, prefix "
-                f"{_route(plan.prefix)}, then repeat {_route(plan.suffix)}")
-        if team_run is not None and name in team_run.runs:
-            result = team_run.runs[name]
-            if name in team_run.detours:
-                detour = team_run.detours[name]
-                text += f"; took a detour, cost {detour.cost.total:.2f}, repeat {_route(detour.suffix)}"
-            text += f"; waited {result.waited:.0f} s, {result.verdict}"
-        lines.append(text)
-        for report in plan.sketches:
-            reason = f": {report.reason}" if report.reason else ""
-            lines.append(f"{name} sketch {report.index + 1}: {report.status} by its plan{reason}")
-    if team_run is not None:
-        lines.append(f"robots: {team_run.robot_contacts} contact(s) between robots, {team_run.wall_contacts} "
-                     f"with walls, {'finished' if team_run.finished else 'did not finish'} in {team_run.duration:.0f} s")
-    return lines
 
 
 def _node_px(frame: _Frame) -> float:
@@ -372,116 +335,6 @@ def _draw_labels(draw: ImageDraw.ImageDraw, labels: MapLabels, placed: dict[str,
                             stroke_fill=PAPER)
 
 
-def _route(walk: Sequence[str]) -> str:
-    return " ".join(walk) if walk else "(none)"
-
-
-def caption_lines(formula: str, plan: Plan | None, run: Run | None, sketches: Sequence[SketchPiece]) -> list[str]:
-    """The caption's lines: formula, plan (route and cost), each sketch, the robot's result.
-
-    >>> caption_lines("F q1", None, None, [])
-    ['formula: F q1', 'plan: none']
-    """
-    lines = [f"formula: {formula or '(none)'}"]
-    if plan is None:
-        lines.append("plan: none")
-    else:
-        c = plan.cost
-        weight = "" if c.suffix_weight == 1 else f"{c.suffix_weight:g} x "
-        lines.append(
-            f"plan: cost {c.total:.2f} m = prefix {c.prefix:.2f} + {weight}suffix {c.suffix:.2f};"
-            f" prefix {_route(plan.prefix)}, then repeat {_route(plan.suffix)}"
-        )
-    reports = {r.index: r for r in plan.sketches} if plan is not None else {}
-    for i, (_, match) in enumerate(sketches):
-        if match is None:
-            lines.append(f"sketch {i + 1}: does not match the roadmap")
-            continue
-        text = f"sketch {i + 1}: best matching path {_route(match.nodes)} (CWPD {match.cwpd:.2f}, {len(match.samples)} samples)"
-        report = reports.get(i)
-        if report is not None:
-            text += f"; {report.status} by the plan"
-            if report.status == "adjusted":
-                text += f" to {_route(report.used)} (CWPD {report.cwpd_used:.2f})"
-            if report.reason:
-                text += f": {report.reason}"
-        lines.append(text)
-    if run is not None:
-        outcome = "finished" if run.finished else "did not finish"
-        lines.append(f"robot: {outcome}, reached {_route(run.reached)}; {run.collisions} collision(s),"
-                     f" {run.distance:.1f} m in {run.duration:.1f} s; {run.monitor}")
-    return lines
-
-
-def _legend(roadmap: Roadmap, sketches: Sequence[SketchPiece], spec: SpecGraph | None, plan: Plan | None,
-            run: Run | None, breaches: Sequence[Breach] = ()) -> list[tuple[str, RGB, str]]:
-    """(swatch kind, colour, text) for each kind of thing that is drawn."""
-    kinds: list[str] = []
-    if roadmap.nodes:
-        kinds += ["node", "edge"]
-    if breaches:
-        kinds.append("breach")
-    if sketches:
-        kinds += ["stroke", "sample", "bmp"]
-    colours = {n.color for n in spec.nodes} if spec is not None else set()
-    kinds += [k for k, c in (("visit", "green"), ("avoid", "red")) if c in colours]
-    if spec is not None and spec.edges:
-        kinds.append("spec_edge")
-    if plan is not None:
-        kinds += ["prefix", "suffix"]
-    if run is not None:
-        kinds.append("trail")
-    items = [LEGEND[k] for k in kinds]
-    return items
-
-
-def _wrap(text: str, font: Any, width: float) -> list[str]:
-    lines, current = [], ""
-    for word in text.split(" "):
-        trial = f"{current} {word}" if current else word
-        if current and font.getlength(trial) > width:
-            lines.append(current)
-            current = "    " + word
-        else:
-            current = trial
-    return lines + [current]
-
-
-def _footer(width: int, caption: list[str], legend: list[tuple[str, RGB, str]]) -> Image.Image:
-    """Caption lines (wrapped), then the legend in columns, on white."""
-    size, pad, line = 15 * SUPER, 12 * SUPER, 21 * SUPER
-    letters = font(size)
-    wrapped = [part for text in caption for part in _wrap(text, letters, width - 2 * pad)]
-    cell = 235 * SUPER
-    per_row = max(1, (width - 2 * pad) // cell)
-    rows = math.ceil(len(legend) / per_row)
-    height = pad + line * len(wrapped) + (pad + line * rows if legend else 0) + pad
-    footer = Image.new("RGBA", (width, height), PAPER + (255,))
-    draw = ImageDraw.Draw(footer)
-    draw.line([(0, SUPER), (width, SUPER)], fill=EDGE, width=SUPER)
-    y = pad
-    for text in wrapped:
-        draw.text((pad, y), text, font=letters, fill=INK)
-        y += line
-    y += pad
-    small = font(13 * SUPER)
-    for i, (kind, colour, text) in enumerate(legend):
-        x = pad + (i % per_row) * cell
-        top = y + (i // per_row) * line
-        mid = top + line * 0.45
-        if kind == "disc" or kind == "dot":
-            r = (7 if kind == "disc" else 4) * SUPER
-            draw.ellipse((x + 14 * SUPER - r, mid - r, x + 14 * SUPER + r, mid + r), fill=colour)
-        elif kind == "band":
-            draw.line([(x, mid), (x + 28 * SUPER, mid)], fill=colour, width=10 * SUPER)
-        else:
-            draw.line([(x, mid), (x + 28 * SUPER, mid)], fill=colour, width=3 * SUPER)
-            if kind == "arrow":
-                _arrow_head(draw, (x + 30 * SUPER, mid), (1.0, 0.0), 9 * SUPER, colour)
-        draw.text((x + 38 * SUPER, mid), text, font=small, fill=INK, anchor="lm")
-    return footer
-
-
 def draw_picture(
     *,
     occupancy_map: OccupancyMap | None = None,
@@ -529,11 +382,11 @@ def draw_picture(
     labels = picture_labels(roadmap, spec, breaches, frame, width, team)
     _draw_labels(draw, labels, labels.place(frame.scale), spec, frame, team)
     caption = caption_lines(formula, plan, run, sketches) + (team_lines(team, team_run) if team is not None else [])
-    legend = _legend(roadmap, sketches, spec, plan, run, breaches)
+    legend = legend_items(roadmap, sketches, spec, plan, run, breaches)
     if team is not None:
         legend += [("arrow", TEAM[k % len(TEAM)], f"{name}: plan, start, trail, its sketches")
                    for k, name in enumerate(team.plans)]
-    footer = _footer(width, caption, legend)
+    footer = footer_image(width, caption, legend)
     canvas = Image.new("RGBA", (width, area.height + footer.height), PAPER + (255,))
     canvas.paste(area, (0, 0))
     canvas.paste(footer, (0, area.height))

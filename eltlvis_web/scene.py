@@ -27,10 +27,9 @@ The pure helpers (:func:`disc`, :func:`band`, :func:`segments`, :func:`polyline`
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 import viser
@@ -39,7 +38,7 @@ from planner.ltlvis import SpecGraph
 from planner.roadmap import Roadmap
 
 from eltlvis_web.labels import MapLabels, box_size, font, map_labels
-from eltlvis_web.palette import (  # noqa: F401 (the binding draws with these names)
+from eltlvis_web.palette import (  # noqa: F401 (the scene's colours, by name)
     BMP, BOX, DOOR, EDGE, GREEN, INK, LIVE, NEIGHBOUR, NODE, PREFIX, RED, ROBOT, SAMPLE, SELECTED, STROKE, SUFFIX,
     TRAIL,
 )
@@ -218,7 +217,7 @@ def plan_walks(roadmap: Roadmap, prefix: Sequence[str], suffix: Sequence[str]) -
 
 
 @dataclass
-class Band:
+class ShownBand:
     """A flat mesh of quads drawn for line segments; ``count`` segments are shown."""
 
     handle: Any
@@ -249,7 +248,7 @@ class SceneView:
         self.meshes: dict[str, Instances] = {}
         self.labels: dict[str, dict[str, tuple[Any, str, tuple[float, float]]]] = {group: {} for group in LABEL_ROOTS}
         self.lines: dict[str, Any] = {}
-        self.bands: dict[str, Band] = {}
+        self.bands: dict[str, ShownBand] = {}
         self.points: dict[str, Any] = {}
         self.layers = {key: self.scene.add_frame(root, show_axes=False) for key, root in LAYER_ROOTS.items()}
         self.map_shown = True
@@ -364,7 +363,7 @@ class SceneView:
                 name, vertices, faces, color=color, material="toon3", side="double",
                 cast_shadow=False, receive_shadow=False,
             )
-            self.bands[name] = Band(handle, len(segs))
+            self.bands[name] = ShownBand(handle, len(segs))
             return
         with self.server.atomic():
             shown.handle.vertices = vertices
@@ -428,17 +427,20 @@ class SceneView:
                 self.bands[name].handle.visible = False
                 self.bands[name].count = 0
 
-    # ------------------------------------------------------------------ robot
+    # ------------------------------------------------------------------ layers
 
-    def robot(self, pose: tuple[float, float, float] | None, radius: float) -> None:
-        """Show the robot (a disc and a heading tick) at ``pose`` = (x, y, θ), or hide it."""
-        body = self.meshes.get("/robot/body")
-        if pose is None:
-            if body is not None:
-                self.discs("/robot/body", np.zeros((0, 2)), np.zeros((0, 3)), radius, LEVEL["robot"])
-            self.clear("/robot/heading")
-            return
-        x, y, theta = pose
-        self.discs("/robot/body", np.array([[x, y]]), np.array([ROBOT]), radius, LEVEL["robot"])
-        tip = (x + radius * math.cos(theta), y + radius * math.sin(theta))
-        self.band("/robot/heading", polyline([(x, y), tip], LEVEL["robot"] + 0.001), (255, 255, 255), radius * 0.25)
+    def show(self, layer: Mapping[str, Any], replace: str | None = None) -> None:
+        """Draw a layer (:mod:`eltlvis_web.layers`: scene node name → shape) in one message; an
+        empty shape hides its node (and makes none). With ``replace``, the nodes under that
+        prefix that the layer does not name are hidden too (a robot taken away)."""
+        with self.server.atomic():
+            for name, shape in layer.items():
+                if not shape.empty or self.shows(name):
+                    shape.draw(self, name)
+            if replace is not None:
+                self.clear(*(name for name in (*self.bands, *self.lines, *self.points)
+                             if name.startswith(replace) and name not in layer))
+
+    def shows(self, name: str) -> bool:
+        """Whether the scene node ``name`` was drawn (it may be hidden now)."""
+        return any(name in shown for shown in (self.meshes, self.bands, self.lines, self.points)) or name in LABEL_ROOTS.values()

@@ -153,7 +153,7 @@ def test_the_page_started_drawing_of_a_slow_automaton_blocks_no_click_and_shows_
     app, client = served
     s = app.session
     started, calls = threading.Event(), []
-    monkeypatch.setattr("eltlvis_web.app.translate", lambda formula: calls.append(formula) or spin(started))
+    monkeypatch.setattr("eltlvis_web.playback.translate", lambda formula: calls.append(formula) or spin(started))
     type_formula(app, client, "G F q1")
     assert started.wait(10)
     wait_for(lambda: app.panel.cancel.visible and "Translating" in app.panel.automaton.content)

@@ -118,8 +118,9 @@ class Session(MapIntents, RoadmapIntents, GestureIntents, SketchIntents, LtlInte
         self._ts: tuple[Roadmap, TransitionSystem] | None = None
         self._breaches: tuple[Roadmap, tuple[Breach, ...]] | None = None
         self.edge_labels: dict[tuple[str, str], Point] = {}
-        """Where the browser drew each LTLvis edge's operators (map metres), set by the binding
-        when it places the labels apart; an edge not in it has its label at :func:`edge_anchor`."""
+        """Where the browser drew each LTLvis edge's operators (map metres), as the binding tells
+        :meth:`place_edge_labels` once it placed the labels apart; an edge not in it has its
+        label at :func:`edge_anchor`."""
         self.start_map = str(map_path) if map_path is not None else None
         if map_path is not None:
             with self._lock:
