@@ -8,14 +8,11 @@ widget calls one intent. An error stays in the panel under the control that caus
 leaves the work on screen; notifications are only for success. When the session reports a
 change, only the layers that changed are drawn again (:mod:`eltlvis_web.layers`, each one
 batched update); runs are played back by :mod:`eltlvis_web.playback`.
-
->>> ground((0.0, 0.0, 2.0), (0.5, 0.25, -1.0))
-(1.0, 0.5)
+The view's geometry (rays onto the map, the top-down camera) is :mod:`eltlvis_web.camera`'s.
 """
 
 from __future__ import annotations
 
-import math
 import threading
 import time
 from pathlib import Path
@@ -25,6 +22,7 @@ import numpy as np
 import viser
 
 from eltlvis_web import layers as L
+from eltlvis_web.camera import ASPECT, FOV, fit_pose, ground, pixel_metres, straightened
 from eltlvis_web.geometry import node_spacing
 from eltlvis_web.guard import Guard
 from eltlvis_web.jobs import Jobs
@@ -55,17 +53,6 @@ MIN_ROBOT_PX = 7.0
 """The robot is drawn at least this many screen pixels in radius."""
 MIN_NODE_PX = 2.5
 """A roadmap node's disc is at least this many screen pixels in radius at the current zoom."""
-
-
-def ground(origin: Any, direction: Any) -> tuple[float, float] | None:
-    """Where the ray ``origin + t·direction`` (t ≥ 0) meets the map plane z = 0, if it does."""
-    o, d = np.asarray(origin, dtype=float), np.asarray(direction, dtype=float)
-    if abs(d[2]) < 1e-12:
-        return None
-    t = -o[2] / d[2]
-    if t < 0:
-        return None
-    return (float(o[0] + t * d[0]), float(o[1] + t * d[1]))
 
 
 class App:
@@ -191,8 +178,7 @@ class App:
         for client in self.server.get_clients().values():
             cam = client.camera
             if cam.image_height:
-                height = float(cam.position[2] - cam.look_at[2])
-                return 2 * abs(height) * math.tan(cam.fov / 2) / cam.image_height
+                return pixel_metres(cam.position, cam.look_at, cam.fov, cam.image_height)
         return None
 
     def node_disc(self) -> float:
@@ -300,16 +286,8 @@ class App:
 
     # ------------------------------------------------------------------ camera
 
-    def _fit_pose(self, aspect: float, fov: float) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
-        x0, y0, x1, y1 = self.session.bounds
-        w, h = x1 - x0, y1 - y0
-        t = math.tan(fov / 2)
-        distance = 1.03 * max(h / 2 / t, w / 2 / (t * max(aspect, 1e-3)))
-        cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
-        return (cx, cy - 1e-4 * h, distance), (cx, cy, 0.0)
-
     def _set_initial_camera(self) -> None:
-        position, look_at = self._fit_pose(16 / 9, math.radians(75))
+        position, look_at = fit_pose(self.session.bounds, ASPECT, FOV)
         cam = self.server.initial_camera
         cam.position = position
         cam.look_at = look_at
@@ -318,8 +296,8 @@ class App:
     def fit(self, client: Any) -> None:
         """Look straight down on the whole map, north up (refitted when the canvas changes shape)."""
         cam = client.camera
-        aspect = cam.aspect if cam.image_height else 16 / 9
-        position, look_at = self._fit_pose(aspect, cam.fov or math.radians(75))
+        aspect = cam.aspect if cam.image_height else ASPECT
+        position, look_at = fit_pose(self.session.bounds, aspect, cam.fov or FOV)
         with client.atomic():
             cam.up_direction = (0.0, 0.0, 1.0)
             cam.position = position
@@ -335,19 +313,15 @@ class App:
 
         @client.camera.on_update
         def _(cam: Any) -> None:
-            aspect = cam.aspect if cam.image_height else 16 / 9
+            aspect = cam.aspect if cam.image_height else ASPECT
             fitted = self._fitted.get(client.client_id)
             if fitted is None or abs(fitted[0] - aspect) > 0.01 * fitted[0] or fitted[1] != self.session.bounds:
                 self.fit(client)
                 return
-            pos, look = np.asarray(cam.position), np.asarray(cam.look_at)
-            height = float(pos[2] - look[2])
-            if height <= 0 or math.hypot(*(pos[:2] - look[:2])) > 0.01 * abs(height) + 1e-3:
-                distance = float(np.linalg.norm(pos - look))
-                x0, y0, x1, y1 = self.session.bounds
+            straight = straightened(cam.position, cam.look_at, self.session.bounds)
+            if straight is not None:  # tilted: back to straight down
                 with client.atomic():
-                    cam.position = (float(look[0]), float(look[1]) - 1e-4 * (y1 - y0), distance)
-                    cam.look_at = (float(look[0]), float(look[1]), 0.0)
+                    cam.position, cam.look_at = straight
                 return
             with self._drawing:
                 if self._node_px is not None and abs(self.node_disc() - self._node_px) > 0.2 * self._node_px:
