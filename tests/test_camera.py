@@ -6,14 +6,16 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from conftest import examples
 from eltlvis_web.camera import fit_pose, ground, straightened
 
 sizes = st.floats(0.5, 200.0)
 
 
+@settings(max_examples=examples(500))
 @given(x0=st.floats(-50, 50), y0=st.floats(-50, 50), w=sizes, h=sizes, aspect=st.floats(0.3, 4.0),
        fov=st.floats(math.radians(20), math.radians(120)))
 def test_the_fitted_camera_sees_every_corner_of_the_map_and_looks_at_its_middle(x0, y0, w, h, aspect, fov) -> None:
@@ -26,6 +28,7 @@ def test_the_fitted_camera_sees_every_corner_of_the_map_and_looks_at_its_middle(
     assert 0 < look_at[1] - position[1] < 1e-3 * h  # north up
 
 
+@settings(max_examples=examples(500))
 @given(look=st.tuples(st.floats(-10, 10), st.floats(-10, 10)), tilt=st.tuples(st.floats(-5, 5), st.floats(-5, 5)),
        up=st.floats(0.5, 30))
 def test_a_tilted_camera_is_put_back_straight_down_at_the_same_distance(look, tilt, up) -> None:

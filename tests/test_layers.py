@@ -13,6 +13,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from conftest import examples
 from eltlvis_web import layers as L
 from eltlvis_web import scene as S
 from eltlvis_web.labels import Placed, overlap
@@ -46,7 +47,7 @@ roadmaps = st.integers(1, 12).flatmap(lambda n: st.tuples(
     st.sets(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1)).filter(lambda p: p[0] < p[1]))))
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(200), deadline=None)
 @given(roadmaps, st.data())
 def test_the_roadmap_layer_draws_each_node_where_it_is_and_each_edge_between_its_ends(made, data) -> None:
     points, pairs = made

@@ -13,7 +13,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import ROOT
+from conftest import ROOT, examples
 from eltlvis_web.session import Session
 from eltlvis_web.session.gestures import Drag, read_press
 from planner.errors import PlannerError
@@ -155,7 +155,7 @@ def test_drags_of_two_browsers_are_kept_apart() -> None:
     assert [(n.x, n.y) for n in s.state.roadmap.nodes] == [(0.0, 0.5), (1.0, 0.0), (2.0, -0.5)]
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(100), deadline=None)
 @given(mode=st.sampled_from(["roadmap", "sketch", "ltl"]), live=st.sampled_from([None, False, True]),
        node=st.booleans(), spec=st.booleans())
 def test_what_a_press_starts_follows_the_mode_and_what_is_under_it(mode: str, live: bool | None, node: bool, spec: bool) -> None:
