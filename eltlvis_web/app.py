@@ -254,9 +254,7 @@ class App:
         if "team_run" in changed:
             self.team.reset(play=st.team_run is not None)
         if "notices" in changed:
-            notes = []
-            while s.notices:
-                notes.append(s.notices.popleft())
+            notes = s.take_notices()
             if notes:
                 self.panel.show_notice(" · ".join(notes))
 

@@ -229,6 +229,13 @@ class Session(MapIntents, RoadmapIntents, GestureIntents, SketchIntents, LtlInte
         self.notices.append(text)
         self._touch("notices")
 
+    def take_notices(self) -> list[str]:
+        """The notices not yet shown, oldest first; they are then gone (the binding shows each once)."""
+        with self._lock:
+            taken = list(self.notices)
+            self.notices.clear()
+            return taken
+
     def _set(self, **changes: Any) -> None:
         """Replace state fields and derive what follows (:func:`~eltlvis_web.session.derive.derive`)."""
         self._state = derive(self._state, changes, self._graph)
