@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from browser_harness import Ui, need_a_browser, open_ui, wait_for
-from eltlvis_web.team_panel import colour
+from eltlvis_web.layers import team_colour as colour
 
 need_a_browser()
 pytestmark = pytest.mark.browser
