@@ -1,4 +1,5 @@
-"""What the 3D view shows, drawn with viser from the session's state ("Scene").
+"""The 3D view drawn with viser ("Scene"): the map image, and the shapes of each layer
+:mod:`eltlvis_web.layers` computes from the session's state (:meth:`SceneView.show`).
 
 The map lies on the ground plane z = 0 in map metres (x right, y up, north up) and everything
 else is drawn just above it: roadmap edges, sketch strokes with their samples p^0 and best
