@@ -28,8 +28,9 @@ from typing import Any, Callable
 import viser
 
 from eltlvis_web.markup import as_text
-from eltlvis_web.panel_text import (HINTS, TERMS, breaches_text, error_html, from_user, legend_html, live_text,
-                                    node_text, plan_text, run_text, set_values, sketch_list, spec_text, status_text)
+from eltlvis_web.panel_text import (HINTS, TERMS, breaches_text, edge_choices, error_html, from_user, legend_html,
+                                    live_text, node_text, plan_text, run_text, set_values, sketch_list, spec_text,
+                                    status_text)
 from eltlvis_web.patterns_panel import PatternsControl
 from eltlvis_web.scene import SceneView
 from eltlvis_web.session import Session
@@ -76,7 +77,8 @@ def _unop(text: str) -> str | None:
 
 
 class Panel:
-    """All widgets of the control panel, docked to the right."""
+    """All widgets of the control panel, docked to the right (``view`` and ``drawn``, a robot's
+    drawn radius, are for the Robots tab, which plays the team's run)."""
 
     def __init__(self, server: viser.ViserServer, session: Session, act: Act, maps: dict[str, Path],
                  actions: dict[str, Callable[..., Any]], view: SceneView, drawn: Callable[[float], float]) -> None:
@@ -324,16 +326,8 @@ class Panel:
             act(client, self.session.set_spec_node, node, None, self.spec_color.value)
 
     def edge_options(self) -> dict[str, tuple[str, str]]:
-        """The edge choices by what they say (``q0 → q3``, the labels); ids only to tell apart
-        two edges whose labels read the same."""
-        spec = self.session.state.spec
-        if spec is None:
-            return {}
-        texts = [f"{spec.node(e.u).label} → {spec.node(e.v).label}" for e in spec.edges]
-        return {
-            (text if texts.count(text) == 1 else f"{text} ({e.u}→{e.v})"): (e.u, e.v)
-            for text, e in zip(texts, spec.edges)
-        }
+        """The Edge dropdown's choices (:func:`~eltlvis_web.panel_text.edge_choices`)."""
+        return edge_choices(self.session.state.spec)
 
     def _pick_edge(self, client: Any, act: Act) -> None:
         edge = self.edge_options().get(self.edge_pick.value)

@@ -141,6 +141,22 @@ def sketch_list(st: State) -> str:
     return "\n".join(lines) if lines else "*No sketches yet: drag across the map.*"
 
 
+def edge_choices(spec: SpecGraph | None) -> dict[str, tuple[str, str]]:
+    """The LTLvis edges by what they say (``q0 → q3``, their nodes' labels), ids added only to
+    tell apart two edges whose labels read the same.
+
+    >>> s = Session()
+    >>> a, b = s.add_spec_node(0.0, 0.0, "q0"), s.add_spec_node(1.0, 0.0, "q3")
+    >>> s.add_spec_edge(a, b)
+    >>> edge_choices(s.state.spec)
+    {'q0 → q3': ('n0', 'n1')}
+    """
+    if spec is None:
+        return {}
+    texts = [f"{spec.node(e.u).label} → {spec.node(e.v).label}" for e in spec.edges]
+    return {(text if texts.count(text) == 1 else f"{text} ({e.u}→{e.v})"): (e.u, e.v) for text, e in zip(texts, spec.edges)}
+
+
 def spec_text(spec: SpecGraph | None, node: str | None, edge: tuple[str, str] | None) -> str:
     """What the LTL folder says of the selected graph node or edge (by their labels), or how to
     select one."""
