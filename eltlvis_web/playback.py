@@ -7,7 +7,8 @@ layers :mod:`eltlvis_web.layers` makes of the run (:func:`~eltlvis_web.layers.ru
 panel's time cursor, speed plot and progress bar, and (through :class:`AutomatonShown`) the
 automaton states the run is in and each conjunct's progress. :class:`LivePlayer` steps the live
 run at wall time times the speed factor; :class:`TeamPlayer` plays every team robot at once.
-The players hold only their time and whether they play; what they show is the session's.
+The players hold only their time and whether they play (:class:`Playback`, which the recorded
+and the team's players share); what they show is the session's.
 
 >>> from eltlvis_web.layers import run_layer
 >>> import numpy as np
