@@ -30,10 +30,13 @@ import sys
 import time
 import webbrowser
 from pathlib import Path
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Callable
 
 from eltlvis_web.commands import ros_module
 from planner.errors import PlannerError
+
+if TYPE_CHECKING:
+    from eltlvis_web.session import Session
 
 ROOT = Path(__file__).resolve().parents[2]
 BUNDLED_MAPS = ROOT / "maps"
@@ -110,7 +113,7 @@ def can_open_browser() -> bool:
 
 
 def serve(map_path: str | Path | None, host: str = "127.0.0.1", port: int = 8080, open_browser: bool = False,
-          foxglove: Callable[[Any], Callable[[], None]] | None = None) -> int:
+          foxglove: Callable[[Session], Callable[[], None]] | None = None) -> int:
     """Run the interface until Ctrl-C; prints the URL. Returns the exit code (0).
 
     Bound beyond loopback, the URL carries a secret token that every websocket must present.
