@@ -57,7 +57,7 @@ def test_the_roadmap_layer_draws_each_node_where_it_is_and_each_edge_between_its
     layer = L.roadmap_layer(State(roadmap=rm, selected=selected), (), disc=R, radius=R)
     nodes = layer["/roadmap/nodes"]
     np.testing.assert_allclose(nodes.xy, np.array(points, dtype=np.float32))
-    assert ends(layer["/roadmap/edges"].segs) == ends([[points[u], points[v]] for u, v in pairs])
+    assert ends(layer["/roadmap/edges"].segs) == ends(np.array([[points[u], points[v]] for u, v in pairs], dtype=np.float32))
     neighbours = {f"q{v}" if f"q{u}" == selected else f"q{u}" for u, v in pairs if selected in (f"q{u}", f"q{v}")}
     expected = [SELECTED if q == selected else NEIGHBOUR if q in neighbours else NODE for q in rm.ids]
     assert [tuple(c) for c in nodes.colours] == expected

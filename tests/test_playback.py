@@ -5,9 +5,12 @@ scrubbing and resuming, the panel's cursor and automaton."""
 from __future__ import annotations
 
 import contextlib
+import threading
 from types import SimpleNamespace
 from typing import Any
 
+from conftest import wait_for
+from eltlvis_web.jobs import Jobs
 from eltlvis_web.playback import AutomatonShown, Player, TeamPlayer
 from eltlvis_web.session import Session
 
@@ -42,7 +45,8 @@ def line_session() -> Session:
 
 def test_the_robot_run_plays_to_its_end_and_stops_and_resume_then_starts_again() -> None:
     s, view, panel = line_session(), Drawn(), widgets()
-    player = Player(s, view, panel, lambda r: r, AutomatonShown())
+    jobs = Jobs()
+    player = Player(s, view, panel, lambda r: r, AutomatonShown(s, panel, jobs, threading.RLock()))
     end = float(s.state.run.trajectory[-1, 0])
     player.playing = True
     player.speed = 2.0
@@ -51,7 +55,9 @@ def test_the_robot_run_plays_to_its_end_and_stops_and_resume_then_starts_again()
     assert panel.time.value == 1.0 and "now, 1.0 s" in panel.plot.content
     player._tick(10 * end)
     assert player.t == end and not player.playing and panel.progress.value == 100.0
-    assert 'class="state"' in panel.automaton.content and "met" in panel.spec_progress.content
+    assert "met" in panel.spec_progress.content
+    wait_for(lambda: 'class="state"' in panel.automaton.content)  # translated aside
+    jobs.close()
     player.resume()  # at the end: from the start again
     assert player.t == 0.0 and player.playing
     player.scrub(0.5)
@@ -63,13 +69,15 @@ def test_the_robot_run_plays_to_its_end_and_stops_and_resume_then_starts_again()
 
 def test_without_a_run_the_player_stops_and_shows_no_robot() -> None:
     s, view, panel = Session(), Drawn(), widgets()
-    player = Player(s, view, panel, lambda r: r, AutomatonShown())
+    jobs = Jobs()
+    player = Player(s, view, panel, lambda r: r, AutomatonShown(s, panel, jobs, threading.RLock()))
     player.playing = True
     player._tick(0.1)
     assert not player.playing
     player.reset(play=False)
     assert view.shown[-1]["/robot/body"].empty and panel.progress.value == 0.0
     player.close()
+    jobs.close()
 
 
 def test_the_team_run_plays_every_robot_until_the_longest_is_done() -> None:
