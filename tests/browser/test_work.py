@@ -58,7 +58,7 @@ def test_a_slow_drawing_shows_cancel_blocks_no_click_and_stops_on_cancel(ui: Ui,
         while True:
             check("automaton")  # ends only at a budget: the deadline or Cancel
 
-    monkeypatch.setattr("eltlvis_web.app.translate", slow)
+    monkeypatch.setattr("eltlvis_web.playback.translate", slow)
     use_formula(ui, "G F q1 & G F q3")
     assert started.wait(30)
     ui.page.get_by_text("Translating the formula into its automaton").wait_for(timeout=30000)
