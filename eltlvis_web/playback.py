@@ -19,7 +19,6 @@ and the team's players share); what they show is the session's.
 from __future__ import annotations
 
 import contextlib
-import html
 import threading
 import time
 from abc import ABC, abstractmethod
@@ -33,6 +32,7 @@ from robot_sim.monitor import conjunct_progress
 from eltlvis_web.automaton_view import automaton_svg, states_after
 from eltlvis_web.jobs import Jobs
 from eltlvis_web.layers import live_robot_layer, run_layer, team_run_layer
+from eltlvis_web.markup import as_text
 from eltlvis_web.run_view import entry_times, progress_html, speed_svg
 from eltlvis_web.scene import SceneView
 from eltlvis_web.session import Session
@@ -87,7 +87,7 @@ class AutomatonShown:
                 return
             self._automaton, self._translating = (formula, None), None
             why = str(exc) if isinstance(exc, PlannerError) else f"internal error: {type(exc).__name__}: {exc}"
-            self.panel.automaton.content = f"<small>No automaton: {html.escape(why)}</small>"
+            self.panel.automaton.content = f"<small>No automaton: {as_text(why)}</small>"
 
     @staticmethod
     def progress(formula: str, word: list[Any], times: list[float]) -> str:
@@ -95,7 +95,7 @@ class AutomatonShown:
         try:
             return progress_html(conjunct_progress(formula, word, times[: len(word)]))
         except PlannerError as exc:
-            return f"<small>No progress: {html.escape(str(exc))}</small>"
+            return f"<small>No progress: {as_text(exc)}</small>"
 
 
 class Playback(ABC):

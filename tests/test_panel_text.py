@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import html
+
 import pytest
 
 from eltlvis_web.panel_text import (BREACHES_LISTED, breaches_text, error_html, node_text, plan_text, sketch_list,
@@ -16,9 +18,9 @@ def test_the_status_line_counts_and_says_where_the_formula_comes_from() -> None:
     s.add_node(0.0, 0.0)
     assert status_text(s) == "**Nodes: 1 · Edges: 0 · Sketches: 0**<br/>Formula: *none yet*"
     s.add_spec_node(0.0, 0.0, "q0", color="red")
-    assert status_text(s).endswith("Formula: `!q0`")
+    assert html.unescape(status_text(s)).endswith("Formula: <code>!q0</code>")
     s.set_formula("F q0")
-    assert status_text(s).endswith("Formula (typed): `F q0`")
+    assert html.unescape(status_text(s)).endswith("Formula (typed): <code>F q0</code>")
 
 
 @pytest.mark.parametrize("count", [0, 1, BREACHES_LISTED, BREACHES_LISTED + 5])
@@ -58,4 +60,5 @@ def test_the_plan_and_sketch_texts() -> None:
 
 def test_an_error_line_shows_markup_as_text() -> None:
     assert error_html("") == ""
-    assert "&lt;b&gt;" in error_html("label <b>: bad") and "<b>" not in error_html("label <b>: bad")
+    line = error_html("label <b>: bad")
+    assert "<b>" not in line and html.unescape(line).endswith("✗ label <b>: bad</div>")
