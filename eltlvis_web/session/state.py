@@ -8,16 +8,22 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Literal
 
+from planner.ltlvis import SpecGraph
 from planner.plan import Plan
 from planner.roadmap import Roadmap
 from planner.sketch import Match
+from planner.team import TeamPlan
+from robot_sim import Execution, Run
+from robot_sim.team import TeamRun
 
 MODES = ("roadmap", "sketch", "ltl")
 
 Mode = Literal["roadmap", "sketch", "ltl"]
 Point = tuple[float, float]
+Selection = tuple[Literal["node"], str] | tuple[Literal["edge"], tuple[str, str]]
+"""What is selected in LTL mode: a graph node by id, or an edge by its ends."""
 
 
 @dataclass(frozen=True)
@@ -60,20 +66,20 @@ class State:
     """d_m, the sample spacing in metres; ``None`` means half the median edge length."""
     angle_deg: float = 30.0
     """θ_m, the heading change that keeps a sample."""
-    spec: Any = None
+    spec: SpecGraph | None = None
     """The LTLvis graph (:class:`planner.ltlvis.SpecGraph`); ``None`` until the first edit."""
     spec_auto: bool = True
     """The graph is still the default one built from the sketches (no hand edit yet)."""
-    spec_selected: tuple[str, Any] | None = None
+    spec_selected: Selection | None = None
     """``("node", id)`` or ``("edge", index)`` in LTL mode."""
     formula_text: str = ""
     """A formula typed by hand; when not empty it replaces the graph's formula."""
     pattern_pick: PatternPick | None = None
     """The pattern the next clicks on roadmap nodes in LTL mode go to (the Patterns control)."""
     plan: Plan | None = None
-    run: Any = None
+    run: Run | None = None
     """The robot's simulated run of ``plan`` (:class:`robot_sim.Run`)."""
-    execution: Any = None
+    execution: Execution | None = None
     """The last live run, driven again headless (:class:`robot_sim.Execution`)."""
     robots: tuple[tuple[str, str], ...] = ()
     """The team: (robot name, start node), in the order they were placed."""
@@ -83,7 +89,7 @@ class State:
     """``"mission"``: the specification is shared out; ``"tasks"``: each robot's own formula."""
     team_tasks: tuple[tuple[str, str], ...] = ()
     """(robot name, formula) of the robots that have a task of their own."""
-    team_plan: Any = None
+    team_plan: TeamPlan | None = None
     """The team's plan (:class:`planner.team.TeamPlan`)."""
-    team_run: Any = None
+    team_run: TeamRun | None = None
     """The team's simulated run (:class:`robot_sim.team.TeamRun`)."""
