@@ -10,8 +10,12 @@ Edits can be undone and redone (at least :data:`UNDO_LIMIT` steps). Every succes
 recorded, so the session can be saved as an ``eltlvis-session`` script (docs/design/contracts.md) and
 replayed headless with :meth:`Session.replay`.
 
-No viser here: the binding (``eltlvis_web.app``) converts clicks, drags and GUI events into
-these calls, and ``eltlvis replay`` drives the same model.
+Each intent is an update function of its mode (:mod:`~eltlvis_web.session.update` dispatches
+them); the session is the shell around them: it locks, records, rolls back and undoes, and
+performs the effects the updates return (notices, saves, opening a map), and keeps what is not
+state (the stroke being drawn, the live run, caches). No viser here: the binding
+(``eltlvis_web.app``) converts clicks, drags and GUI events into these calls, and ``eltlvis
+replay`` drives the same model.
 
 >>> s = Session()
 >>> s.add_node(0.0, 0.0); s.add_node(1.0, 0.0)
@@ -34,19 +38,20 @@ from collections import deque
 from pathlib import Path
 from typing import Any
 
-from planner.errors import SpecError
+from planner.errors import PlannerError
 from planner.maps import OccupancyMap
-from planner.maps.clearance import Breach, breaches, for_planning, keeps_to
-from planner.mission import plan_mission
-from planner.plan import Plan
+from planner.maps import load_map as read_map
+from planner.maps import save_roadmap as write_roadmap
+from planner.maps.clearance import Breach, breaches
 from planner.roadmap import Roadmap
-from planner.ts import TransitionSystem
-from robot_sim import simulate as simulate_run
+from planner.sketch import Match, SketchMatcher
+from robot_sim.live import BlockEdge, Event, Execution, LiveRun, Obstacle, Push, UnblockEdge, event_record
 from robot_sim.world import map_segments
 
-from eltlvis_web.geometry import edge_anchor, nearest, node_radius, padded_bounds
-from eltlvis_web.session.derive import PLAN_INPUTS, derive, spec_formula
-from eltlvis_web.session.gestures import GestureIntents
+from eltlvis_web.geometry import edge_anchor
+from eltlvis_web.session import (gestures, hits, live_mode, ltl_mode, map_files, pattern_picks, planning, roadmap_mode,
+                                 sketch_mode, team_mode)
+from eltlvis_web.session.derive import PLAN_INPUTS, Graph, matching_graph, spec_formula
 from eltlvis_web.session.intents import (
     ACTIONS,
     NOT_UNDO_STEPS,
@@ -56,16 +61,13 @@ from eltlvis_web.session.intents import (
     SessionError,
     SessionScript,
     action,
+    intent,
     portable,
 )
-from eltlvis_web.session.ltl_mode import LtlIntents
-from eltlvis_web.session.map_files import MapIntents
-from eltlvis_web.session.pattern_picks import PatternIntents
-from eltlvis_web.session.roadmap_mode import RoadmapIntents
-from eltlvis_web.session.sketch_mode import SketchIntents
-from eltlvis_web.session.team_mode import TeamIntents
-from eltlvis_web.session.live_mode import LiveIntents
+from eltlvis_web.session.live_mode import BOX_RADIUS, STEP
 from eltlvis_web.session.state import MODES, Mode, Point, Sketch, State
+from eltlvis_web.session.step import (Autosave, CancelStroke, Effect, Notice, OpenMap, SaveRoadmap, Segment, World)
+from eltlvis_web.session.update import Intent, update
 
 __all__ = [
     "ACTIONS", "MODES", "NOT_UNDO_STEPS", "PLAN_INPUTS", "UNDO_LIMIT", "Listener", "Mode", "Point", "Session",
@@ -73,8 +75,7 @@ __all__ = [
 ]
 
 
-class Session(MapIntents, RoadmapIntents, GestureIntents, SketchIntents, LtlIntents, PatternIntents, TeamIntents,
-              LiveIntents, IntentMachine):
+class Session(IntentMachine):
     """The interface state and its intents. ``map_path`` opens a map (and its roadmap) first.
 
     ``autosave``: write the roadmap to its file (:meth:`roadmap_file`) when leaving Roadmap mode (the
@@ -83,12 +84,8 @@ class Session(MapIntents, RoadmapIntents, GestureIntents, SketchIntents, LtlInte
     the edits of bundled maps' roadmaps are stored. ``roadmap`` (and ``sha256``, the map image's
     hash then): start from this roadmap instead of the one on disk (a session script's).
 
-    The intents come from one module per job: :mod:`~eltlvis_web.session.map_files`,
-    :mod:`~eltlvis_web.session.roadmap_mode`, :mod:`~eltlvis_web.session.gestures`,
-    :mod:`~eltlvis_web.session.sketch_mode`, :mod:`~eltlvis_web.session.ltl_mode`,
-    :mod:`~eltlvis_web.session.pattern_picks`, :mod:`~eltlvis_web.session.team_mode`,
-    :mod:`~eltlvis_web.session.live_mode`, undo/redo and
-    replay from :mod:`~eltlvis_web.session.intents`; planning and the robot are here.
+    Each intent method is :func:`~eltlvis_web.session.intents.intent` of an update function (its
+    mode module documents it); undo and redo come from :mod:`~eltlvis_web.session.intents`.
     """
 
     def __init__(
@@ -104,27 +101,140 @@ class Session(MapIntents, RoadmapIntents, GestureIntents, SketchIntents, LtlInte
         self.workdir = Path(workdir) if workdir is not None else None
         self.map: OccupancyMap | None = None
         """The :class:`planner.maps.OccupancyMap` shown, or ``None`` for a bare roadmap."""
-        self._walls: list[tuple[float, float, float, float]] | None = None
-        """The map's wall segments for the robot simulation, traced on the first run on the map."""
+        self._walls: tuple[OccupancyMap, list[Segment]] | None = None
         self.saved_roadmap: Roadmap | None = None
         """The roadmap as last loaded or saved beside the map (to know whether it changed)."""
         self.notices: deque[str] = deque(maxlen=20)
         """Messages for the user that are not errors (load warnings, autosave problems)."""
         self.stroke: tuple[Point, ...] = ()
         """The stroke being drawn (between ``begin_stroke`` and ``end_stroke``)."""
-        self.stroke_match: Any = None
+        self.stroke_match: Match | None = None
         """The live best matching path of ``stroke`` so far, or ``None``."""
-        self._matcher: Any = None
-        self._ts: tuple[Roadmap, TransitionSystem] | None = None
+        self._matcher: SketchMatcher | None = None
+        self._ts: tuple[Roadmap, Graph] | None = None
         self._breaches: tuple[Roadmap, tuple[Breach, ...]] | None = None
         self.edge_labels: dict[tuple[str, str], Point] = {}
         """Where the browser drew each LTLvis edge's operators (map metres), set by the binding
         when it places the labels apart; an edge not in it has its label at :func:`edge_anchor`."""
+        self.live: LiveRun | None = None
+        """The live run being driven, or ``None``."""
+        self._carry = 0.0
+        self._live_seed = 0
         self.start_map = str(map_path) if map_path is not None else None
         if map_path is not None:
             with self._lock:
                 self._open_map(str(map_path), roadmap, sha256)
                 self._emit(frozenset({"map", "roadmap", "mode"}))
+
+    # ------------------------------------------------------------------ the intents
+
+    load_map = intent(map_files.load_map)
+    set_mode = intent(map_files.set_mode)
+    reset_roadmap = intent(map_files.reset_roadmap)
+    save_roadmap = intent(map_files.save_roadmap)
+
+    add_node = intent(roadmap_mode.add_node)
+    move_node = intent(roadmap_mode.move_node)
+    remove_node = intent(roadmap_mode.remove_node)
+    rename_node = intent(roadmap_mode.rename_node)
+    set_node_props = intent(roadmap_mode.set_node_props)
+    set_start = intent(roadmap_mode.set_start)
+    add_edge = intent(roadmap_mode.add_edge)
+    remove_edge = intent(roadmap_mode.remove_edge)
+    toggle_edge = intent(roadmap_mode.toggle_edge)
+    set_clearance = intent(roadmap_mode.set_clearance)
+    auto_roadmap = intent(roadmap_mode.auto_roadmap)
+    select = intent(roadmap_mode.select)
+
+    click = intent(gestures.click)
+    drag = intent(gestures.drag)
+
+    sketch = intent(sketch_mode.sketch)
+    remove_sketch = intent(sketch_mode.remove_sketch)
+    clear_sketches = intent(sketch_mode.clear_sketches)
+    set_sketch_settings = intent(sketch_mode.set_sketch_settings)
+
+    add_spec_node = intent(ltl_mode.add_spec_node)
+    move_spec_node = intent(ltl_mode.move_spec_node)
+    set_spec_node = intent(ltl_mode.set_spec_node)
+    remove_spec_node = intent(ltl_mode.remove_spec_node)
+    add_spec_edge = intent(ltl_mode.add_spec_edge)
+    remove_spec_edge = intent(ltl_mode.remove_spec_edge)
+    set_edge_ops = intent(ltl_mode.set_edge_ops)
+    select_spec_node = intent(ltl_mode.select_spec_node)
+    select_spec_edge = intent(ltl_mode.select_spec_edge)
+    default_spec = intent(ltl_mode.default_spec)
+    set_formula = intent(ltl_mode.set_formula)
+
+    add_pattern = intent(pattern_picks.add_pattern)
+    arm_pattern = intent(pattern_picks.arm_pattern)
+    pick_location = intent(pattern_picks.pick_location)
+    finish_pattern = intent(pattern_picks.finish_pattern)
+
+    arm_robots = intent(team_mode.arm_robots)
+    add_robot = intent(team_mode.add_robot)
+    remove_robot = intent(team_mode.remove_robot)
+    set_team_mode = intent(team_mode.set_team_mode)
+    set_robot_task = intent(team_mode.set_robot_task)
+    use_graph_for_robot = intent(team_mode.use_graph_for_robot)
+    assign_sketch = intent(team_mode.assign_sketch)
+    plan_team = intent(team_mode.plan_team)
+    simulate_team = intent(team_mode.simulate_team)
+
+    plan = intent(planning.plan)
+    simulate = intent(planning.simulate)
+    execute = intent(live_mode.execute)
+
+    # ------------------------------------------------------------------ the shell
+
+    def world(self) -> World:
+        """What the update functions read besides the state (the map, the workdir, the labels' places)."""
+        return World(map=self.map, workdir=self.workdir, edge_labels=self.edge_labels, graph=self._graph,
+                     walls=self._traced)
+
+    def _dispatch(self, intent: Intent) -> Any:
+        """Perform the effects of ``intent``'s step (:func:`~eltlvis_web.session.update.update`) in
+        order, then make its state the session's, and return its result (the intent methods lock,
+        record and roll back). The effects come first, so whoever sees the new state (a new mode)
+        sees them done (the roadmap saved); opening a map makes the state itself."""
+        before = self._state
+        step = update(before, intent, self.world())
+        for effect in step.effects:
+            self._perform(effect)
+        if self._state is before:
+            self._state = step.state
+        return step.result
+
+    def _perform(self, effect: Effect) -> None:
+        if isinstance(effect, Notice):
+            self._notice(effect.text)
+        elif isinstance(effect, CancelStroke):
+            self.cancel_stroke()
+        elif isinstance(effect, Autosave):
+            self._autosave()
+        elif isinstance(effect, SaveRoadmap):
+            self._write(effect.roadmap, effect.target)
+        elif isinstance(effect, OpenMap):
+            read_map(effect.path)
+            self._autosave()
+            self._open_map(effect.path, effect.roadmap, effect.sha256)
+            self._touch("map", "history", "notices", "no-undo")
+
+    def _notice(self, text: str) -> None:
+        self.notices.append(text)
+        self._touch("notices")
+
+    def _graph(self, roadmap: Roadmap) -> Graph:
+        """:func:`~eltlvis_web.session.derive.matching_graph`, built once per roadmap."""
+        if self._ts is None or self._ts[0] is not roadmap:
+            self._ts = (roadmap, matching_graph(roadmap))
+        return self._ts[1]
+
+    def _traced(self, occupancy: OccupancyMap) -> list[Segment]:
+        """The map's wall segments for the robot simulation, traced on the first run on the map."""
+        if self._walls is None or self._walls[0] is not occupancy:
+            self._walls = (occupancy, map_segments(occupancy))
+        return self._walls[1]
 
     # ------------------------------------------------------------------ reading the state
 
@@ -152,40 +262,52 @@ class Session(MapIntents, RoadmapIntents, GestureIntents, SketchIntents, LtlInte
     @property
     def bounds(self) -> tuple[float, float, float, float]:
         """``(xmin, ymin, xmax, ymax)`` of the map in metres, or of the roadmap when bare."""
-        if self.map is not None:
-            return self.map.bounds
-        return padded_bounds((n.x, n.y) for n in self._state.roadmap.nodes)
+        return hits.bounds(self._state, self.world())
 
     @property
     def node_radius(self) -> float:
         """Drawn radius of a node in metres; clicks within 1.5 of it hit the node."""
-        return node_radius(self.bounds)
+        return hits.radius(self._state, self.world())
 
     def node_at(self, x: float, y: float) -> str | None:
         """The roadmap node under the point (within 1.5 node radii), nearest first."""
-        return nearest([(n.id, n.x, n.y) for n in self._state.roadmap.nodes], x, y, 1.5 * self.node_radius)
+        return hits.node_at(self._state, self.world(), x, y)
 
     def spec_node_at(self, x: float, y: float) -> str | None:
         """The LTLvis graph node under the point (its discs are twice a roadmap node)."""
-        spec = self._state.spec
-        if spec is None:
-            return None
-        return nearest([(n.id, n.x, n.y) for n in spec.nodes], x, y, 2.5 * self.node_radius)
+        return hits.spec_node_at(self._state, self.world(), x, y)
 
     def spec_edge_at(self, x: float, y: float) -> tuple[str, str] | None:
         """The LTLvis edge whose operator label (where it is drawn, :attr:`edge_labels`, else at
         :func:`edge_anchor`) is under the point."""
-        spec = self._state.spec
-        if spec is None:
-            return None
-        r = self.node_radius
-        anchors = [(f"{e.u}\t{e.v}", *self.edge_labels.get((e.u, e.v), edge_anchor(spec, e.u, e.v, r))) for e in spec.edges]
-        hit = nearest(anchors, x, y, 2.5 * r)
-        return tuple(hit.split("\t")) if hit is not None else None  # type: ignore[return-value]
+        return hits.spec_edge_at(self._state, self.world(), x, y)
 
     def nearest_node(self, x: float, y: float) -> str | None:
         """The roadmap node nearest to the point, at any distance (``None`` if there are none)."""
-        return nearest([(n.id, n.x, n.y) for n in self._state.roadmap.nodes], x, y, float("inf"))
+        return hits.nearest_node(self._state, x, y)
+
+    def edge_at(self, x: float, y: float) -> tuple[str, str] | None:
+        """The roadmap edge under the point (within 1.5 node radii of its segment, off its end nodes)."""
+        return hits.edge_at(self._state, self.world(), x, y)
+
+    def location_label(self, node_id: str) -> str:
+        """The label a pattern gets for a roadmap node: its propositions, joined by ``&``."""
+        return pattern_picks.location_label(self._state, node_id)
+
+    @property
+    def breaches(self) -> tuple[Breach, ...]:
+        """The roadmap's nodes and edges that break its clearance on the map (drawn red, left out
+        of planning); computed once per roadmap."""
+        roadmap = self._state.roadmap
+        if self.map is None:
+            return ()
+        if self._breaches is None or self._breaches[0] is not roadmap:
+            self._breaches = (roadmap, breaches(roadmap, self.map))
+        return self._breaches[1]
+
+    def walls(self) -> list[Segment] | None:
+        """The map's wall segments for the robot simulation (traced on first use per map)."""
+        return self.world().segments()
 
     def document(self) -> dict[str, Any]:
         """The user's work as plain data (what replay must reproduce; no timings; the map's path as a
@@ -212,7 +334,11 @@ class Session(MapIntents, RoadmapIntents, GestureIntents, SketchIntents, LtlInte
                 if st.plan is not None
                 else None
             ),
-            "run": _run_summary(st.run),
+            "run": (
+                {"reached": list(st.run.reached), "collisions": st.run.collisions, "finished": st.run.finished}
+                if st.run is not None
+                else None
+            ),
             "robots": [list(r) for r in st.robots],
             "team": (
                 st.team_plan.model_dump(mode="json", include={"allocation": True, "shares": True, "cost": True, "plans": {
@@ -222,79 +348,186 @@ class Session(MapIntents, RoadmapIntents, GestureIntents, SketchIntents, LtlInte
             ),
         }
 
-    # ------------------------------------------------------------------ derivations
+    # ------------------------------------------------------------------ maps and roadmap files
 
-    def _notice(self, text: str) -> None:
-        self.notices.append(text)
-        self._touch("notices")
+    def roadmap_file(self, occupancy: OccupancyMap | None = None) -> Path | None:
+        """The file the roadmap of ``occupancy`` (default: the open map) is saved to and opened from
+        (:func:`~eltlvis_web.session.map_files.roadmap_file`)."""
+        return map_files.roadmap_file(occupancy if occupancy is not None else self.map, self.workdir)
 
-    def _set(self, **changes: Any) -> None:
-        """Replace state fields and derive what follows (:func:`~eltlvis_web.session.derive.derive`)."""
-        self._state = derive(self._state, changes, self._graph)
+    def _open_map(self, path: str, roadmap: dict[str, Any] | None = None, sha256: str | None = None) -> None:
+        """Open the map at ``path`` (:func:`~eltlvis_web.session.map_files.opening`): a new state, no history."""
+        occupancy, started, warnings = map_files.opening(path, self.workdir, roadmap, sha256)
+        self.opened.append((started.model_dump(mode="json", exclude_none=True), occupancy.sha256))
+        self.map = occupancy
+        self.saved_roadmap = started
+        self._state = map_files.opened(path, started)
+        self._undo.clear()
+        self._redo.clear()
+        self.stroke, self.stroke_match, self._matcher = (), None, None
+        self.notices.extend(warnings)
+        for breach in self.breaches:
+            self.notices.append(f"{breach.describe()}: drawn red and left out of planning")
 
-    def _graph(self, roadmap: Roadmap) -> Roadmap | TransitionSystem:
-        """What sketches are matched on: the roadmap's transition system, built once per roadmap
-        (every sketch is matched again after each roadmap edit). An empty roadmap is passed as
-        it is, so the matcher says why it cannot be matched."""
-        if not roadmap.nodes:
-            return roadmap
-        if self._ts is None or self._ts[0] is not roadmap:
-            self._ts = (roadmap, TransitionSystem.from_roadmap(roadmap))
-        return self._ts[1]
-    # ------------------------------------------------------------------ plan and robot
+    def upload_map(self, name: str, data: bytes, yaml_name: str | None = None, yaml_text: bytes | None = None) -> str:
+        """Store an uploaded image (and its map_server YAML) in ``workdir``
+        (:func:`~eltlvis_web.session.map_files.store_upload`) and open it; the script records
+        ``load_map`` of the stored file, which is returned."""
+        with self._lock:
+            target = map_files.store_upload(self.workdir, name, data, yaml_name, yaml_text)
+            self.load_map(str(target))
+            return str(target)
 
-    @action
-    def plan(self) -> Plan:
-        """Compute the cheapest run that satisfies the specification, following the sketches.
+    def _save_soon(self, changed: frozenset[str]) -> None:
+        """Listener: save the roadmap ``save_delay`` s after the last edit of it (one timer, restarted)."""
+        if "roadmap" not in changed or self.save_delay is None:
+            return
+        if self._save_timer is not None:
+            self._save_timer.cancel()
+        self._save_timer = threading.Timer(self.save_delay, self.flush)
+        self._save_timer.daemon = True
+        self._save_timer.start()
 
-        Only the sketches that match the roadmap take part; the plan's sketch reports are
-        numbered as the session's sketches (``Plan.sketches[k].index`` is the position in
-        ``state.sketches``, so the panel's "Sketch k" is the k-th sketch in the list)."""
-        formula = self.formula
-        if not formula:
-            raise SpecError(
-                "specification", "", self.formula_error or "there is none yet: sketch a path, build a graph in LTL mode or type a formula"
-            )
-        st = self._state
-        roadmap, notes = for_planning(st.roadmap, self.map)
-        for note in notes:
-            self._notice(note)
-        # a sketch whose match drives a node or edge left out of planning is left out too
-        matches = [sk.match if sk.match is not None and keeps_to(sk.match.nodes, roadmap) else None
-                   for sk in st.sketches]
-        made = plan_mission(roadmap, formula, matches, distance=st.distance, angle_deg=st.angle_deg)
-        self._set(plan=made, run=None)
-        return made
+    def flush(self) -> None:
+        """Save a roadmap edit that is waiting for its timer now (``eltlvis serve`` calls it on Ctrl-C)."""
+        with self._lock:
+            if self._save_timer is not None:
+                self._save_timer.cancel()
+                self._save_timer = None
+            self._autosave()
 
-    @action
-    def simulate(self, loops: int = 1, seed: int = 0) -> Any:
-        """Drive the plan with the simulated TurtleBot (prefix, then the suffix ``loops`` times).
-        The map's walls are traced on the first run on a map and kept for the next runs."""
-        if self._state.plan is None:
-            raise SessionError("run robot", "", "there is no plan yet: press Plan first")
-        run = simulate_run(self._state.roadmap, self._state.plan, loops=loops, seed=seed, segments=self.walls())
-        self._set(run=run)
-        return run
+    def _autosave(self) -> None:
+        if not (self.autosave and self.map is not None and self.dirty):
+            return
+        try:
+            self._write(self._state.roadmap, map_files.save_target(self.world()))
+        except PlannerError as exc:
+            self._notice(f"the roadmap was not saved: {exc}")
 
-    @property
-    def breaches(self) -> tuple[Breach, ...]:
-        """The roadmap's nodes and edges that break its clearance on the map (drawn red, left out
-        of planning); computed once per roadmap."""
-        roadmap = self._state.roadmap
-        if self.map is None:
-            return ()
-        if self._breaches is None or self._breaches[0] is not roadmap:
-            self._breaches = (roadmap, breaches(roadmap, self.map))
-        return self._breaches[1]
+    def _write(self, roadmap: Roadmap, target: Path) -> None:
+        assert self.map is not None
+        map_files.roadmap_folder(self.workdir, target)
+        write_roadmap(roadmap, self.map, target)
+        self.saved_roadmap = roadmap
 
-    def walls(self) -> list[tuple[float, float, float, float]] | None:
-        """The map's wall segments for the robot simulation (traced on first use per map)."""
-        if self.map is not None and self._walls is None:
-            self._walls = map_segments(self.map)
-        return self._walls
+    # ------------------------------------------------------------------ the stroke being drawn
 
+    def begin_stroke(self, x: float, y: float) -> None:
+        """Start drawing a stroke at (x, y): the live best matching path follows each point."""
+        with self._lock:
+            st = self._state
+            self.stroke = ((float(x), float(y)),)
+            self.stroke_match = None
+            self._matcher = None
+            if st.roadmap.nodes:
+                self._matcher = SketchMatcher(self._graph(st.roadmap), distance=st.distance, angle_deg=st.angle_deg)
+                self._matcher.extend(self.stroke[0])
+            self._touch("stroke")
 
-def _run_summary(run: Any) -> Any:
-    if run is None:
-        return None
-    return {"reached": list(run.reached), "collisions": run.collisions, "finished": run.finished}
+    def extend_stroke(self, x: float, y: float) -> None:
+        """Add a point to the stroke and update its live best matching path."""
+        with self._lock:
+            if not self.stroke:
+                self.begin_stroke(x, y)
+                return
+            self.stroke = self.stroke + ((float(x), float(y)),)
+            if self._matcher is not None:
+                self._matcher.extend(self.stroke[-1])
+                self.stroke_match = self._matcher.current
+            self._touch("stroke")
+
+    def end_stroke(self) -> Sketch | None:
+        """Finish the stroke: it becomes a sketch (recorded as ``sketch(points)``)."""
+        with self._lock:
+            points = self.stroke
+            self.cancel_stroke()
+            if len(points) < 2:
+                return None
+            return self.sketch([list(p) for p in points])
+
+    def cancel_stroke(self) -> None:
+        """Drop the stroke being drawn."""
+        with self._lock:
+            if self.stroke or self.stroke_match is not None:
+                self.stroke, self.stroke_match, self._matcher = (), None, None
+                self._touch("stroke")
+
+    # ------------------------------------------------------------------ the live run (docs/live.md)
+
+    def start_live(self, seed: int = 0) -> LiveRun:
+        """Start driving the specification live from the roadmap's start (replacing a live run);
+        listeners hear ``"live"`` when it starts, replans or ends."""
+        with self._lock:
+            run = live_mode.live_run(self._state, self.world(), seed)
+            self.live, self._carry, self._live_seed = run, 0.0, seed
+            self._touch("live")
+            return run
+
+    def _require_live(self) -> LiveRun:
+        if self.live is None:
+            raise SessionError("live run", "", "no live run: press Run live first")
+        return self.live
+
+    def live_step(self, seconds: float) -> None:
+        """Drive the live run ``seconds`` further (in whole steps of ``STEP``; the rest is carried over)."""
+        with self._lock:
+            run = self._require_live()
+            replans = len(run.replans)
+            self._carry += seconds
+            while self._carry >= STEP - 1e-12:
+                run.step(STEP)
+                self._carry -= STEP
+            if len(run.replans) != replans:
+                self._touch("live")
+
+    def _now(self) -> float:
+        """The live run's time, rounded so a recorded event reads well (``execute`` takes each
+        event at the step nearest its time, so the rounding changes nothing)."""
+        return round(self._require_live().time, 4)
+
+    def _event(self, event: Event) -> None:
+        with self._lock:
+            self._require_live().apply(event)
+            self._touch("live")
+
+    def toggle_door(self, u: str, v: str) -> None:
+        """Close the door on edge u–v now, or open it if it is closed; the robot replans."""
+        run = self._require_live()
+        closed = tuple(sorted((u, v))) in run.closed
+        self._event((UnblockEdge if closed else BlockEdge)(self._now(), u, v))
+
+    def drop_box(self, x: float, y: float, radius: float = BOX_RADIUS) -> None:
+        """A box of ``radius`` metres appears at (x, y) now; the robot replans."""
+        self._event(Obstacle(self._now(), x, y, radius))
+
+    def push_robot(self, x: float, y: float) -> None:
+        """Carry the robot to (x, y) now; it drives back to the roadmap round the obstacles and replans."""
+        self._event(Push(self._now(), x, y))
+
+    def robot_at(self, x: float, y: float) -> bool:
+        """Whether the point is on the live robot (within 1.5 of its radius)."""
+        run = self.live
+        if run is None:
+            return False
+        rx, ry, _ = run.pose
+        return (x - rx) ** 2 + (y - ry) ** 2 <= (1.5 * run.turtlebot.radius) ** 2
+
+    def live_click(self, x: float, y: float) -> None:
+        """A click during the live run: on an edge it closes (or opens) its door, elsewhere it drops a box."""
+        edge = self.edge_at(x, y)
+        if edge is not None:
+            self.toggle_door(*edge)
+        else:
+            self.drop_box(x, y)
+
+    def end_live(self) -> Execution | None:
+        """Stop the live run and record it as one ``execute`` action (None if there was none)."""
+        with self._lock:
+            run = self.live
+            if run is None:
+                return None
+            self.live = None
+            self._touch("live")
+            if run.time <= 0:
+                return None
+            return self.execute(run.time, [event_record(e) for e in run.events], self._live_seed)

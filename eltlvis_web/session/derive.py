@@ -36,6 +36,13 @@ TEAM_INPUTS = frozenset({"roadmap", "sketches", "spec", "formula_text", "robots"
 Graph = Roadmap | TransitionSystem
 
 
+def matching_graph(roadmap: Roadmap) -> Graph:
+    """What sketches are matched on: the roadmap's transition system. An empty roadmap is passed
+    as it is, so the matcher says why it cannot be matched (the session caches this per roadmap:
+    every sketch is matched again after each roadmap edit)."""
+    return TransitionSystem.from_roadmap(roadmap) if roadmap.nodes else roadmap
+
+
 def derive(before: State, changes: dict[str, Any], graph: Callable[[Roadmap], Graph]) -> State:
     """``before`` with ``changes`` applied and everything that follows from them.
 
@@ -86,7 +93,7 @@ def rematch(sketch: Sketch, graph: Graph, st: State) -> Sketch:
     return Sketch(points=sketch.points, match=match, robot=sketch.robot)
 
 
-def default_spec(st: State) -> Any:
+def default_spec(st: State) -> ltlvis.SpecGraph | None:
     """The default LTLvis graph of the matched sketches, or ``None`` without any."""
     paths = [list(s.match.nodes) for s in st.sketches if s.match is not None]
     if not paths:

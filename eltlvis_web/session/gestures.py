@@ -1,96 +1,88 @@
 """Clicks and drags on the map, read as the current mode reads them (the report's gestures).
 
-Mixed into :class:`~eltlvis_web.session.Session`: each gesture becomes the intent of its mode.
+Each is an update ``f(st, world, **arguments) -> Step`` (:mod:`~eltlvis_web.session.step`) that
+becomes the update of its mode's intent (what it hits is read by :mod:`~eltlvis_web.session.hits`).
 
->>> from eltlvis_web.session import Session
->>> s = Session()
->>> s.click(0.0, 0.0); s.click(1.0, 0.0)     # two new nodes
->>> s.click(0.0, 0.0); s.click(1.0, 0.0)     # select q0, then toggle the edge q0-q1
->>> [(e.u, e.v) for e in s.state.roadmap.edges]
+>>> world, st = World(), State()
+>>> for x, y in [(0.0, 0.0), (1.0, 0.0), (0.0, 0.0), (1.0, 0.0)]:
+...     st = click(st, world, x, y).state   # two new nodes; select q0, then toggle the edge q0-q1
+>>> [(e.u, e.v) for e in st.roadmap.edges]
 [('q0', 'q1')]
 """
 
 from __future__ import annotations
 
-from eltlvis_web.session.intents import IntentMachine, action
+from eltlvis_web.session.hits import node_at, spec_edge_at, spec_node_at
+from eltlvis_web.session.ltl_mode import add_spec_edge, add_spec_node, move_spec_node, select_spec_edge, select_spec_node
+from eltlvis_web.session.pattern_picks import location_label, pick_location
+from eltlvis_web.session.roadmap_mode import add_node, move_node, toggle_edge
+from eltlvis_web.session.sketch_mode import sketch
+from eltlvis_web.session.state import State
+from eltlvis_web.session.step import Step, World, edit
+from eltlvis_web.session.team_mode import add_robot, remove_robot
 
 
-class GestureIntents(IntentMachine):
-    """The click and drag intents of a :class:`~eltlvis_web.session.Session`."""
+def click(st: State, world: World, x: float, y: float) -> Step[None]:
+    """A click on the map at (x, y) metres, as the current mode reads it.
 
-    @action
-    def click(self, x: float, y: float) -> None:
-        """A click on the map at (x, y) metres, as the current mode reads it.
+    Roadmap mode (the report's Fig. 2): on empty map a new node; on a node, select it; on
+    another node while one is selected, add or remove the edge between them; on the selected
+    node, unselect it. Sketch mode: on empty map a new node. LTL mode: on empty map a new
+    graph node labelled from the nearest roadmap node; on a graph node or an edge's operator
+    label, select it; while a mission pattern is armed, on a roadmap node, give the pattern
+    that location. In any mode, while robots are being placed (the Robots tab), a click
+    on a roadmap node puts a robot there or takes the one standing there away.
+    """
+    hit = node_at(st, world, x, y)
+    if st.robot_pick and hit is not None:
+        standing = next((name for name, at in st.robots if at == hit), None)
+        return _without_result(add_robot(st, world, hit) if standing is None else remove_robot(st, world, standing))
+    if st.mode == "ltl" and st.pattern_pick is not None and hit is not None:
+        return pick_location(st, world, location_label(st, hit))
+    if st.mode == "ltl":
+        graph_node = spec_node_at(st, world, x, y)
+        edge = spec_edge_at(st, world, x, y) if graph_node is None else None
+        if graph_node is not None:
+            return select_spec_node(st, world, graph_node)
+        if edge is not None:
+            return select_spec_edge(st, world, *edge)
+        return _without_result(add_spec_node(st, world, x, y))
+    if st.mode == "sketch":
+        return Step(st) if hit is not None else _without_result(add_node(st, world, x, y))
+    if hit is None:
+        added = add_node(st, world, x, y)
+        return Step(edit(added.state, world, selected=None), added.effects)
+    if st.selected is None:
+        return Step(edit(st, world, selected=hit))
+    if st.selected == hit:
+        return Step(edit(st, world, selected=None))
+    return toggle_edge(st, world, st.selected, hit)
 
-        Roadmap mode (the report's Fig. 2): on empty map a new node; on a node, select it; on
-        another node while one is selected, add or remove the edge between them; on the selected
-        node, unselect it. Sketch mode: on empty map a new node. LTL mode: on empty map a new
-        graph node labelled from the nearest roadmap node; on a graph node or an edge's operator
-        label, select it; while a mission pattern is armed, on a roadmap node, give the pattern
-        that location. In any mode, while robots are being placed (the Robots tab), a click
-        on a roadmap node puts a robot there or takes the one standing there away.
-        """
-        st = self._state
-        if st.robot_pick:
-            place = self.node_at(x, y)
-            if place is not None:
-                standing = next((name for name, at in st.robots if at == place), None)
-                if standing is None:
-                    self.add_robot(place)
-                else:
-                    self.remove_robot(standing)
-                return
-        if st.mode == "ltl" and st.pattern_pick is not None:
-            place = self.node_at(x, y)
-            if place is not None:
-                self.pick_location(self.location_label(place))
-                return
-        if st.mode == "ltl":
-            hit = self.spec_node_at(x, y)
-            edge = self.spec_edge_at(x, y) if hit is None else None
-            if hit is not None:
-                self.select_spec_node(hit)
-            elif edge is not None:
-                self.select_spec_edge(*edge)
-            else:
-                self.add_spec_node(x, y)
-            return
-        hit = self.node_at(x, y)
-        if st.mode == "sketch":
-            if hit is None:
-                self.add_node(x, y)
-            return
-        if hit is None:
-            self.add_node(x, y)
-            self._set(selected=None)
-        elif st.selected is None:
-            self._set(selected=hit)
-        elif st.selected == hit:
-            self._set(selected=None)
-        else:
-            self.toggle_edge(st.selected, hit)
 
-    @action
-    def drag(self, x0: float, y0: float, x1: float, y1: float) -> None:
-        """A finished drag from (x0, y0) to (x1, y1), as the current mode reads it.
+def drag(st: State, world: World, x0: float, y0: float, x1: float, y1: float) -> Step[None]:
+    """A finished drag from (x0, y0) to (x1, y1), as the current mode reads it.
 
-        Roadmap mode: a drag that starts on a node moves it. LTL mode: from a graph node onto
-        another (or onto itself) adds an edge with the default label; onto empty map moves it.
-        Sketch mode: the drag is a stroke (see :meth:`sketch`).
-        """
-        st = self._state
-        if st.mode == "roadmap":
-            hit = self.node_at(x0, y0)
-            if hit is not None:
-                self.move_node(hit, x1, y1)
-        elif st.mode == "ltl":
-            hit = self.spec_node_at(x0, y0)
-            if hit is None:
-                return
-            target = self.spec_node_at(x1, y1)
-            if target is None:
-                self.move_spec_node(hit, x1, y1)
-            else:
-                self.add_spec_edge(hit, target)
-        else:
-            self.sketch([(x0, y0), (x1, y1)])
+    Roadmap mode: a drag that starts on a node moves it. LTL mode: from a graph node onto
+    another (or onto itself) adds an edge with the default label; onto empty map moves it.
+    Sketch mode: the drag is a stroke (see :func:`~eltlvis_web.session.sketch_mode.sketch`).
+    """
+    if st.mode == "roadmap":
+        hit = node_at(st, world, x0, y0)
+        return move_node(st, world, hit, x1, y1) if hit is not None else Step(st)
+    if st.mode == "ltl":
+        graph_node = spec_node_at(st, world, x0, y0)
+        if graph_node is None:
+            return Step(st)
+        target = spec_node_at(st, world, x1, y1)
+        if target is None:
+            return move_spec_node(st, world, graph_node, x1, y1)
+        return add_spec_edge(st, world, graph_node, target)
+    return _without_result(sketch(st, world, [[x0, y0], [x1, y1]]))
+
+
+def _without_result(step: Step[object]) -> Step[None]:
+    return Step(step.state, step.effects)
+
+
+UPDATES = (click, drag)
+"""The gestures."""

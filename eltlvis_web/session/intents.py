@@ -135,6 +135,35 @@ def action(method: Callable[..., Any]) -> Callable[..., Any]:
     return intent
 
 
+def intent(update: Callable[..., Any]) -> Callable[..., Any]:
+    """The :func:`action` method of an update function ``update(st, world, **arguments) -> Step``
+    (:mod:`~eltlvis_web.session.step`): it takes the update's arguments after ``st`` and ``world``,
+    has the session dispatch the intent record ``{"do": name, **arguments}`` (the arguments given,
+    as a script records them) and returns the step's result.
+
+    >>> from eltlvis_web.session import Session
+    >>> str(inspect.signature(Session.add_node))
+    '(self, x: float, y: float, id: str | None = None) -> str'
+    """
+    name = update.__name__
+    hints = typing.get_type_hints(update)
+    parameters = [p.replace(annotation=hints.get(p.name, p.annotation))
+                  for p in list(inspect.signature(update).parameters.values())[2:]]
+    (result,) = typing.get_args(hints["return"])  # Step[result]
+    signature = inspect.Signature([inspect.Parameter("self", inspect.Parameter.POSITIONAL_OR_KEYWORD), *parameters],
+                                  return_annotation=None if result is type(None) else result)
+
+    def method(self: Any, *args: Any, **kwargs: Any) -> Any:
+        arguments = list(signature.bind(self, *args, **kwargs).arguments.items())[1:]
+        return self._dispatch({"do": name, **dict(arguments)})
+
+    method.__name__ = method.__qualname__ = name
+    method.__doc__ = update.__doc__
+    method.__annotations__ = {**hints, "return": signature.return_annotation}
+    vars(method)["__signature__"] = signature
+    return action(method)
+
+
 class IntentMachine:
     """A :class:`State` changed only by :func:`action` s: observers, batches, undo/redo, scripts."""
 
