@@ -101,10 +101,6 @@ class Step(Generic[R]):
     effects: tuple[Effect, ...] = ()
     result: R | None = None
 
-    def then(self, following: Step[Any]) -> Step[Any]:
-        """``following`` (an update of this step's state) after this step's effects."""
-        return Step(following.state, self.effects + following.effects, following.result)
-
 
 def edit(st: State, world: World, **changes: Any) -> State:
     """``st`` with ``changes`` and what follows from them (:func:`~eltlvis_web.session.derive.derive`)."""
