@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 from PIL import Image
 
 from conftest import examples
-from eltlvis_web import session as session_module
+from eltlvis_web.session import shell as session_shell
 from eltlvis_web.session import UNDO_LIMIT, Session, SessionError, SessionScript, edge_anchor
 from planner.errors import FormulaSyntaxError, MapError, PlannerError, RoadmapError, SpecError
 from planner.maps import roadmap_path
@@ -555,7 +555,7 @@ def test_robot_runs_trace_the_walls_once_per_map(lab: Path, monkeypatch: pytest.
         traced.append(occupancy)
         return map_segments(occupancy)
 
-    monkeypatch.setattr(session_module, "map_segments", counting)
+    monkeypatch.setattr(session_shell, "map_segments", counting)
     s = Session(lab, autosave=False)
     s.set_formula("q0 & G F q4 & G F q3")
     s.plan()

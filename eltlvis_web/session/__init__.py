@@ -33,30 +33,18 @@ True
 
 from __future__ import annotations
 
-import threading
-from collections import deque
-from pathlib import Path
 from typing import Any
 
-from planner.errors import PlannerError
-from planner.maps import OccupancyMap
-from planner.maps import load_map as read_map
-from planner.maps import save_roadmap as write_roadmap
-from planner.maps.clearance import Breach, breaches
-from planner.roadmap import Roadmap
-from planner.sketch import Match, SketchMatcher
 from robot_sim.live import BlockEdge, Event, Execution, LiveRun, Obstacle, Push, UnblockEdge, event_record
-from robot_sim.world import map_segments
 
 from eltlvis_web.geometry import edge_anchor
 from eltlvis_web.session import (gestures, hits, live_mode, ltl_mode, map_files, pattern_picks, planning, roadmap_mode,
                                  sketch_mode, team_mode)
-from eltlvis_web.session.derive import PLAN_INPUTS, Graph, matching_graph, spec_formula
+from eltlvis_web.session.derive import PLAN_INPUTS, spec_formula
 from eltlvis_web.session.intents import (
     ACTIONS,
     NOT_UNDO_STEPS,
     UNDO_LIMIT,
-    IntentMachine,
     Listener,
     SessionError,
     SessionScript,
@@ -65,9 +53,8 @@ from eltlvis_web.session.intents import (
     portable,
 )
 from eltlvis_web.session.live_mode import BOX_RADIUS, STEP
+from eltlvis_web.session.shell import Shell
 from eltlvis_web.session.state import MODES, Mode, Point, Sketch, State
-from eltlvis_web.session.step import (Autosave, CancelStroke, Effect, Notice, OpenMap, SaveRoadmap, Segment, World)
-from eltlvis_web.session.update import Intent, update
 
 __all__ = [
     "ACTIONS", "MODES", "NOT_UNDO_STEPS", "PLAN_INPUTS", "UNDO_LIMIT", "Listener", "Mode", "Point", "Session",
@@ -75,7 +62,7 @@ __all__ = [
 ]
 
 
-class Session(IntentMachine):
+class Session(Shell):
     """The interface state and its intents. ``map_path`` opens a map (and its roadmap) first.
 
     ``autosave``: write the roadmap to its file (:meth:`roadmap_file`) when leaving Roadmap mode (the
@@ -85,46 +72,9 @@ class Session(IntentMachine):
     hash then): start from this roadmap instead of the one on disk (a session script's).
 
     Each intent method is :func:`~eltlvis_web.session.intents.intent` of an update function (its
-    mode module documents it); undo and redo come from :mod:`~eltlvis_web.session.intents`.
+    mode module documents it); undo and redo come from :mod:`~eltlvis_web.session.intents`, the
+    stroke, the files and the effects from :class:`~eltlvis_web.session.shell.Shell`.
     """
-
-    def __init__(
-        self, map_path: str | Path | None = None, *, autosave: bool = True, workdir: str | Path | None = None,
-        save_delay: float | None = None, roadmap: dict[str, Any] | None = None, sha256: str | None = None,
-    ) -> None:
-        super().__init__()
-        self.save_delay = save_delay
-        self._save_timer: threading.Timer | None = None
-        self.subscribe(self._save_soon)
-        self._formula_cache: tuple[Any, str, str] | None = None
-        self.autosave = autosave
-        self.workdir = Path(workdir) if workdir is not None else None
-        self.map: OccupancyMap | None = None
-        """The :class:`planner.maps.OccupancyMap` shown, or ``None`` for a bare roadmap."""
-        self._walls: tuple[OccupancyMap, list[Segment]] | None = None
-        self.saved_roadmap: Roadmap | None = None
-        """The roadmap as last loaded or saved beside the map (to know whether it changed)."""
-        self.notices: deque[str] = deque(maxlen=20)
-        """Messages for the user that are not errors (load warnings, autosave problems)."""
-        self.stroke: tuple[Point, ...] = ()
-        """The stroke being drawn (between ``begin_stroke`` and ``end_stroke``)."""
-        self.stroke_match: Match | None = None
-        """The live best matching path of ``stroke`` so far, or ``None``."""
-        self._matcher: SketchMatcher | None = None
-        self._ts: tuple[Roadmap, Graph] | None = None
-        self._breaches: tuple[Roadmap, tuple[Breach, ...]] | None = None
-        self.edge_labels: dict[tuple[str, str], Point] = {}
-        """Where the browser drew each LTLvis edge's operators (map metres), set by the binding
-        when it places the labels apart; an edge not in it has its label at :func:`edge_anchor`."""
-        self.live: LiveRun | None = None
-        """The live run being driven, or ``None``."""
-        self._carry = 0.0
-        self._live_seed = 0
-        self.start_map = str(map_path) if map_path is not None else None
-        if map_path is not None:
-            with self._lock:
-                self._open_map(str(map_path), roadmap, sha256)
-                self._emit(frozenset({"map", "roadmap", "mode"}))
 
     # ------------------------------------------------------------------ the intents
 
@@ -185,57 +135,6 @@ class Session(IntentMachine):
     simulate = intent(planning.simulate)
     execute = intent(live_mode.execute)
 
-    # ------------------------------------------------------------------ the shell
-
-    def world(self) -> World:
-        """What the update functions read besides the state (the map, the workdir, the labels' places)."""
-        return World(map=self.map, workdir=self.workdir, edge_labels=self.edge_labels, graph=self._graph,
-                     walls=self._traced)
-
-    def _dispatch(self, intent: Intent) -> Any:
-        """Perform the effects of ``intent``'s step (:func:`~eltlvis_web.session.update.update`) in
-        order, then make its state the session's, and return its result (the intent methods lock,
-        record and roll back). The effects come first, so whoever sees the new state (a new mode)
-        sees them done (the roadmap saved); opening a map makes the state itself."""
-        before = self._state
-        step = update(before, intent, self.world())
-        for effect in step.effects:
-            self._perform(effect)
-        if self._state is before:
-            self._state = step.state
-        return step.result
-
-    def _perform(self, effect: Effect) -> None:
-        if isinstance(effect, Notice):
-            self._notice(effect.text)
-        elif isinstance(effect, CancelStroke):
-            self.cancel_stroke()
-        elif isinstance(effect, Autosave):
-            self._autosave()
-        elif isinstance(effect, SaveRoadmap):
-            self._write(effect.roadmap, effect.target)
-        elif isinstance(effect, OpenMap):
-            read_map(effect.path)
-            self._autosave()
-            self._open_map(effect.path, effect.roadmap, effect.sha256)
-            self._touch("map", "history", "notices", "no-undo")
-
-    def _notice(self, text: str) -> None:
-        self.notices.append(text)
-        self._touch("notices")
-
-    def _graph(self, roadmap: Roadmap) -> Graph:
-        """:func:`~eltlvis_web.session.derive.matching_graph`, built once per roadmap."""
-        if self._ts is None or self._ts[0] is not roadmap:
-            self._ts = (roadmap, matching_graph(roadmap))
-        return self._ts[1]
-
-    def _traced(self, occupancy: OccupancyMap) -> list[Segment]:
-        """The map's wall segments for the robot simulation, traced on the first run on the map."""
-        if self._walls is None or self._walls[0] is not occupancy:
-            self._walls = (occupancy, map_segments(occupancy))
-        return self._walls[1]
-
     # ------------------------------------------------------------------ reading the state
 
     @property
@@ -253,11 +152,6 @@ class Session(IntentMachine):
         self.formula  # noqa: B018 (fills the cache)
         assert self._formula_cache is not None
         return self._formula_cache[2]
-
-    @property
-    def dirty(self) -> bool:
-        """The roadmap differs from the file beside the map."""
-        return self._state.roadmap != self.saved_roadmap
 
     @property
     def bounds(self) -> tuple[float, float, float, float]:
@@ -293,21 +187,6 @@ class Session(IntentMachine):
     def location_label(self, node_id: str) -> str:
         """The label a pattern gets for a roadmap node: its propositions, joined by ``&``."""
         return pattern_picks.location_label(self._state, node_id)
-
-    @property
-    def breaches(self) -> tuple[Breach, ...]:
-        """The roadmap's nodes and edges that break its clearance on the map (drawn red, left out
-        of planning); computed once per roadmap."""
-        roadmap = self._state.roadmap
-        if self.map is None:
-            return ()
-        if self._breaches is None or self._breaches[0] is not roadmap:
-            self._breaches = (roadmap, breaches(roadmap, self.map))
-        return self._breaches[1]
-
-    def walls(self) -> list[Segment] | None:
-        """The map's wall segments for the robot simulation (traced on first use per map)."""
-        return self.world().segments()
 
     def document(self) -> dict[str, Any]:
         """The user's work as plain data (what replay must reproduce; no timings; the map's path as a
@@ -348,27 +227,6 @@ class Session(IntentMachine):
             ),
         }
 
-    # ------------------------------------------------------------------ maps and roadmap files
-
-    def roadmap_file(self, occupancy: OccupancyMap | None = None) -> Path | None:
-        """The file the roadmap of ``occupancy`` (default: the open map) is saved to and opened from
-        (:func:`~eltlvis_web.session.map_files.roadmap_file`)."""
-        return map_files.roadmap_file(occupancy if occupancy is not None else self.map, self.workdir)
-
-    def _open_map(self, path: str, roadmap: dict[str, Any] | None = None, sha256: str | None = None) -> None:
-        """Open the map at ``path`` (:func:`~eltlvis_web.session.map_files.opening`): a new state, no history."""
-        occupancy, started, warnings = map_files.opening(path, self.workdir, roadmap, sha256)
-        self.opened.append((started.model_dump(mode="json", exclude_none=True), occupancy.sha256))
-        self.map = occupancy
-        self.saved_roadmap = started
-        self._state = map_files.opened(path, started)
-        self._undo.clear()
-        self._redo.clear()
-        self.stroke, self.stroke_match, self._matcher = (), None, None
-        self.notices.extend(warnings)
-        for breach in self.breaches:
-            self.notices.append(f"{breach.describe()}: drawn red and left out of planning")
-
     def upload_map(self, name: str, data: bytes, yaml_name: str | None = None, yaml_text: bytes | None = None) -> str:
         """Store an uploaded image (and its map_server YAML) in ``workdir``
         (:func:`~eltlvis_web.session.map_files.store_upload`) and open it; the script records
@@ -378,63 +236,7 @@ class Session(IntentMachine):
             self.load_map(str(target))
             return str(target)
 
-    def _save_soon(self, changed: frozenset[str]) -> None:
-        """Listener: save the roadmap ``save_delay`` s after the last edit of it (one timer, restarted)."""
-        if "roadmap" not in changed or self.save_delay is None:
-            return
-        if self._save_timer is not None:
-            self._save_timer.cancel()
-        self._save_timer = threading.Timer(self.save_delay, self.flush)
-        self._save_timer.daemon = True
-        self._save_timer.start()
-
-    def flush(self) -> None:
-        """Save a roadmap edit that is waiting for its timer now (``eltlvis serve`` calls it on Ctrl-C)."""
-        with self._lock:
-            if self._save_timer is not None:
-                self._save_timer.cancel()
-                self._save_timer = None
-            self._autosave()
-
-    def _autosave(self) -> None:
-        if not (self.autosave and self.map is not None and self.dirty):
-            return
-        try:
-            self._write(self._state.roadmap, map_files.save_target(self.world()))
-        except PlannerError as exc:
-            self._notice(f"the roadmap was not saved: {exc}")
-
-    def _write(self, roadmap: Roadmap, target: Path) -> None:
-        assert self.map is not None
-        map_files.roadmap_folder(self.workdir, target)
-        write_roadmap(roadmap, self.map, target)
-        self.saved_roadmap = roadmap
-
     # ------------------------------------------------------------------ the stroke being drawn
-
-    def begin_stroke(self, x: float, y: float) -> None:
-        """Start drawing a stroke at (x, y): the live best matching path follows each point."""
-        with self._lock:
-            st = self._state
-            self.stroke = ((float(x), float(y)),)
-            self.stroke_match = None
-            self._matcher = None
-            if st.roadmap.nodes:
-                self._matcher = SketchMatcher(self._graph(st.roadmap), distance=st.distance, angle_deg=st.angle_deg)
-                self._matcher.extend(self.stroke[0])
-            self._touch("stroke")
-
-    def extend_stroke(self, x: float, y: float) -> None:
-        """Add a point to the stroke and update its live best matching path."""
-        with self._lock:
-            if not self.stroke:
-                self.begin_stroke(x, y)
-                return
-            self.stroke = self.stroke + ((float(x), float(y)),)
-            if self._matcher is not None:
-                self._matcher.extend(self.stroke[-1])
-                self.stroke_match = self._matcher.current
-            self._touch("stroke")
 
     def end_stroke(self) -> Sketch | None:
         """Finish the stroke: it becomes a sketch (recorded as ``sketch(points)``)."""
@@ -444,13 +246,6 @@ class Session(IntentMachine):
             if len(points) < 2:
                 return None
             return self.sketch([list(p) for p in points])
-
-    def cancel_stroke(self) -> None:
-        """Drop the stroke being drawn."""
-        with self._lock:
-            if self.stroke or self.stroke_match is not None:
-                self.stroke, self.stroke_match, self._matcher = (), None, None
-                self._touch("stroke")
 
     # ------------------------------------------------------------------ the live run (docs/live.md)
 
