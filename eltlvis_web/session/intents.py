@@ -1,4 +1,5 @@
-"""The intent machinery: every user intent is an :func:`action` of an :class:`IntentMachine`.
+"""The intent machinery: every user intent is an :func:`action` of an :class:`IntentMachine`
+(:func:`intent` makes one of a mode's update function).
 
 An action is locked, rolled back when it raises (the state stays exactly as it was), recorded
 for the session script, and observed: listeners get one event per intent (or per
@@ -158,8 +159,8 @@ def intent(update: Callable[..., Any]) -> Callable[..., Any]:
         return self._dispatch({"do": name, **dict(arguments)})
 
     method.__name__ = method.__qualname__ = name
-    method.__doc__ = update.__doc__
-    method.__annotations__ = {**hints, "return": signature.return_annotation}
+    method.__module__, method.__doc__ = update.__module__, update.__doc__
+    method.__annotations__ = {p.name: p.annotation for p in parameters} | {"return": signature.return_annotation}
     vars(method)["__signature__"] = signature
     return action(method)
 
