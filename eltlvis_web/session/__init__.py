@@ -35,12 +35,12 @@ from __future__ import annotations
 
 from typing import Any
 
-from robot_sim.live import BlockEdge, Event, Execution, LiveRun, Obstacle, Push, UnblockEdge, event_record
+from robot_sim.live import Execution, event_record
 
 from eltlvis_web.geometry import edge_anchor
 from eltlvis_web.session import (gestures, hits, live_mode, ltl_mode, map_files, pattern_picks, planning, roadmap_mode,
                                  sketch_mode, team_mode)
-from eltlvis_web.session.derive import PLAN_INPUTS, spec_formula
+from eltlvis_web.session.derive import PLAN_INPUTS
 from eltlvis_web.session.intents import (
     ACTIONS,
     NOT_UNDO_STEPS,
@@ -52,7 +52,6 @@ from eltlvis_web.session.intents import (
     intent,
     portable,
 )
-from eltlvis_web.session.live_mode import BOX_RADIUS, STEP
 from eltlvis_web.session.shell import Shell
 from eltlvis_web.session.state import MODES, Mode, Point, Sketch, State
 
@@ -72,8 +71,9 @@ class Session(Shell):
     hash then): start from this roadmap instead of the one on disk (a session script's).
 
     Each intent method is :func:`~eltlvis_web.session.intents.intent` of an update function (its
-    mode module documents it); undo and redo come from :mod:`~eltlvis_web.session.intents`, the
-    stroke, the files and the effects from :class:`~eltlvis_web.session.shell.Shell`.
+    mode module documents it); undo and redo come from :mod:`~eltlvis_web.session.intents`; the
+    files, the effects, the stroke and the live run's controls from
+    :class:`~eltlvis_web.session.shell.Shell`.
     """
 
     # ------------------------------------------------------------------ the intents
@@ -136,22 +136,6 @@ class Session(Shell):
     execute = intent(live_mode.execute)
 
     # ------------------------------------------------------------------ reading the state
-
-    @property
-    def formula(self) -> str:
-        """The specification as LTL text: the typed formula, else the graph's, else ``""``."""
-        st = self._state
-        key = (st.spec, st.formula_text)
-        if self._formula_cache is None or self._formula_cache[0] != key:
-            self._formula_cache = (key, *spec_formula(st))
-        return self._formula_cache[1]
-
-    @property
-    def formula_error(self) -> str:
-        """Why the graph has no formula (a rule of the graphical language it breaks), or ``""``."""
-        self.formula  # noqa: B018 (fills the cache)
-        assert self._formula_cache is not None
-        return self._formula_cache[2]
 
     @property
     def bounds(self) -> tuple[float, float, float, float]:
@@ -247,65 +231,7 @@ class Session(Shell):
                 return None
             return self.sketch([list(p) for p in points])
 
-    # ------------------------------------------------------------------ the live run (docs/live.md)
-
-    def start_live(self, seed: int = 0) -> LiveRun:
-        """Start driving the specification live from the roadmap's start (replacing a live run);
-        listeners hear ``"live"`` when it starts, replans or ends."""
-        with self._lock:
-            run = live_mode.live_run(self._state, self.world(), seed)
-            self.live, self._carry, self._live_seed = run, 0.0, seed
-            self._touch("live")
-            return run
-
-    def _require_live(self) -> LiveRun:
-        if self.live is None:
-            raise SessionError("live run", "", "no live run: press Run live first")
-        return self.live
-
-    def live_step(self, seconds: float) -> None:
-        """Drive the live run ``seconds`` further (in whole steps of ``STEP``; the rest is carried over)."""
-        with self._lock:
-            run = self._require_live()
-            replans = len(run.replans)
-            self._carry += seconds
-            while self._carry >= STEP - 1e-12:
-                run.step(STEP)
-                self._carry -= STEP
-            if len(run.replans) != replans:
-                self._touch("live")
-
-    def _now(self) -> float:
-        """The live run's time, rounded so a recorded event reads well (``execute`` takes each
-        event at the step nearest its time, so the rounding changes nothing)."""
-        return round(self._require_live().time, 4)
-
-    def _event(self, event: Event) -> None:
-        with self._lock:
-            self._require_live().apply(event)
-            self._touch("live")
-
-    def toggle_door(self, u: str, v: str) -> None:
-        """Close the door on edge u–v now, or open it if it is closed; the robot replans."""
-        run = self._require_live()
-        closed = tuple(sorted((u, v))) in run.closed
-        self._event((UnblockEdge if closed else BlockEdge)(self._now(), u, v))
-
-    def drop_box(self, x: float, y: float, radius: float = BOX_RADIUS) -> None:
-        """A box of ``radius`` metres appears at (x, y) now; the robot replans."""
-        self._event(Obstacle(self._now(), x, y, radius))
-
-    def push_robot(self, x: float, y: float) -> None:
-        """Carry the robot to (x, y) now; it drives back to the roadmap round the obstacles and replans."""
-        self._event(Push(self._now(), x, y))
-
-    def robot_at(self, x: float, y: float) -> bool:
-        """Whether the point is on the live robot (within 1.5 of its radius)."""
-        run = self.live
-        if run is None:
-            return False
-        rx, ry, _ = run.pose
-        return (x - rx) ** 2 + (y - ry) ** 2 <= (1.5 * run.turtlebot.radius) ** 2
+    # ------------------------------------------------------------------ the live run's records (docs/live.md)
 
     def live_click(self, x: float, y: float) -> None:
         """A click during the live run: on an edge it closes (or opens) its door, elsewhere it drops a box."""

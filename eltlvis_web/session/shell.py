@@ -6,7 +6,10 @@ matcher, the live run being driven, the save timer and the caches (the matching 
 roadmap, the walls per map, the clearance breaches). :meth:`Shell._dispatch` gives an intent
 record to :func:`~eltlvis_web.session.update.update` with the :class:`~eltlvis_web.session.step.World`
 it reads, performs the step's effects and installs its state; the intents themselves, locked,
-recorded and undoable, are :class:`~eltlvis_web.session.Session`'s methods.
+recorded and undoable, are :class:`~eltlvis_web.session.Session`'s methods. The live run in the
+browser is driven here (docs/live.md): stepped in fixed steps of
+:data:`~eltlvis_web.session.live_mode.STEP` seconds, each event taken at a step, and listeners
+hear ``"live"`` when it starts, replans or ends.
 
 >>> shell = Shell()
 >>> shell._dispatch({"do": "add_node", "x": 0.0, "y": 0.0}), shell.state.roadmap.ids
@@ -27,12 +30,13 @@ from planner.maps import save_roadmap as write_roadmap
 from planner.maps.clearance import Breach, breaches
 from planner.roadmap import Roadmap
 from planner.sketch import Match, SketchMatcher
-from robot_sim.live import LiveRun
+from robot_sim.live import BlockEdge, Event, LiveRun, Obstacle, Push, UnblockEdge
 from robot_sim.world import map_segments
 
-from eltlvis_web.session import map_files
-from eltlvis_web.session.derive import Graph, matching_graph
-from eltlvis_web.session.intents import IntentMachine
+from eltlvis_web.session import live_mode, map_files
+from eltlvis_web.session.derive import Graph, matching_graph, spec_formula
+from eltlvis_web.session.intents import IntentMachine, SessionError
+from eltlvis_web.session.live_mode import BOX_RADIUS, STEP
 from eltlvis_web.session.state import Point
 from eltlvis_web.session.step import Autosave, CancelStroke, Effect, Notice, OpenMap, SaveRoadmap, Segment, World
 from eltlvis_web.session.update import Intent, update
@@ -82,6 +86,22 @@ class Shell(IntentMachine):
                 self._emit(frozenset({"map", "roadmap", "mode"}))
 
     # ------------------------------------------------------------------ dispatching, effects, caches
+    @property
+    def formula(self) -> str:
+        """The specification as LTL text: the typed formula, else the graph's, else ``""``."""
+        st = self._state
+        key = (st.spec, st.formula_text)
+        if self._formula_cache is None or self._formula_cache[0] != key:
+            self._formula_cache = (key, *spec_formula(st))
+        return self._formula_cache[1]
+
+    @property
+    def formula_error(self) -> str:
+        """Why the graph has no formula (a rule of the graphical language it breaks), or ``""``."""
+        self.formula  # noqa: B018 (fills the cache)
+        assert self._formula_cache is not None
+        return self._formula_cache[2]
+
 
     def world(self) -> World:
         """What the update functions read besides the state (the map, the workdir, the labels' places)."""
@@ -238,3 +258,62 @@ class Shell(IntentMachine):
                 self.stroke, self.stroke_match, self._matcher = (), None, None
                 self._touch("stroke")
 
+    # ------------------------------------------------------------------ the live run (docs/live.md)
+
+    def start_live(self, seed: int = 0) -> LiveRun:
+        """Start driving the specification live from the roadmap's start (replacing a live run);
+        listeners hear ``"live"`` when it starts, replans or ends."""
+        with self._lock:
+            run = live_mode.live_run(self._state, self.world(), seed)
+            self.live, self._carry, self._live_seed = run, 0.0, seed
+            self._touch("live")
+            return run
+
+    def _require_live(self) -> LiveRun:
+        if self.live is None:
+            raise SessionError("live run", "", "no live run: press Run live first")
+        return self.live
+
+    def live_step(self, seconds: float) -> None:
+        """Drive the live run ``seconds`` further (in whole steps of ``STEP``; the rest is carried over)."""
+        with self._lock:
+            run = self._require_live()
+            replans = len(run.replans)
+            self._carry += seconds
+            while self._carry >= STEP - 1e-12:
+                run.step(STEP)
+                self._carry -= STEP
+            if len(run.replans) != replans:
+                self._touch("live")
+
+    def _now(self) -> float:
+        """The live run's time, rounded so a recorded event reads well (``execute`` takes each
+        event at the step nearest its time, so the rounding changes nothing)."""
+        return round(self._require_live().time, 4)
+
+    def _event(self, event: Event) -> None:
+        with self._lock:
+            self._require_live().apply(event)
+            self._touch("live")
+
+    def toggle_door(self, u: str, v: str) -> None:
+        """Close the door on edge u–v now, or open it if it is closed; the robot replans."""
+        run = self._require_live()
+        closed = tuple(sorted((u, v))) in run.closed
+        self._event((UnblockEdge if closed else BlockEdge)(self._now(), u, v))
+
+    def drop_box(self, x: float, y: float, radius: float = BOX_RADIUS) -> None:
+        """A box of ``radius`` metres appears at (x, y) now; the robot replans."""
+        self._event(Obstacle(self._now(), x, y, radius))
+
+    def push_robot(self, x: float, y: float) -> None:
+        """Carry the robot to (x, y) now; it drives back to the roadmap round the obstacles and replans."""
+        self._event(Push(self._now(), x, y))
+
+    def robot_at(self, x: float, y: float) -> bool:
+        """Whether the point is on the live robot (within 1.5 of its radius)."""
+        run = self.live
+        if run is None:
+            return False
+        rx, ry, _ = run.pose
+        return (x - rx) ** 2 + (y - ry) ** 2 <= (1.5 * run.turtlebot.radius) ** 2
