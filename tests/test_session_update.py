@@ -11,13 +11,14 @@ import copy
 import dataclasses
 from pathlib import Path
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from eltlvis_web.session import ACTIONS, Session
 from eltlvis_web.session.intents import PROJECT
 from eltlvis_web.session.state import State
-from eltlvis_web.session.step import Autosave, CancelStroke, Notice, OpenMap, SaveRoadmap, World
+from eltlvis_web.session.step import Autosave, CancelStroke, Fail, Notice, OpenMap, SaveRoadmap, Step, World
 from eltlvis_web.session.update import UPDATES, update
 from planner.errors import PlannerError
 from planner.plan import Plan
@@ -65,11 +66,21 @@ SETUP = [{"do": "add_node", "x": float(x), "y": 0.0} for x in range(4)] + [
 
 
 def outcome(call):
-    """What a call gives: ("ok", result) or ("error", its message); a plan without its timings."""
+    """What a call gives: ("ok", result) or ("error", its message); a plan without its timings.
+    A step whose effects end in ``Fail`` is its error."""
     try:
-        return "ok", comparable(call())
+        result = call()
     except PlannerError as exc:
         return "error", str(exc)
+    if isinstance(result, Step):
+        if result.effects and isinstance(result.effects[-1], Fail):
+            return "error", str(result.effects[-1].error)
+        result = result.result
+    return "ok", comparable(result)
+
+
+def notices(step: Step) -> list[str]:
+    return [e.text for e in step.effects if isinstance(e, Notice)]
 
 
 def comparable(value):
@@ -89,15 +100,16 @@ def test_dispatching_intents_is_calling_the_sessions_methods_and_never_changes_a
         arguments = {k: v for k, v in intent.items() if k != "do"}
         by_method = outcome(lambda: getattr(session, intent["do"])(**arguments))
         given_state = copy.deepcopy(state)
-        by_update = outcome(lambda: update(state, intent, world))
+        try:
+            step = update(state, intent, world)
+        except PlannerError as exc:
+            step = None
+            assert by_method == ("error", str(exc))
         assert state == given_state  # the update left its input as it was
-        if by_update[0] == "ok":
-            step = by_update[1]
-            assert by_method == ("ok", comparable(step.result))
-            assert {type(e) for e in step.effects} <= {Notice, CancelStroke, Autosave}
+        if step is not None:
+            assert by_method == outcome(lambda: step)
+            assert {type(e) for e in step.effects} <= {Notice, CancelStroke, Autosave, Fail}
             state = step.state
-        else:
-            assert by_method == by_update
         assert comparable(state) == comparable(session.state)
 
 
@@ -126,3 +138,50 @@ def test_leaving_roadmap_mode_asks_for_an_autosave_and_drops_the_stroke() -> Non
     step = update(State(), {"do": "set_mode", "mode": "ltl"}, World())
     assert step.state.mode == "ltl" and step.effects == (Autosave(), CancelStroke())
     assert update(step.state, {"do": "set_mode", "mode": "sketch"}, World()).effects == (CancelStroke(),)
+
+
+lab_point = st.tuples(st.sampled_from([0.3, 0.55, 0.75, 1.0, 1.42, 1.9, 2.5]), st.sampled_from([0.4, 0.95, 2.02, 3.1, 3.9]))
+on_the_lab = st.one_of(
+    st.builds(lambda p: {"do": "add_node", "x": p[0], "y": p[1]}, lab_point),
+    st.builds(lambda p: {"do": "click", "x": p[0], "y": p[1]}, lab_point),
+    st.builds(lambda p, q: {"do": "drag", "x0": p[0], "y0": p[1], "x1": q[0], "y1": q[1]}, lab_point, lab_point),
+    st.builds(lambda c: {"do": "set_clearance", "clearance": c}, st.sampled_from([0.05, 0.2, 0.3, 0.6])),
+    st.builds(lambda m: {"do": "set_mode", "mode": m}, st.sampled_from(["roadmap", "sketch", "ltl"])),
+    st.builds(lambda name, p: {"do": "add_pattern", "name": name, "locations": [p]},
+              st.sampled_from(["visit", "avoidance"]), st.sampled_from(["q2", "q5", "nowhere"])),
+    st.just({"do": "set_formula", "text": "G F q2 & G F q5"}),
+    st.just({"do": "plan"}),
+)
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(on_the_lab, min_size=1, max_size=8))
+def test_on_a_map_the_notices_the_session_shows_are_the_effects_the_updates_return(sequence) -> None:
+    session = Session(PROJECT / "maps" / "lab" / "lab.yaml", autosave=False)
+    world, state = session.world(), session.state
+    for intent in sequence:
+        session.notices.clear()
+        by_method = outcome(lambda: getattr(session, intent["do"])(**{k: v for k, v in intent.items() if k != "do"}))
+        try:
+            step = update(state, intent, world)
+        except PlannerError as exc:
+            assert by_method == ("error", str(exc)) and not session.notices
+            continue
+        assert by_method == outcome(lambda: step)
+        assert list(session.notices) == notices(step)
+        state = step.state
+        assert comparable(state) == comparable(session.state)
+
+
+def test_a_plan_that_cannot_be_made_still_says_what_it_left_out() -> None:
+    session = Session(PROJECT / "maps" / "lab" / "lab.yaml", autosave=False)
+    session.set_clearance(0.3)  # q3 and its edges break it: q2 cannot be reached
+    session.set_formula("G F q2 & G F q5")
+    before = session.state
+    step = update(before, {"do": "plan"}, session.world())
+    assert step.state is before and isinstance(step.effects[-1], Fail)
+    session.notices.clear()
+    with pytest.raises(PlannerError, match="not reachable"):
+        session.plan()
+    assert session.state is before and list(session.notices) == notices(step)
+    assert any("node q3" in n and "left out of planning" in n for n in session.notices)

@@ -3,7 +3,8 @@
 Each is an update ``f(st, world, **arguments) -> Step`` (:mod:`~eltlvis_web.session.step`). The
 specification is the typed formula, else the LTLvis graph's (:func:`~eltlvis_web.session.derive.spec_formula`);
 the roadmap is planned on without the nodes and edges that break its clearance on ``world.map``
-(each left out is a notice).
+(each left out is a notice, also when no plan can be made: the step then ends in
+:class:`~eltlvis_web.session.step.Fail`).
 
 >>> from eltlvis_web.session.ltl_mode import set_formula
 >>> from eltlvis_web.session.roadmap_mode import add_edge, add_node
@@ -18,7 +19,7 @@ the roadmap is planned on without the nodes and edges that break its clearance o
 
 from __future__ import annotations
 
-from planner.errors import SpecError
+from planner.errors import PlannerError, SpecError
 from planner.maps.clearance import for_planning, keeps_to
 from planner.mission import plan_mission
 from planner.plan import Plan
@@ -28,7 +29,7 @@ from robot_sim import simulate as drive
 from eltlvis_web.session.derive import spec_formula
 from eltlvis_web.session.intents import SessionError
 from eltlvis_web.session.state import State
-from eltlvis_web.session.step import Notice, Step, World, edit
+from eltlvis_web.session.step import Fail, Notice, Step, World, edit
 
 
 def plan(st: State, world: World) -> Step[Plan]:
@@ -46,8 +47,12 @@ def plan(st: State, world: World) -> Step[Plan]:
     # a sketch whose match drives a node or edge left out of planning is left out too
     matches = [sk.match if sk.match is not None and keeps_to(sk.match.nodes, roadmap) else None
                for sk in st.sketches]
-    made = plan_mission(roadmap, formula, matches, distance=st.distance, angle_deg=st.angle_deg)
-    return Step(edit(st, world, plan=made, run=None), tuple(Notice(note) for note in notes), made)
+    notices = tuple(Notice(note) for note in notes)
+    try:
+        made = plan_mission(roadmap, formula, matches, distance=st.distance, angle_deg=st.angle_deg)
+    except PlannerError as exc:
+        return Step(st, notices + (Fail(exc),))
+    return Step(edit(st, world, plan=made, run=None), notices, made)
 
 
 def simulate(st: State, world: World, loops: int = 1, seed: int = 0) -> Step[Run]:

@@ -38,7 +38,7 @@ from eltlvis_web.session.derive import Graph, matching_graph, spec_formula
 from eltlvis_web.session.intents import IntentMachine, SessionError
 from eltlvis_web.session.live_mode import BOX_RADIUS, STEP
 from eltlvis_web.session.state import Point
-from eltlvis_web.session.step import Autosave, CancelStroke, Effect, Notice, OpenMap, SaveRoadmap, Segment, World
+from eltlvis_web.session.step import Autosave, CancelStroke, Effect, Fail, Notice, OpenMap, SaveRoadmap, Segment, World
 from eltlvis_web.session.update import Intent, update
 
 
@@ -130,6 +130,8 @@ class Shell(IntentMachine):
             self._autosave()
         elif isinstance(effect, SaveRoadmap):
             self._write(effect.roadmap, effect.target)
+        elif isinstance(effect, Fail):
+            raise effect.error
         elif isinstance(effect, OpenMap):
             read_map(effect.path)
             self._autosave()

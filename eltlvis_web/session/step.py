@@ -7,7 +7,9 @@ Every intent of the session is an update function of one of the mode modules::
 It reads the :class:`~eltlvis_web.session.state.State` and the :class:`World` (the open map,
 where files go, where the browser drew the labels) and returns a :class:`Step`: the new state,
 the :data:`Effect` s for the session to perform (a notice to show, a roadmap to save, a map to
-open, the stroke to drop) and the intent's result. It never changes ``st`` (a frozen value) and
+open, the stroke to drop) and the intent's result. An intent that makes no sense raises a
+:class:`~planner.errors.PlannerError`; one that fails after something to tell ends its effects
+with :class:`Fail`. It never changes ``st`` (a frozen value) and
 performs nothing; :func:`eltlvis_web.session.update.update` dispatches an intent record to its
 update function, and :class:`~eltlvis_web.session.Session` performs the effects.
 
@@ -23,6 +25,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Generic, Mapping, TypeVar
 
+from planner.errors import PlannerError
 from planner.maps import OccupancyMap
 from planner.roadmap import Roadmap
 from robot_sim.world import map_segments
@@ -89,7 +92,15 @@ class OpenMap:
     sha256: str | None = None
 
 
-Effect = Notice | CancelStroke | Autosave | SaveRoadmap | OpenMap
+@dataclass(frozen=True)
+class Fail:
+    """Refuse the intent with ``error`` once the effects before it are done (a plan that cannot
+    be made still says which parts of the roadmap it left out); the state stays as it was."""
+
+    error: PlannerError
+
+
+Effect = Notice | CancelStroke | Autosave | SaveRoadmap | OpenMap | Fail
 """What an update asks the session to do."""
 
 
