@@ -12,6 +12,8 @@ becomes the update of its mode's intent (what it hits is read by :mod:`~eltlvis_
 
 from __future__ import annotations
 
+from typing import Any
+
 from eltlvis_web.session.hits import node_at, spec_edge_at, spec_node_at
 from eltlvis_web.session.ltl_mode import add_spec_edge, add_spec_node, move_spec_node, select_spec_edge, select_spec_node
 from eltlvis_web.session.pattern_picks import location_label, pick_location
@@ -80,7 +82,7 @@ def drag(st: State, world: World, x0: float, y0: float, x1: float, y1: float) ->
     return _without_result(sketch(st, world, [[x0, y0], [x1, y1]]))
 
 
-def _without_result(step: Step[object]) -> Step[None]:
+def _without_result(step: Step[Any]) -> Step[None]:
     return Step(step.state, step.effects)
 
 
