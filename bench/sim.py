@@ -20,7 +20,8 @@ from planner.plan import Cost, Plan
 from planner.roadmap import Roadmap
 from real_maps import real_maps
 from robot_sim import Simulation, simulate
-from robot_sim.world import MAX_CELLS, map_segments, pool_factor, wall_segments
+from planner.maps.cells import pool_factor
+from robot_sim.world import MAX_CELLS, map_segments, wall_segments
 
 ROOT = Path(__file__).resolve().parent.parent
 LAB = ROOT / "maps" / "lab"
@@ -45,7 +46,7 @@ def walls_table() -> None:
             print(f"| {name} | absent ({path}) | | | | |")
             continue
         occupancy = load_map(path)
-        k = pool_factor(occupancy.height, occupancy.width)
+        k = pool_factor(occupancy.height, occupancy.width, MAX_CELLS)
         segments = map_segments(occupancy)
         seconds = best_of(3, lambda: map_segments(occupancy))
         full = best_of(1, lambda: wall_segments(~occupancy.free, occupancy.resolution, occupancy.origin,

@@ -303,7 +303,7 @@ def views_row(case: Case) -> list[float]:
     from eltlvis_web.automaton_view import automaton_svg, states_after
     from eltlvis_web.run_view import entry_times, progress_html, speed_svg
     from planner.buchi import translate
-    from robot_sim.monitor import conjunct_progress
+    from planner.ltl.monitor import conjunct_progress
 
     s = Session(case.map_path, autosave=False)
     rm = s.state.roadmap

@@ -45,7 +45,7 @@ from planner.errors import PlannerError
 from planner.maps import is_map_yaml, parse_map_yaml
 from robot_sim import TurtleBot
 from robot_sim.follower import Pursuit
-from robot_sim.monitor import conjunct_progress
+from planner.ltl.monitor import conjunct_progress
 
 ROOT = Path(__file__).resolve().parent.parent
 BUNDLED_MAPS = ROOT / "maps"

@@ -3,7 +3,7 @@ time cursor, and the specification's progress per top-level conjunct.
 
 The word of a run is the label sets of the nodes it entered, in order (the report's TS
 labelling, docs/design/algorithms.md §7); :func:`entry_times` finds when, from the trajectory.
-The progress list comes from :func:`robot_sim.monitor.conjunct_progress` on the word so far.
+The progress list comes from :func:`planner.ltl.monitor.conjunct_progress` on the word so far.
 
 >>> import numpy as np
 >>> traj = np.array([[0.0, 0, 0, 0, 0, 0], [1.0, 0.5, 0, 0, 0.5, 0], [2.0, 1, 0, 0, 0.5, 0]])
@@ -83,7 +83,7 @@ def _ticks(t_end: float) -> list[float]:
 
 def progress_html(statuses: Sequence[Any]) -> str:
     """The specification's progress: each top-level conjunct, met / pending / violated with the
-    time it was decided (``statuses`` from :func:`robot_sim.monitor.conjunct_progress`)."""
+    time it was decided (``statuses`` from :func:`planner.ltl.monitor.conjunct_progress`)."""
     rows = []
     for st in statuses:
         colour = STATUS_COLOUR.get(st.status, "#343a40")

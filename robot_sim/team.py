@@ -26,11 +26,13 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
+from planner.ltl.monitor import ConjunctStatus
 from planner.plan import Plan
+from planner.replan import Progress
 from planner.roadmap import Roadmap
 from planner.team import Conflicts, Schedule, TeamPlan, dependencies, schedule_team
 from robot_sim.follower import Pursuit, pursuit, wrap
-from robot_sim.monitor import ConjunctStatus, Verdict, check_word, conjunct_progress
+from robot_sim.monitor import Verdict, check_word
 from robot_sim.robot import ROBOT, Robot, TurtleBot
 from robot_sim.run import COLUMNS, GIVE_UP, MAX_SUBSTEP, check_loops, wheel_slip
 from robot_sim.world import WALL, Occupancy, add_walls, map_segments
@@ -82,16 +84,17 @@ class _Member:
     """One robot's progress through the schedule: ``done`` steps completed."""
 
     def __init__(self, space: pymunk.Space, robot: TurtleBot, roadmap: Roadmap, path: tuple[str, ...],
-                 rng: np.random.Generator) -> None:
+                 rng: np.random.Generator, share: str) -> None:
         self.path = path
         self.where = {n.id: (n.x, n.y) for n in roadmap.nodes}
+        self.labels = {n.id: frozenset(n.props) for n in roadmap.nodes}
         x, y = self.where[path[0]]
         nxt = next((self.where[n] for n in path if self.where[n] != (x, y)), None)
         heading = math.atan2(nxt[1] - y, nxt[0] - x) if nxt else 0.0
         self.robot = Robot(space, robot, (x, y, heading), rng)
         self.done = 0
-        self.reached = [path[0]]
-        self.times = [0.0]
+        self.progress = Progress.begin(share).enter(path[0], self.labels[path[0]], 0.0)
+        """The nodes reached (its word) and what is left of the robot's share of the mission."""
         self.skipped: list[str] = []
         self.touching: set[pymunk.Shape] = set()
         self.wall_contacts = 0
@@ -147,7 +150,7 @@ class TeamSimulation:
         if segments:
             add_walls(self.space, segments)
         rngs = wheel_slip(seed).spawn(len(team.plans))
-        self.members = {name: _Member(self.space, robot, roadmap, self.schedule.positions[name], rng)
+        self.members = {name: _Member(self.space, robot, roadmap, self.schedule.positions[name], rng, team.shares[name])
                         for name, rng in zip(team.plans, rngs)}
         self._owner = {m.robot.shape: m for m in self.members.values()}
         self._pairs: set[frozenset[pymunk.Shape]] = set()
@@ -222,9 +225,10 @@ class TeamSimulation:
             return
         if not reached and self.time - member.best_time < GIVE_UP:
             return
-        (member.reached if reached else member.skipped).append(target)
         if reached:
-            member.times.append(self.time)
+            member.progress = member.progress.enter(target, member.labels[target], self.time)
+        else:
+            member.skipped.append(target)
         member.done += 1
         member.best, member.best_time = math.inf, self.time
         self._last_progress = self.time
@@ -249,12 +253,12 @@ class TeamSimulation:
         runs = {}
         for name, m in self.members.items():
             route = _collapse(m.path)
-            word = [self.labels[n] for n in m.reached]
+            word = m.progress.labels
             runs[name] = RobotRun(
-                trajectory=np.array(m.rows, dtype=float), route=route, reached=tuple(m.reached),
-                times=tuple(m.times), skipped=tuple(m.skipped), wall_contacts=m.wall_contacts, waited=m.waited,
+                trajectory=np.array(m.rows, dtype=float), route=route, reached=m.progress.word,
+                times=m.progress.times, skipped=tuple(m.skipped), wall_contacts=m.wall_contacts, waited=m.waited,
                 verdict=check_word([self.labels[n] for n in route], word, finished=self.finished),
-                progress=tuple(conjunct_progress(self.team.shares[name], word, m.times)),
+                progress=tuple(m.progress.monitor()),
             )
         return TeamRun(runs, self.robot_contacts, sum(r.wall_contacts for r in runs.values()), self.time,
                        self.finished, self.stalled and not self.finished, self.schedule.steps, self.robot,

@@ -21,12 +21,13 @@ narrows free space.
 
 from __future__ import annotations
 
-import math
 from typing import Protocol
 
 import numpy as np
 import pymunk
 import pymunk.autogeometry
+
+from planner.maps.cells import pool_factor, pooled
 
 #: Trace on at most this many cells; bigger maps are pooled into coarser cells.
 MAX_CELLS = 500_000
@@ -47,33 +48,6 @@ class Occupancy(Protocol):
     free: np.ndarray
     resolution: float
     origin: tuple[float, float]
-
-
-def pool_factor(height: int, width: int, max_cells: int = MAX_CELLS) -> int:
-    """The smallest block size k (pixels per cell side) with ⌈H/k⌉·⌈W/k⌉ ≤ ``max_cells``.
-
-    >>> pool_factor(384, 384), pool_factor(1674, 1006)
-    (1, 2)
-    """
-    k = 1
-    while math.ceil(height / k) * math.ceil(width / k) > max_cells:
-        k += 1
-    return k
-
-
-def pooled(blocked: np.ndarray, k: int) -> np.ndarray:
-    """Blocks of k×k pixels, blocked when any pixel is; the ragged edge is padded with wall.
-
-    >>> pooled(np.array([[0, 0, 1], [0, 0, 0]], dtype=bool), 2).astype(int).tolist()
-    [[0, 1]]
-    """
-    if k == 1:
-        return blocked.astype(bool)
-    h, w = blocked.shape
-    hh, ww = math.ceil(h / k), math.ceil(w / k)
-    padded = np.ones((hh * k, ww * k), dtype=bool)
-    padded[:h, :w] = blocked
-    return padded.reshape(hh, k, ww, k).any(axis=(1, 3))
 
 
 def wall_segments(

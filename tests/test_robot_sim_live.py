@@ -21,7 +21,7 @@ from planner.plan import optimal_plan
 from planner.roadmap import Roadmap
 from robot_sim import BlockEdge, LiveRun, Obstacle, Push, UnblockEdge, execute
 from planner.geometry import point_segment_distance as segment_distance
-from robot_sim.monitor import conjunct_progress
+from planner.ltl.monitor import conjunct_progress
 
 DT = 1 / 20
 TOLERANCE = 0.1

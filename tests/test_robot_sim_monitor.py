@@ -8,7 +8,8 @@ from hypothesis import strategies as st
 from conftest import examples
 from ltl_strategies import formulas, words
 from planner.ltl import holds, parse
-from robot_sim.monitor import check_word, conjunct_progress
+from planner.ltl.monitor import conjunct_progress
+from robot_sim.monitor import check_word
 
 letters = st.frozensets(st.sampled_from(["q0", "q1", "q2", "r"]), max_size=2)
 

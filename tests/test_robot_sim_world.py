@@ -15,7 +15,8 @@ from conftest import examples
 from planner.maps import map_from_array
 from scipy import ndimage
 
-from robot_sim.world import SIMPLIFY, WALL, WALL_RADIUS, add_walls, map_segments, pool_factor, pooled, wall_segments
+from planner.maps.cells import pool_factor, pooled
+from robot_sim.world import SIMPLIFY, WALL, WALL_RADIUS, add_walls, map_segments, wall_segments
 
 RES = 0.1
 bitmaps = arrays(bool, st.tuples(st.integers(2, 12), st.integers(2, 12)), elements=st.booleans())

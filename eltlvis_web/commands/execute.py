@@ -22,7 +22,8 @@ from planner.ltlvis import SpecGraph, to_formula
 from planner.maps import load_map
 from planner.roadmap import Roadmap
 from planner.sketch import Sketch
-from robot_sim.live import MAX_DURATION, BlockEdge, Event, Obstacle, Push, UnblockEdge, execute
+from planner.events import BlockEdge, Event, Obstacle, Push, UnblockEdge
+from robot_sim.live import MAX_DURATION, execute
 
 NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 SHAPES = {

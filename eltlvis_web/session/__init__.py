@@ -35,7 +35,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from robot_sim.live import Execution, event_record
+from robot_sim.live import Execution
 
 from eltlvis_web.geometry import edge_anchor
 from eltlvis_web.session import (gestures, hits, live_mode, ltl_mode, map_files, pattern_picks, planning, roadmap_mode,
@@ -251,4 +251,4 @@ class Session(Shell):
             self._touch("live")
             if run.time <= 0:
                 return None
-            return self.execute(run.time, [event_record(e) for e in run.events], self._live_seed)
+            return self.execute(run.time, [e.record() for e in run.events], self._live_seed)

@@ -18,7 +18,7 @@ with the boxes painted in as obstacles, :func:`with_boxes`):
    (:func:`planner.maps.autoroadmap.pixel_graph`, built once per map and set of boxes) from the
    escape's end; on a large map the graph joins cells of k × k pixels, a cell in the robot space
    when all its pixels are (:data:`MAX_CELLS`, pooled as the physics' walls are,
-   :func:`robot_sim.world.pooled`). A node's way ends at the robot-space cell within
+   :func:`planner.maps.cells.pooled`). A node's way ends at the robot-space cell within
    :data:`NEAR` cells of it that makes the way shortest, then goes onto the node.
 4. *Corners*: the pixel path is cut into a few straight legs by line of sight (:func:`corners`:
    the field along a leg stays at least ``keep`` + one pixel in the robot space, at least the
@@ -59,7 +59,7 @@ from planner.maps.autoroadmap import pixel_graph, robot_space
 from planner.maps.clearance import nearest_obstacle
 from planner.maps.occupancy import OccupancyMap
 from planner.roadmap import Node
-from robot_sim.world import pool_factor, pooled
+from planner.maps.cells import pool_factor, pooled
 
 FIT_MARGIN = 0.03
 """Metres beyond its radius the robot needs from every obstacle to drive off at all: the follower
