@@ -343,7 +343,7 @@ def _sketches(mission: Mission, roadmap: Roadmap, walked: Sequence[str]) -> tupl
     open_edges = {_key(e.u, e.v) for e in roadmap.edges}
 
     def cut(path: Sequence[str]) -> Edge | None:
-        return next((_key(a, b) for a, b in zip(path, path[1:]) if a != b and _key(a, b) not in open_edges), None)
+        return next(((a, b) for a, b in zip(path, path[1:]) if a != b and _key(a, b) not in open_edges), None)
 
     ts = None
     out, dropped = [], []
