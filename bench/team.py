@@ -67,7 +67,7 @@ def row(name: str, roadmap: Roadmap, robots: dict[str, str], mission: str | dict
         measured[improve] = [f"{scheduled * 1e3:.0f}", f"{waits:.1f}"]
         detours = ", ".join(sorted(plan.detours)) or "none"
         if simulate:
-            run = simulate_team(roadmap, team, occupancy_map=occupancy, loops=loops, improve=improve,
+            run = simulate_team(roadmap, team, plan, occupancy_map=occupancy,
                                 segments=map_segments(occupancy) if occupancy is not None else None)
             waited = sum(r.waited for r in run.runs.values())
             measured[improve] += [str(run.robot_contacts), str(run.wall_contacts), f"{waited:.0f}",

@@ -33,6 +33,10 @@ from dataclasses import dataclass
 from planner.errors import RoadmapError
 from planner.plan import Plan
 from planner.roadmap import Roadmap
+from robot_sim.robot import TurtleBot
+
+BRAKING = 0.5
+"""The fraction of the robot's acceleration limit that the speed profile brakes with."""
 
 
 @dataclass(frozen=True)
@@ -47,7 +51,8 @@ class Stop:
 
 @dataclass(frozen=True)
 class Pursuit:
-    """The follower's tuning (metres, seconds, radians) and the robot's limits it plans with."""
+    """The follower's tuning (metres, seconds, radians) and the robot's limits it plans with
+    (:meth:`of` a robot)."""
 
     lookahead: float = 0.25
     #: A node is reached when the robot's centre comes this close while it is the target.
@@ -58,12 +63,23 @@ class Pursuit:
     align: float = 0.05
     #: Proportional gain of the in-place turn (rad/s per rad).
     turn_gain: float = 3.0
-    max_speed: float = 0.5
-    max_turn_rate: float = 2.0
-    #: The deceleration the speed profile plans with (below the robot's limit, so it is met).
-    braking: float = 0.5
+    #: The robot's limits (:class:`~robot_sim.robot.TurtleBot`'s, the report's by default).
+    max_speed: float = TurtleBot.max_speed
+    max_turn_rate: float = TurtleBot.max_turn_rate
+    #: The deceleration the speed profile plans with (a fraction :data:`BRAKING` of the robot's
+    #: limit, so it is met).
+    braking: float = BRAKING * TurtleBot.max_accel
     #: The slowest forward speed while driving (so the last centimetres do not take forever).
     min_speed: float = 0.03
+
+    @classmethod
+    def of(cls, robot: TurtleBot) -> Pursuit:
+        """The tuning with ``robot``'s limits.
+
+        >>> Pursuit.of(TurtleBot()) == Pursuit(), Pursuit.of(TurtleBot(max_speed=0.3)).max_speed
+        (True, 0.3)
+        """
+        return cls(max_speed=robot.max_speed, max_turn_rate=robot.max_turn_rate, braking=BRAKING * robot.max_accel)
 
 
 def driven_nodes(plan: Plan, loops: int) -> list[str]:

@@ -114,20 +114,15 @@ class LiveRun(Driving):
         self.roadmap = roadmap
         self.formula: Formula = self.mission.formula
         here = self.nodes[start]
-        self._set_up(robot, (here.x, here.y, 0.0), seed, occupancy_map, segments)
+        self._set_up_alone(robot, (here.x, here.y, 0.0), seed, occupancy_map, segments)
         self.progress = Progress.begin(self.mission.formula)
         self.world = World()
         self.events: list[Event] = []
         self.replans: list[Replan] = []
         self.plan: Plan | None = None
-        self.stops: list[Stop] = []
-        self.index = 0
         self.base = 0
-        self._leg_start = (here.x, here.y)
         self.off_roadmap = False
         """Pushed, and not yet back at a roadmap node."""
-        self._best, self._best_time, self._waited = math.inf, 0.0, 0.0
-        self._rows = [self._row()]
         self._enter(start)
         self._adopt(*replan(self.mission, self.progress, self.world, Where(), None, self.time))
 
@@ -285,29 +280,20 @@ class LiveRun(Driving):
     # --- driving ----------------------------------------------------------------------------
 
     def _advance(self, dt: float) -> None:
-        """Move on when the current stop is reached; give up on one the robot cannot get closer to."""
+        """Move on when the current stop is reached (a new letter unless the word has it); give
+        up on one the robot cannot get closer to."""
         while self.index < len(self.stops):
+            arrival = self._arrival(dt)
+            if arrival in ("moving", "waiting"):
+                return
             target = self.stops[self.index]
-            x, y, _ = self.pose
-            distance = math.dist((x, y), (target.x, target.y))
-            if distance <= self.params.tolerance:
-                if self._waited < target.wait:
-                    self._waited += dt
-                    return
-                if len(self.word) < self.base + self.index + 1:
-                    self._enter(target.node)
-                    self.off_roadmap = False
-            elif distance < self._best - 0.02:
-                self._best, self._best_time = distance, self.time
-                return
-            elif self.time - self._best_time < GIVE_UP:
-                return
-            else:
+            if arrival == "stuck":
                 self._give_up(target.node)
                 return
-            self._leg_start = (target.x, target.y)
-            self.index += 1
-            self._best, self._best_time, self._waited = math.inf, self.time, 0.0
+            if len(self.word) < self.base + self.index + 1:
+                self._enter(target.node)
+                self.off_roadmap = False
+            self._next()
             if self.plan is not None and self.index >= len(self.stops) - 1:
                 self._extend()
             dt = 0.0

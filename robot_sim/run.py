@@ -28,11 +28,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Literal, Sequence
 
 import numpy as np
 import pymunk
 
-from planner.errors import PlannerError
 from planner.plan import Plan
 from planner.roadmap import Roadmap
 from robot_sim.follower import Pursuit, Stop, pursuit, stops, turn_at
@@ -48,35 +48,6 @@ WAIT = 1.0
 GIVE_UP = 6.0
 #: Trajectory columns.
 COLUMNS = ("t", "x", "y", "theta", "v", "omega")
-#: The most times a run drives a plan's loop (the interface's Loops field stops there too).
-MAX_LOOPS = 100
-
-
-def check_loops(loops: int) -> int:
-    """``loops`` if it is a whole number from 1 to :data:`MAX_LOOPS`, else a ``PlannerError``.
-
-    >>> check_loops(1000)
-    Traceback (most recent call last):
-    ...
-    planner.errors.PlannerError: loops: 1000: a plan's loop is driven 1 to 100 times
-    """
-    if isinstance(loops, bool) or not isinstance(loops, int) or not 1 <= loops <= MAX_LOOPS:
-        raise PlannerError("loops", str(loops)[:20], f"a plan's loop is driven 1 to {MAX_LOOPS} times")
-    return loops
-
-
-def wheel_slip(seed: int) -> np.random.Generator:
-    """The random source of a run's wheel slip; a ``PlannerError`` unless ``seed`` is a whole
-    number of at least 0 (numpy's seeds).
-
-    >>> wheel_slip(-1)
-    Traceback (most recent call last):
-    ...
-    planner.errors.PlannerError: seed: -1: a seed is a whole number of at least 0
-    """
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise PlannerError("seed", str(seed)[:20], "a seed is a whole number of at least 0")
-    return np.random.default_rng(seed)
 
 
 @dataclass(frozen=True)
@@ -96,53 +67,84 @@ class Run:
     """The robot that drove (its size and limits)."""
 
 
+Arrival = Literal["moving", "waiting", "reached", "stuck"]
+"""How the robot stands to its current stop (:meth:`Driving._arrival`)."""
+
+
+def walled_space(occupancy_map: Occupancy | None, segments: list[tuple[float, float, float, float]] | None
+                 ) -> pymunk.Space:
+    """A pymunk space with the walls: ``segments``, else traced from ``occupancy_map``, else none."""
+    space = pymunk.Space()
+    if segments is None and occupancy_map is not None:
+        segments = map_segments(occupancy_map)
+    if segments:
+        add_walls(space, segments)
+    return space
+
+
+def count_wall_contacts(space: pymunk.Space, drivers: Sequence[Driving]) -> None:
+    """Count each driver's wall contacts in ``space``: a new one when its robot, touching no
+    wall, touches one."""
+    owner = {driver.robot.shape: driver for driver in drivers}
+
+    def split(arbiter: pymunk.Arbiter) -> tuple[Driving, pymunk.Shape]:
+        robot, wall = sorted(arbiter.shapes, key=lambda shape: shape.collision_type != ROBOT)
+        return owner[robot], wall
+
+    def begin(arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
+        driver, wall = split(arbiter)
+        if not driver.touching:
+            driver.collisions += 1
+        driver.touching.add(wall)
+
+    def separate(arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
+        driver, wall = split(arbiter)
+        driver.touching.discard(wall)
+
+    space.on_collision(ROBOT, WALL, begin=begin, separate=separate)
+
+
+def step_space(space: pymunk.Space, robots: Sequence[Robot], dt: float) -> None:
+    """Let the robots drive for ``dt`` seconds: pymunk in substeps of at most :data:`MAX_SUBSTEP`."""
+    substeps = max(1, math.ceil(dt / MAX_SUBSTEP - 1e-9))
+    for _ in range(substeps):
+        for robot in robots:
+            robot.drive()
+        space.step(dt / substeps)
+
+
 class Driving:
-    """What every run of a robot along stops keeps and does, whatever decides the stops
-    (:class:`Simulation` a fixed plan, :class:`robot_sim.live.LiveRun` a replanned one): the
-    robot's body ``robot`` in the pymunk ``space``, the wall contacts it counts as
-    ``collisions``, the clock ``time`` and the trajectory rows; :meth:`_drive` steps it towards
-    ``stops[index]``. A subclass sets these attributes up and moves ``index`` on."""
+    """One robot driving along stops, whatever decides the stops (:class:`Simulation` a fixed
+    plan, :class:`robot_sim.live.LiveRun` a replanned one, :class:`robot_sim.team.TeamSimulation`
+    a team's schedule): the robot's body ``robot`` in the pymunk ``space`` (its own, or the
+    team's), the wall contacts it counts as ``collisions``, the clock ``time`` and the trajectory
+    rows; :meth:`_command` steers it towards ``stops[index]``, :meth:`_arrival` says how it
+    stands to that stop and :meth:`_next` moves on to the next. The run that uses it reacts."""
 
-    turtlebot: TurtleBot
-    """The robot's size and limits (:attr:`robot` is its body in the physics space)."""
-    robot: Robot
-    space: pymunk.Space
-    params: Pursuit
-    stops: list[Stop]
-    index: int
-    collisions: int
-    time: float
-    _touching: set[pymunk.Shape]
-    _leg_start: tuple[float, float]
-    _waited: float
-    _rows: list[tuple[float, ...]]
-
-    def _set_up(self, robot: TurtleBot, pose: tuple[float, float, float], seed: int,
-                occupancy_map: Occupancy | None, segments: list[tuple[float, float, float, float]] | None) -> None:
-        """The physics of a run: the follower's limits for ``robot``, a space with the walls
-        (``segments``, else traced from ``occupancy_map``), the robot's body at ``pose`` with
-        the wheel slip of ``seed``, no wall contact yet, and the clock at 0."""
+    def _set_up(self, robot: TurtleBot, pose: tuple[float, float, float], rng: np.random.Generator,
+                space: pymunk.Space) -> None:
+        """The robot's body at ``pose`` in ``space`` with the wheel slip of ``rng``, the follower's
+        limits for ``robot``, no stops, no wall contact yet, and the clock at 0."""
         self.turtlebot = robot
-        self.params = Pursuit(max_speed=robot.max_speed, max_turn_rate=robot.max_turn_rate,
-                              braking=robot.max_accel / 2)
-        self.space = pymunk.Space()
-        if segments is None and occupancy_map is not None:
-            segments = map_segments(occupancy_map)
-        if segments:
-            add_walls(self.space, segments)
-        self.robot = Robot(self.space, robot, pose, wheel_slip(seed))
-        self._touching = set()
+        self.params = Pursuit.of(robot)
+        self.space = space
+        self.robot = Robot(space, robot, pose, rng)
+        self.touching: set[pymunk.Shape] = set()
         self.collisions = 0
-        self.space.on_collision(ROBOT, WALL, begin=self._begin, separate=self._separate)
         self.time = 0.0
+        self.stops: list[Stop] = []
+        self.index = 0
+        self._leg_start = (pose[0], pose[1])
+        self._best, self._best_time, self._waited = math.inf, 0.0, 0.0
+        self._rows = [self._row()]
 
-    def _begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
-        if not self._touching:
-            self.collisions += 1
-        self._touching.add(arbiter.shapes[1])
-
-    def _separate(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
-        self._touching.discard(arbiter.shapes[1])
+    def _set_up_alone(self, robot: TurtleBot, pose: tuple[float, float, float], seed: int,
+                      occupancy_map: Occupancy | None,
+                      segments: list[tuple[float, float, float, float]] | None) -> None:
+        """:meth:`_set_up` for a robot alone on the map, with the walls of ``segments`` or
+        ``occupancy_map`` (:func:`walled_space`) and the slip of ``seed``."""
+        self._set_up(robot, pose, np.random.default_rng(seed), walled_space(occupancy_map, segments))
+        count_wall_contacts(self.space, [self])
 
     def _row(self) -> tuple[float, ...]:
         return (self.time, *self.robot.pose, *self.robot.velocity)
@@ -163,9 +165,9 @@ class Driving:
         rows = self._rows[:: max(1, len(self._rows) // points)] + self._rows[-1:]
         return np.array([(row[1], row[2]) for row in rows], dtype=float)
 
-    def _drive(self, dt: float) -> None:
-        """Follow the current leg for ``dt`` seconds (still while waiting at a stop or after the
-        last one): the follower once, then pymunk in substeps of at most :data:`MAX_SUBSTEP`."""
+    def _command(self, dt: float) -> None:
+        """Ask the robot for the follower's command for the next ``dt`` seconds: along the
+        current leg, still while waiting at a stop or after the last one."""
         if self.index >= len(self.stops):
             v, w = 0.0, 0.0
         else:
@@ -176,12 +178,41 @@ class Driving:
                 v, w = pursuit(self.pose, self._leg_start, (target.x, target.y),
                                turn_at(self.stops, self.index), self.params, self.robot.v)
         self.robot.command(v, w, dt)
-        substeps = max(1, math.ceil(dt / MAX_SUBSTEP - 1e-9))
-        for _ in range(substeps):
-            self.robot.drive()
-            self.space.step(dt / substeps)
+
+    def _tick(self, dt: float) -> None:
+        """The clock moves on by ``dt``; one more trajectory row."""
         self.time += dt
         self._rows.append(self._row())
+
+    def _drive(self, dt: float) -> None:
+        """Follow the current leg alone for ``dt`` seconds: the follower once, then pymunk."""
+        self._command(dt)
+        step_space(self.space, [self.robot], dt)
+        self._tick(dt)
+
+    def _arrival(self, dt: float) -> Arrival:
+        """How the robot stands to the current stop after a step of ``dt``: reached (and done
+        waiting there), waiting there, moving (it came 2 cm closer within :data:`GIVE_UP` s), or
+        stuck."""
+        target = self.stops[self.index]
+        x, y, _ = self.pose
+        distance = math.dist((x, y), (target.x, target.y))
+        if distance <= self.params.tolerance:
+            if self._waited < target.wait:
+                self._waited += dt
+                return "waiting"
+            return "reached"
+        if distance < self._best - 0.02:
+            self._best, self._best_time = distance, self.time
+            return "moving"
+        return "moving" if self.time - self._best_time < GIVE_UP else "stuck"
+
+    def _next(self) -> None:
+        """On to the next stop, the leg starting at the one dealt with."""
+        target = self.stops[self.index]
+        self._leg_start = (target.x, target.y)
+        self.index += 1
+        self._best, self._best_time, self._waited = math.inf, self.time, 0.0
 
 
 class Simulation(Driving):
@@ -203,21 +234,16 @@ class Simulation(Driving):
         seed: int = 0,
         segments: list[tuple[float, float, float, float]] | None = None,
     ) -> None:
-        self.stops: list[Stop] = stops(roadmap, plan, check_loops(loops), WAIT)
+        begin = roadmap.node(plan.start)
+        planned = stops(roadmap, plan, loops, WAIT)
+        first = next((s for s in planned if (s.x, s.y) != (begin.x, begin.y)), None)
+        heading = math.atan2(first.y - begin.y, first.x - begin.x) if first else 0.0
+        self._set_up_alone(robot, (begin.x, begin.y, heading), seed, occupancy_map, segments)
+        self.stops = planned
         self.word = [roadmap.node(s.node).props for s in self.stops]
         self.labels = {node.id: node.props for node in roadmap.nodes}
-        begin = roadmap.node(plan.start)
-        first = next((s for s in self.stops if (s.x, s.y) != (begin.x, begin.y)), None)
-        heading = math.atan2(first.y - begin.y, first.x - begin.x) if first else 0.0
-        self._set_up(robot, (begin.x, begin.y, heading), seed, occupancy_map, segments)
-        self.index = 0
         self.reached: list[str] = []
         self.skipped: list[str] = []
-        self._leg_start = (begin.x, begin.y)
-        self._best = math.inf
-        self._best_time = 0.0
-        self._waited = 0.0
-        self._rows = [self._row()]
 
     @property
     def finished(self) -> bool:
@@ -249,24 +275,11 @@ class Simulation(Driving):
     def _advance(self, dt: float) -> None:
         """Move on to the next stop when the current one is reached (or hopeless)."""
         while not self.finished:
-            target = self.stops[self.index]
-            x, y, _ = self.pose
-            distance = math.dist((x, y), (target.x, target.y))
-            if distance <= self.params.tolerance:
-                if self._waited < target.wait:
-                    self._waited += dt
-                    return
-                self.reached.append(target.node)
-            elif distance < self._best - 0.02:
-                self._best, self._best_time = distance, self.time
+            arrival = self._arrival(dt)
+            if arrival in ("moving", "waiting"):
                 return
-            elif self.time - self._best_time < GIVE_UP:
-                return
-            else:
-                self.skipped.append(target.node)
-            self._leg_start = (target.x, target.y)
-            self.index += 1
-            self._best, self._best_time, self._waited = math.inf, self.time, 0.0
+            (self.reached if arrival == "reached" else self.skipped).append(self.stops[self.index].node)
+            self._next()
             dt = 0.0
 
     def step(self, dt: float = 1 / 60) -> None:

@@ -433,7 +433,7 @@ def test_a_robot_that_would_wait_long_takes_a_detour() -> None:
         assert share_holds(roadmap, detour, parse(team.shares[robot]))
     assert sum(t.waited for t in execution(plain, conflicts).values()) == pytest.approx(7.828, abs=1e-3)
     assert sum(t.waited for t in execution(plan, conflicts).values()) == pytest.approx(2.828, abs=1e-3)
-    run = simulate_team(roadmap, team, loops=2)
+    run = simulate_team(roadmap, team, schedule_team(roadmap, team, loops=2))
     assert run.robot_contacts == 0 and run.finished and run.detours.keys() == plan.detours.keys()
     assert any("took a detour" in line for line in team_lines(team, run))
     for robot, result in run.runs.items():
@@ -489,7 +489,7 @@ def test_simulated_team_on_the_office_has_no_contacts() -> None:
 
     occupancy = load_map(ROOT / "maps" / "office" / "office.yaml")
     team = plan_team(roadmap, {"r0": "c1", "r1": "c9"}, formula="G F office1 & G F kitchen & G F office4")
-    run = simulate_team(roadmap, team, occupancy_map=occupancy, loops=1)
+    run = simulate_team(roadmap, team, schedule_team(roadmap, team, loops=1), occupancy_map=occupancy)
     assert run.finished and not run.stalled
     assert run.robot_contacts == 0 and run.wall_contacts == 0
     for robot, result in run.runs.items():
@@ -540,7 +540,7 @@ def test_simulated_random_teams_never_touch_and_all_finish(seed: int, count: int
     robots, tasks = patrol_team(rng, roadmap, count)
     team = plan_team(roadmap, robots, tasks=tasks)
     try:
-        run = simulate_team(roadmap, team, loops=2, seed=seed)
+        run = simulate_team(roadmap, team, schedule_team(roadmap, team, loops=2), seed=seed)
     except NoPlanError:
         return
     assert run.robot_contacts == 0

@@ -24,7 +24,7 @@ from planner.errors import PlannerError
 from planner.maps import load_map
 from planner.roadmap import Roadmap
 from planner.sketch import Sketch
-from planner.team import plan_team
+from planner.team import plan_team, schedule_team
 from robot_sim.run import MAX_LOOPS, check_loops
 from robot_sim.team import simulate_team
 
@@ -85,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
     mcap_file = ros_module("mcap_file") if args.mcap else None
     if args.simulate:
         occupancy = load_map(args.map) if args.map else roadmap_map(roadmap, roadmap_file)
-        result = simulate_team(roadmap, team, occupancy_map=occupancy, loops=args.loops)
+        result = simulate_team(roadmap, team, schedule_team(roadmap, team, loops=args.loops), occupancy_map=occupancy)
         if mcap_file is not None:
             mcap_file.write_mcap(args.mcap, ros_module("recording").team_recording(roadmap, result, occupancy))
         out["simulation"] = {

@@ -33,6 +33,8 @@ from planner.ltl import parse
 from planner.ltlvis import to_formula
 from planner.team import TeamPlan
 from planner.team import plan_team as share_out
+from planner.team import schedule_team
+from robot_sim.run import check_loops
 from robot_sim.team import TeamRun
 from robot_sim.team import simulate_team as drive_team
 
@@ -146,7 +148,8 @@ def simulate_team(st: State, world: World, loops: int = 1, seed: int = 0) -> Ste
     """Drive every robot's plan together on the map (each loop ``loops`` times)."""
     if st.team_plan is None:
         raise SessionError("run robots", "", "there is no team plan yet: press Plan team first")
-    run = drive_team(st.roadmap, st.team_plan, loops=loops, seed=seed, segments=world.segments())
+    schedule = schedule_team(st.roadmap, st.team_plan, loops=check_loops(loops))
+    run = drive_team(st.roadmap, st.team_plan, schedule, seed=seed, segments=world.segments())
     return Step(edit(st, world, team_run=run), result=run)
 
 

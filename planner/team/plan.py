@@ -33,8 +33,8 @@ from planner.roadmap import Roadmap, check_identifier
 from planner.sketch import Match
 from planner.team.allocate import EXACT_LIMIT, allocate
 from planner.team.mission import split_mission
-from planner.team.schedule import (DEFAULT_CLEARANCE, Conflicts, Schedule, cost, element, execution, prioritised,
-                                   schedule)
+from planner.team.schedule import (DEFAULT_CLEARANCE, Conflicts, Schedule, cost, dependencies, element, execution,
+                                   prioritised, schedule)
 
 Stroke = Sequence[tuple[float, float]]
 
@@ -233,6 +233,8 @@ def schedule_team(
     tried in the best order so far; the order is searched again once the detours are chosen. A detour is a plan of the robot's share like any other, so its run
     still satisfies the share; robots that follow sketches keep their plans. ``improve=False``
     is plain prioritised planning: the first order that lets every robot finish, no detours.
+    The schedule keeps the moves each move waits for (:attr:`Schedule.needs`), for the robots
+    that drive it (:func:`robot_sim.team.simulate_team`).
     """
     if not (isinstance(loops, int) and not isinstance(loops, bool) and loops >= 1):
         raise PlannerError("team", "loops", f"drive each loop at least once (got {loops!r})")
@@ -240,7 +242,7 @@ def schedule_team(
     plans = dict(team.plans)
     best = schedule(roadmap, _routes(team, plans, loops, conflicts), conflicts=conflicts, search=improve)
     if not improve:
-        return best
+        return replace(best, needs=dependencies(best, conflicts))
     best_cost = cost(best, conflicts)
     for _ in range(DETOUR_PASSES):
         timing = execution(best, conflicts)
@@ -268,4 +270,5 @@ def schedule_team(
         except NoPlanError:
             again = best
         best = min(best, again, key=lambda s: cost(s, conflicts))
-    return replace(best, detours={r: p for r, p in plans.items() if p is not team.plans[r]})
+    return replace(best, detours={r: p for r, p in plans.items() if p is not team.plans[r]},
+                   needs=dependencies(best, conflicts))

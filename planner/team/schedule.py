@@ -124,14 +124,16 @@ class Conflicts:
 class Schedule:
     """Every robot's node at each time step, until it has finished its route (then it stays).
 
-    ``detours`` holds the plans that robots drive instead of their team plan's
-    (:func:`planner.team.schedule_team`); :func:`schedule` leaves it empty.
+    ``detours`` holds the plans that robots drive instead of their team plan's, and ``needs``
+    the moves each move waits for (:func:`dependencies`), what robots driving the schedule keep
+    to (:func:`planner.team.schedule_team` fills both; :func:`schedule` leaves them empty).
     """
 
     positions: dict[str, tuple[str, ...]]
     order: tuple[str, ...]
     clearance: float
     detours: dict[str, Plan] = field(default_factory=dict)
+    needs: dict[tuple[str, int], list[tuple[str, int]]] = field(default_factory=dict)
 
     @property
     def steps(self) -> int:
