@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 from eltlvis_web.commands import emit
-from eltlvis_web.commands.simulate import roadmap_map
+from planner.maps import roadmap_map
 from planner.maps.clearance import for_planning
 from planner.errors import MapError
 from planner.ltlvis import SpecGraph, to_formula

@@ -19,12 +19,9 @@ import numpy as np
 
 from eltlvis_web.commands import emit, ros_module
 from planner.atomic import write_text_atomic
-from planner.errors import MapError
-from planner.maps import OccupancyMap, load_map, load_map_bytes
-from planner.maps.occupancy import MAX_FILE_BYTES
+from planner.maps import load_map, roadmap_map
 from planner.plan import Plan
 from planner.roadmap import Roadmap
-from planner.reading import read_bounded
 from robot_sim.run import COLUMNS, MAX_LOOPS, check_loops, simulate
 
 
@@ -35,27 +32,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--loops", type=int, default=1, help=f"how many times to drive the suffix (1 to {MAX_LOOPS})")
     parser.add_argument("--trajectory", help="write the trajectory as CSV here")
     parser.add_argument("--mcap", help="record the run here as MCAP with ROS 2 topics (docs/ros.md)")
-
-
-def roadmap_map(roadmap: Roadmap, roadmap_file: Path) -> OccupancyMap | None:
-    """The map the roadmap was drawn on, found where the roadmap file records it, relative to
-    that file (an absolute path is not followed: a roadmap may come from someone else); None
-    for a bare graph."""
-    if roadmap.map is None:
-        return None
-    recorded = Path(roadmap.map.image.replace("\\", "/"))
-    if recorded.is_absolute():
-        raise MapError(f"roadmap {roadmap_file}", "map.image", f"{str(recorded)[:80]!r} is an absolute path, "
-                       "which is not followed (give --map)")
-    image = roadmap_file.parent / recorded
-    yaml_file = image.with_suffix(".yaml")
-    if yaml_file.is_file():
-        return load_map(yaml_file)
-    if not image.is_file():
-        raise MapError(f"roadmap {roadmap_file}", "map.image", f"no map image {image} (give --map)")
-    data = read_bounded(image, MAX_FILE_BYTES, MapError, f"map image {image}")
-    return load_map_bytes(data, name=image.name, resolution=roadmap.map.resolution,
-                          origin=roadmap.map.origin)
 
 
 def trajectory_csv(trajectory: np.ndarray) -> str:

@@ -19,9 +19,8 @@ import argparse
 from pathlib import Path
 
 from eltlvis_web.commands import emit, ros_module
-from eltlvis_web.commands.simulate import roadmap_map
 from planner.errors import PlannerError
-from planner.maps import load_map
+from planner.maps import load_map, roadmap_map
 from planner.roadmap import Roadmap
 from planner.sketch import Sketch
 from planner.team import plan_team, schedule_team

@@ -593,6 +593,32 @@ def load_map(path: str | Path, resolution: float | None = None) -> OccupancyMap:
     return map_from_image(decode_image(data, what), meta, source=path, sha256=hashlib.sha256(data).hexdigest())
 
 
+def roadmap_map(roadmap: Roadmap, roadmap_file: str | Path) -> OccupancyMap | None:
+    """The map the roadmap was drawn on, found where the roadmap file records it, relative to
+    that file (an absolute path is not followed: a roadmap may come from someone else); None
+    for a bare graph. The image's map_server YAML ``<stem>.yaml`` beside it places it if there is
+    one, else the roadmap's resolution and origin.
+
+    >>> roadmap_map(Roadmap.load("maps/lab/lab.roadmap.json"), "maps/lab/lab.roadmap.json").resolution
+    0.01
+    """
+    roadmap_file = Path(roadmap_file)
+    if roadmap.map is None:
+        return None
+    recorded = Path(roadmap.map.image.replace("\\", "/"))
+    if recorded.is_absolute():
+        raise MapError(f"roadmap {roadmap_file}", "map.image", f"{str(recorded)[:80]!r} is an absolute path, "
+                       "which is not followed (give --map)")
+    image = roadmap_file.parent / recorded
+    yaml_file = image.with_suffix(".yaml")
+    if yaml_file.is_file():
+        return load_map(yaml_file)
+    if not image.is_file():
+        raise MapError(f"roadmap {roadmap_file}", "map.image", f"no map image {image} (give --map)")
+    data = _read(image, f"map image {image}")
+    return load_map_bytes(data, name=image.name, resolution=roadmap.map.resolution, origin=roadmap.map.origin)
+
+
 def _placement_from_roadmap(image_path: Path) -> tuple[float, tuple[float, float]]:
     """Resolution and origin recorded in the roadmap file beside a bare image, else the defaults.
 
