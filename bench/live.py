@@ -14,7 +14,7 @@ clock also counts the time other processes held the cores.
 A second table times the re-localisation after a push: the robot is put down at
 :data:`PUSHES` random points of the map that are not wall (seeded), one after the other, each
 after a few seconds of driving; per push, the search for the ways back through free space
-(:meth:`robot_sim.LiveRun.ways`) and the whole :meth:`robot_sim.LiveRun.apply` (the search and
+(:func:`planner.replan.ways_back`) and the whole :meth:`robot_sim.LiveRun.apply` (the search and
 the plan from the hub node that picks the node to drive back to), in CPU time. The first push
 also builds the free space's grid graph (kept for the next pushes); its time is apart.
 """
@@ -30,10 +30,11 @@ import numpy as np
 
 from planner.maps import load_map
 from planner.maps.autoroadmap import auto_roadmap
+from planner.maps.way_back import free_space
+from planner.replan import ways_back
 from planner.roadmap import Roadmap
 from real_maps import real_maps
 from robot_sim import BlockEdge, LiveRun, Obstacle, Push, UnblockEdge
-from robot_sim.way_back import free_space
 from robot_sim.world import map_segments
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -110,7 +111,7 @@ def relocalise(roadmap: Roadmap, occupancy, formula: str) -> tuple[float, list[t
         run.apply(Push(run.time, x, y))
         whole = (time.process_time() - cpu) * 1e3
         cpu = time.process_time()
-        run.ways(x, y)
+        ways_back(run.mission, run.world, x, y)
         search = (time.process_time() - cpu) * 1e3
         if k == 0:
             first = whole
