@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 from planner.errors import PlannerError
 
@@ -23,29 +24,31 @@ __all__ = ["BlockEdge", "Event", "Obstacle", "Push", "Stuck", "UnblockEdge", "ev
 
 
 @dataclass(frozen=True)
-class BlockEdge:
-    """At ``t`` seconds the door on edge u–v closes."""
+class _Door:
+    """At ``t`` seconds something happens to the door on edge u–v (``kind`` says what)."""
 
+    kind: ClassVar[str]
     t: float
     u: str
     v: str
 
     def record(self) -> dict:
         """The event as plain JSON data (how session scripts and ``Execution.to_json`` write it)."""
-        return {"t": self.t, "block": [self.u, self.v]}
+        return {"t": self.t, self.kind: [self.u, self.v]}
 
 
 @dataclass(frozen=True)
-class UnblockEdge:
+class BlockEdge(_Door):
+    """At ``t`` seconds the door on edge u–v closes."""
+
+    kind: ClassVar[str] = "block"
+
+
+@dataclass(frozen=True)
+class UnblockEdge(_Door):
     """At ``t`` seconds the door on edge u–v opens."""
 
-    t: float
-    u: str
-    v: str
-
-    def record(self) -> dict:
-        """The event as plain JSON data (how session scripts and ``Execution.to_json`` write it)."""
-        return {"t": self.t, "unblock": [self.u, self.v]}
+    kind: ClassVar[str] = "unblock"
 
 
 @dataclass(frozen=True)
@@ -58,7 +61,7 @@ class Obstacle:
     radius: float
 
     def record(self) -> dict:
-        """The event as plain JSON data (how session scripts and ``Execution.to_json`` write it)."""
+        """The event as plain JSON data."""
         return {"t": self.t, "box": [self.x, self.y, self.radius]}
 
 
@@ -71,7 +74,7 @@ class Push:
     y: float
 
     def record(self) -> dict:
-        """The event as plain JSON data (how session scripts and ``Execution.to_json`` write it)."""
+        """The event as plain JSON data."""
         return {"t": self.t, "push": [self.x, self.y]}
 
 
