@@ -83,15 +83,15 @@ def _key(u: str, v: str) -> Edge:
 @dataclass(frozen=True)
 class Mission:
     """What does not change while the mission is driven: the ``roadmap``, the ``formula`` (text is
-    parsed), the ``sketches`` (raw strokes are matched on the roadmap; one that matches nothing
-    takes no part), the map whose free space the way back searches (``None`` or anything but an
-    :class:`OccupancyMap`: straight ways), the ``clearance`` a box keeps from an edge that stays
-    drivable (default: the roadmap's) and the robot's ``radius``."""
+    parsed), the ``sketches`` (matches, or raw strokes, which are matched on the roadmap once; one
+    that matches nothing takes no part), the map whose free space the way back searches (without
+    one, straight ways), the ``clearance`` a box keeps from an edge that stays drivable (default:
+    the roadmap's) and the robot's ``radius``."""
 
     roadmap: Roadmap
     formula: Formula | str
-    sketches: Sequence = ()
-    occupancy_map: object = None
+    sketches: Sequence[Match | Sequence[Sequence[float]]] = ()
+    occupancy_map: OccupancyMap | None = None
     clearance: float | None = None
     radius: float = 0.17
 

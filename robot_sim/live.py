@@ -206,15 +206,15 @@ class LiveRun(Driving):
 
     # --- driving what the planner says ------------------------------------------------------
 
-    def _adopt(self, world: World, plan: Replan) -> None:
+    def _adopt(self, world: World, replanned: Replan) -> None:
         """Drive the replan's plan (the way back's corners first), or stop safely without one."""
         self.world = world
-        self.replans.append(plan)
-        self.plan = plan.plan
-        if plan.plan is None:
+        self.replans.append(replanned)
+        self.plan = replanned.plan
+        if replanned.plan is None:
             self._hold()
         else:
-            self._follow(plan.plan, plan.read, plan.way)
+            self._follow(replanned.plan, replanned.read, replanned.way)
 
     def _follow(self, plan: Plan, read: int, way: tuple[tuple[float, float], ...] = ()) -> None:
         """Drive ``plan`` (its first letter is word position ``read``), after the corners of
@@ -257,7 +257,7 @@ class LiveRun(Driving):
 
     def apply(self, event: Event) -> None:
         """Apply ``event`` now (its ``t`` is only when :func:`execute` applies it) and replan."""
-        world, plan = replan(self.mission, self.progress, self.world, self._where(), event, self.time)
+        world, replanned = replan(self.mission, self.progress, self.world, self._where(), event, self.time)
         if isinstance(event, Obstacle):
             body = pymunk.Circle(self.space.static_body, event.radius, (event.x, event.y))
             body.collision_type = WALL
@@ -266,7 +266,7 @@ class LiveRun(Driving):
             self.robot.put_down(event.x, event.y)
             self.off_roadmap = True
         self.events.append(event)
-        self._adopt(world, plan)
+        self._adopt(world, replanned)
 
     def _give_up(self, node: str) -> None:
         """The robot has not come closer to its target on the way to ``node`` for :data:`GIVE_UP` s:
