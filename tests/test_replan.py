@@ -5,8 +5,10 @@ the dead end it came from."""
 from __future__ import annotations
 
 import numpy as np
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
-from conftest import ROOT
+from conftest import ROOT, examples
 from planner.events import BlockEdge, UnblockEdge
 from planner.ltl import holds, parse
 from planner.maps import load_map
@@ -30,6 +32,53 @@ def stroke(roadmap: Roadmap, nodes: tuple[str, ...]) -> list[tuple[float, float]
     points = [tuple(at[a] * (1 - t) + at[b] * t) for a, b in zip(nodes, nodes[1:])
               for t in np.linspace(0, 1, 8, endpoint=False)]
     return [(float(x), float(y)) for x, y in points + [tuple(at[nodes[-1]])]]
+
+
+@st.composite
+def sketched_grids(draw: st.DrawFn) -> tuple[Roadmap, list[str], int]:
+    """A 3 × 4 grid roadmap (1 m apart), a sketch along a random simple walk of 3 to 6 nodes, and
+    how many of its nodes the robot has driven (at least 2, not all)."""
+    rows, cols = 3, 4
+    name = {(r, c): f"n{r * cols + c}" for r in range(rows) for c in range(cols)}
+    roadmap = Roadmap.model_validate({
+        "nodes": [{"id": n, "x": float(c), "y": float(r)} for (r, c), n in name.items()],
+        "edges": [{"u": name[a], "v": name[b]} for a in name for b in ((a[0] + 1, a[1]), (a[0], a[1] + 1))
+                  if b in name]})
+    cell = draw(st.sampled_from(sorted(name)))
+    walk = [cell]
+    for _ in range(draw(st.integers(2, 5))):
+        r, c = walk[-1]
+        free = [b for b in ((r + 1, c), (r - 1, c), (r, c + 1), (r, c - 1)) if b in name and b not in walk]
+        if not free:
+            break
+        walk.append(draw(st.sampled_from(free)))
+    assume(len(walk) >= 3)
+    return roadmap, [name[c] for c in walk], draw(st.integers(2, len(walk) - 1))
+
+
+@settings(max_examples=examples(60), deadline=None)
+@given(sketched_grids(), st.data())
+def test_a_replan_follows_a_sketch_only_from_where_the_robot_is_along_it(case, data) -> None:
+    """Nothing blocked: the run from the robot's node is the sketch's rest, never back to its
+    start. An edge of the rest closed: the sketch is dropped, saying so, and the plan costs what
+    the exact planner's does from there on the open roadmap (the oracle)."""
+    roadmap, walk, k = case
+    mission = Mission(roadmap, f"F {walk[-1]}", [stroke(roadmap, tuple(walk))])
+    assume(mission.sketches[0].nodes == tuple(walk))
+    so_far = Progress.begin(mission.formula)
+    for node in walk[:k]:
+        so_far = so_far.enter(node, frozenset(roadmap.node(node).props), 0.0)
+    rest = walk[k - 1:]
+    if not data.draw(st.booleans(), label="cut"):
+        _, plan = replan(mission, so_far, World(), Where(), None, 1.0)
+        assert [*plan.prefix, *plan.suffix][:len(rest)] == rest
+        return
+    j = data.draw(st.integers(k - 1, len(walk) - 2), label="closed edge of the rest")
+    world, plan = replan(mission, so_far, World(), Where(), BlockEdge(1.0, walk[j], walk[j + 1]), 1.0)
+    assert f"sketch 1 dropped: the rest of it, from {walk[k - 1]}, drives {walk[j]}–{walk[j + 1]}" in plan.reason
+    open_roadmap = roadmap.model_copy(update={"edges": [e for e in roadmap.edges
+                                                        if {e.u, e.v} != {walk[j], walk[j + 1]}]})
+    assert plan.cost == optimal_plan(open_roadmap, so_far.left[k - 1], start=walk[k - 1]).cost.total
 
 
 def test_a_door_closing_ahead_on_the_sketch_never_sends_the_robot_back_into_the_dead_end() -> None:
