@@ -1,5 +1,5 @@
 """What happens to the world while a mission is driven (docs/live.md): a door closes or opens, a
-box appears, the robot is carried somewhere else, or it cannot get closer to where it drives.
+box appears, the robot is carried somewhere else, or it cannot drive on to where it goes.
 
 The first four are what a user does to a live run (the browser's clicks, a session script's
 ``execute`` action, ``eltlvis execute --event``) and are written as plain JSON records
@@ -80,14 +80,13 @@ class Push:
 
 @dataclass(frozen=True)
 class Stuck:
-    """At ``t`` seconds the robot has not come closer to its target, the point (x, y) on its way
-    to ``node``, for ``after`` seconds (something the roadmap does not know is in the way)."""
+    """At ``t`` seconds the robot reports that it cannot drive on to ``node``, ``why`` in words
+    (the simulated one: it has not come closer for a while; a real one: its navigation aborted):
+    the planner takes the leg as a closed door."""
 
     t: float
     node: str
-    x: float
-    y: float
-    after: float
+    why: str
 
 
 Event = BlockEdge | UnblockEdge | Obstacle | Push

@@ -291,15 +291,12 @@ def _observe(mission: Mission, world: World, where: Where, event: Event | Stuck 
     elif isinstance(event, Push):
         where = Where(off=(event.x, event.y))
         reason = f"pushed to ({event.x:.2f}, {event.y:.2f})"
-    elif where.off is not None:
-        reason = (f"could not get closer to ({event.x:.2f}, {event.y:.2f}) on the way back to {event.node} "
-                  f"for {event.after:.0f} s")
+    elif where.off is not None or event.node == last:
+        reason = event.why
     else:
-        reason = f"could not get closer to {event.node} for {event.after:.0f} s"
-        if event.node != last:
-            leg = _key(last, event.node)
-            closed.setdefault(leg, now)
-            reason += f": {leg[0]}–{leg[1]} taken as closed"
+        leg = _key(last, event.node)
+        closed.setdefault(leg, now)
+        reason = f"{event.why}: {leg[0]}–{leg[1]} taken as closed"
         where = Where()
     blocked = set(closed)
     for box in boxes:

@@ -274,8 +274,10 @@ class LiveRun(Driving):
         way) and the robot goes back and replans; opening that door (:class:`UnblockEdge`) lets it
         try again. Off the roadmap it stops where it is (the next event looks for a way back)."""
         target = self.stops[self.index]
-        stuck = Stuck(self.time, node, target.x, target.y, GIVE_UP)
-        self._adopt(*replan(self.mission, self.progress, self.world, self._where(), stuck, self.time))
+        why = (f"could not get closer to ({target.x:.2f}, {target.y:.2f}) on the way back to {node} for {GIVE_UP:.0f} s"
+               if self.off_roadmap else f"could not get closer to {node} for {GIVE_UP:.0f} s")
+        self._adopt(*replan(self.mission, self.progress, self.world, self._where(), Stuck(self.time, node, why),
+                            self.time))
 
     # --- driving ----------------------------------------------------------------------------
 

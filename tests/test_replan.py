@@ -9,7 +9,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from conftest import ROOT, examples
-from planner.events import BlockEdge, UnblockEdge
+from planner.events import BlockEdge, Stuck, UnblockEdge
 from planner.ltl import holds, parse
 from planner.maps import load_map
 from planner.plan import optimal_plan
@@ -124,3 +124,19 @@ def test_replan_alone_drops_the_cut_sketch_and_plans_the_rest_as_the_planner_wou
     assert plan.cost == optimal_plan(open_roadmap, so_far.left[2], start="q3").cost.total
     world, opened = replan(mission, so_far, world, Where(target="q3"), UnblockEdge(6.0, "q3", "q2"), 6.0)
     assert world.blocked == set() and [*opened.prefix, *opened.suffix][:3] == ["q3", "q2", "q5"]  # the rest again
+
+
+def test_a_robot_that_cannot_drive_on_takes_its_leg_as_a_closed_door_and_replans_from_where_it_came() -> None:
+    roadmap = lab()
+    mission = Mission(roadmap, "F q2")
+    so_far = Progress.begin(mission.formula)
+    for node in ("q0", "q1"):
+        so_far = so_far.enter(node, frozenset(roadmap.node(node).props), 0.0)
+    world, first = replan(mission, so_far, World(), Where(), None, 0.0)
+    leg = first.prefix[1]
+    world, plan = replan(mission, so_far, world, Where(target=leg), Stuck(3.0, leg, "navigation aborted"), 3.0)
+    assert world.closed == {tuple(sorted(("q1", leg))): 3.0}
+    assert plan.reason == f"navigation aborted: {'–'.join(sorted(('q1', leg)))} taken as closed"
+    assert plan.start == "q1" and plan.read == 1 and plan.prefix[1] != leg
+    world, off = replan(mission, so_far, world, Where(off=(0.3, 0.3)), Stuck(4.0, "q0", "stuck on the way back"), 4.0)
+    assert off.plan is None and off.stopped and world.closed == {tuple(sorted(("q1", leg))): 3.0}
