@@ -285,7 +285,7 @@ class LiveRun(Driving):
         """Move on when the current stop is reached (a new letter unless the word has it); give
         up on one the robot cannot get closer to."""
         while self.index < len(self.stops):
-            arrival = self._arrival(dt)
+            arrival = self.arrival(dt)
             if arrival in ("moving", "waiting"):
                 return
             target = self.stops[self.index]
@@ -295,7 +295,7 @@ class LiveRun(Driving):
             if len(self.word) < self.base + self.index + 1:
                 self._enter(target.node)
                 self.off_roadmap = False
-            self._next()
+            self.next_stop()
             if self.plan is not None and self.index >= len(self.stops) - 1:
                 self._extend()
             dt = 0.0

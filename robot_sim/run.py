@@ -68,7 +68,7 @@ class Run:
 
 
 Arrival = Literal["moving", "waiting", "reached", "stuck"]
-"""How the robot stands to its current stop (:meth:`Driving._arrival`)."""
+"""How the robot stands to its current stop (:meth:`Driving.arrival`)."""
 
 
 def walled_space(occupancy_map: Occupancy | None, segments: list[tuple[float, float, float, float]] | None
@@ -118,8 +118,20 @@ class Driving:
     plan, :class:`robot_sim.live.LiveRun` a replanned one, :class:`robot_sim.team.TeamSimulation`
     a team's schedule): the robot's body ``robot`` in the pymunk ``space`` (its own, or the
     team's), the wall contacts it counts as ``collisions``, the clock ``time`` and the trajectory
-    rows; :meth:`_command` steers it towards ``stops[index]``, :meth:`_arrival` says how it
-    stands to that stop and :meth:`_next` moves on to the next. The run that uses it reacts."""
+    rows; :meth:`steer` steers it towards ``stops[index]``, :meth:`arrival` says how it
+    stands to that stop and :meth:`next_stop` moves on to the next. The run that uses it reacts."""
+
+    turtlebot: TurtleBot
+    """The robot's size and limits (:attr:`robot` is its body in the physics space)."""
+    robot: Robot
+    space: pymunk.Space
+    params: Pursuit
+    stops: list[Stop]
+    index: int
+    collisions: int
+    """Wall contacts so far (:func:`count_wall_contacts`)."""
+    touching: set[pymunk.Shape]
+    time: float
 
     def _set_up(self, robot: TurtleBot, pose: tuple[float, float, float], rng: np.random.Generator,
                 space: pymunk.Space) -> None:
@@ -129,10 +141,10 @@ class Driving:
         self.params = Pursuit.of(robot)
         self.space = space
         self.robot = Robot(space, robot, pose, rng)
-        self.touching: set[pymunk.Shape] = set()
+        self.touching = set()
         self.collisions = 0
         self.time = 0.0
-        self.stops: list[Stop] = []
+        self.stops = []
         self.index = 0
         self._leg_start = (pose[0], pose[1])
         self._best, self._best_time, self._waited = math.inf, 0.0, 0.0
@@ -165,7 +177,7 @@ class Driving:
         rows = self._rows[:: max(1, len(self._rows) // points)] + self._rows[-1:]
         return np.array([(row[1], row[2]) for row in rows], dtype=float)
 
-    def _command(self, dt: float) -> None:
+    def steer(self, dt: float) -> None:
         """Ask the robot for the follower's command for the next ``dt`` seconds: along the
         current leg, still while waiting at a stop or after the last one."""
         if self.index >= len(self.stops):
@@ -179,18 +191,24 @@ class Driving:
                                turn_at(self.stops, self.index), self.params, self.robot.v)
         self.robot.command(v, w, dt)
 
-    def _tick(self, dt: float) -> None:
+    def hold_still(self, dt: float) -> None:
+        """Stand still for the next ``dt`` seconds without giving up on the current stop (the
+        robot waits for others)."""
+        self._best_time = self.time
+        self.robot.command(0.0, 0.0, dt)
+
+    def tick(self, dt: float) -> None:
         """The clock moves on by ``dt``; one more trajectory row."""
         self.time += dt
         self._rows.append(self._row())
 
     def _drive(self, dt: float) -> None:
         """Follow the current leg alone for ``dt`` seconds: the follower once, then pymunk."""
-        self._command(dt)
+        self.steer(dt)
         step_space(self.space, [self.robot], dt)
-        self._tick(dt)
+        self.tick(dt)
 
-    def _arrival(self, dt: float) -> Arrival:
+    def arrival(self, dt: float) -> Arrival:
         """How the robot stands to the current stop after a step of ``dt``: reached (and done
         waiting there), waiting there, moving (it came 2 cm closer within :data:`GIVE_UP` s), or
         stuck."""
@@ -207,7 +225,7 @@ class Driving:
             return "moving"
         return "moving" if self.time - self._best_time < GIVE_UP else "stuck"
 
-    def _next(self) -> None:
+    def next_stop(self) -> None:
         """On to the next stop, the leg starting at the one dealt with."""
         target = self.stops[self.index]
         self._leg_start = (target.x, target.y)
@@ -275,11 +293,11 @@ class Simulation(Driving):
     def _advance(self, dt: float) -> None:
         """Move on to the next stop when the current one is reached (or hopeless)."""
         while not self.finished:
-            arrival = self._arrival(dt)
+            arrival = self.arrival(dt)
             if arrival in ("moving", "waiting"):
                 return
             (self.reached if arrival == "reached" else self.skipped).append(self.stops[self.index].node)
-            self._next()
+            self.next_stop()
             dt = 0.0
 
     def step(self, dt: float = 1 / 60) -> None:

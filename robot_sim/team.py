@@ -116,7 +116,7 @@ class _Member(Driving):
     def skip_waits(self) -> None:
         """A schedule step spent where it is needs no driving."""
         while not self.finished and self.stops[self.index].wait > 0:
-            self._next()
+            self.next_stop()
 
 
 class TeamSimulation:
@@ -188,15 +188,14 @@ class TeamSimulation:
             member.robot.command(0.0, 0.0, dt)
         elif not self._may_move(name, member):
             member.waited += dt
-            member._best_time = self.time
-            member.robot.command(0.0, 0.0, dt)
+            member.hold_still(dt)
         else:
-            member._command(dt)
+            member.steer(dt)
 
     def _advance(self, member: _Member) -> None:
         if member.finished:
             return
-        arrival = member._arrival(0.0)
+        arrival = member.arrival(0.0)
         if arrival == "moving":
             return
         target = member.stops[member.index].node
@@ -204,7 +203,7 @@ class TeamSimulation:
             member.progress = member.progress.enter(target, member.labels[target], self.time)
         else:
             member.skipped.append(target)
-        member._next()
+        member.next_stop()
         self._last_progress = self.time
 
     def step(self, dt: float = 1 / 60) -> None:
@@ -214,7 +213,7 @@ class TeamSimulation:
         step_space(self.space, [m.robot for m in self.members.values()], dt)
         self.time += dt
         for member in self.members.values():
-            member._tick(dt)
+            member.tick(dt)
             self._advance(member)
 
     def result(self) -> TeamRun:
