@@ -117,6 +117,17 @@ def stops(roadmap: Roadmap, plan: Plan, loops: int = 1, wait: float = 1.0) -> li
     return out
 
 
+def start_pose(stops: list[Stop]) -> tuple[float, float, float]:
+    """Where a run along ``stops`` starts: at the first, facing the first stop elsewhere.
+
+    >>> start_pose([Stop("a", 0, 0), Stop("a", 0, 0, 1.0), Stop("b", 0, 2)])
+    (0, 0, 1.5707963267948966)
+    """
+    x, y = stops[0].x, stops[0].y
+    ahead = next((s for s in stops if (s.x, s.y) != (x, y)), None)
+    return x, y, math.atan2(ahead.y - y, ahead.x - x) if ahead else 0.0
+
+
 def wrap(angle: float) -> float:
     """``angle`` in (-π, π].
 

@@ -35,7 +35,7 @@ import pymunk
 
 from planner.plan import Plan
 from planner.roadmap import Roadmap
-from robot_sim.follower import Pursuit, Stop, pursuit, stops, turn_at
+from robot_sim.follower import Pursuit, Stop, pursuit, start_pose, stops, turn_at
 from robot_sim.monitor import Verdict, check_word
 from robot_sim.robot import ROBOT, Robot, TurtleBot
 from robot_sim.world import WALL, Occupancy, add_walls, map_segments
@@ -252,11 +252,10 @@ class Simulation(Driving):
         seed: int = 0,
         segments: list[tuple[float, float, float, float]] | None = None,
     ) -> None:
-        begin = roadmap.node(plan.start)
         planned = stops(roadmap, plan, loops, WAIT)
-        first = next((s for s in planned if (s.x, s.y) != (begin.x, begin.y)), None)
-        heading = math.atan2(first.y - begin.y, first.x - begin.x) if first else 0.0
-        self._set_up_alone(robot, (begin.x, begin.y, heading), seed, occupancy_map, segments)
+        begin = roadmap.node(plan.start)
+        self._set_up_alone(robot, start_pose([Stop(begin.id, begin.x, begin.y), *planned]), seed, occupancy_map,
+                           segments)
         self.stops = planned
         self.word = [roadmap.node(s.node).props for s in self.stops]
         self.labels = {node.id: node.props for node in roadmap.nodes}

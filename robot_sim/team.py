@@ -22,7 +22,6 @@ touches one).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,7 +32,7 @@ from planner.plan import Plan
 from planner.replan import Progress
 from planner.roadmap import Roadmap
 from planner.team import Schedule, TeamPlan
-from robot_sim.follower import Stop
+from robot_sim.follower import Stop, start_pose
 from robot_sim.monitor import Verdict, check_word
 from robot_sim.robot import ROBOT, TurtleBot
 from robot_sim.run import COLUMNS, WAIT, Driving, count_wall_contacts, step_space, walled_space
@@ -95,9 +94,7 @@ class _Member(Driving):
         self.path = path
         planned = [Stop(name, where[name].x, where[name].y, WAIT if k and path[k - 1] == name else 0.0)
                    for k, name in enumerate(path)]
-        x, y = planned[0].x, planned[0].y
-        nxt = next((s for s in planned if (s.x, s.y) != (x, y)), None)
-        self._set_up(robot, (x, y, math.atan2(nxt.y - y, nxt.x - x) if nxt else 0.0), rng, space)
+        self._set_up(robot, start_pose(planned), rng, space)
         self.stops = planned
         self.index = 1
         self.progress = Progress.begin(share).enter(path[0], self.labels[path[0]], 0.0)
