@@ -218,17 +218,19 @@ def replan(mission: Mission, so_far: Progress, world: World, where: Where,
     origins = [(last, n - 1)]
     if where.target is not None and where.target != last and _key(last, where.target) not in world.blocked:
         origins.insert(0, (where.target, n))
-    failure = ("", 0, "")
+    failure: tuple[str, int, str, list[str]] = ("", 0, "", [])
     for node, read in origins:
+        roadmap = _open_roadmap(mission, world.blocked, node)
+        sketches, dropped = _sketches(mission, roadmap, so_far.word[:read] + (node,))
         try:
-            plan, dropped = _plan(mission, so_far, node, read, _open_roadmap(mission, world.blocked, node))
+            plan = plan_mission(roadmap, so_far.left[read], sketches, start=node)
         except NoPlanError as error:
-            failure = (node, read, error.why)
+            failure = (node, read, error.why, dropped)
             continue
         return world, Replan(now, "; ".join([reason, *dropped]), _ms(clock), node, str(so_far.left[read]),
                              tuple(plan.prefix), tuple(plan.suffix), plan.cost.total, read=read, plan=plan)
-    node, read, why = failure
-    return world, Replan(now, reason, _ms(clock), node, str(so_far.left[read]),
+    node, read, why, dropped = failure
+    return world, Replan(now, "; ".join([reason, *dropped]), _ms(clock), node, str(so_far.left[read]),
                          stopped=_why(mission, so_far, world, node, read, why), read=read)
 
 
@@ -366,11 +368,10 @@ def _sketches(mission: Mission, roadmap: Roadmap, walked: Sequence[str]) -> tupl
     return out, dropped
 
 
-def _plan(mission: Mission, so_far: Progress, node: str, read: int, roadmap: Roadmap) -> tuple[Plan, list[str]]:
-    """The plan from ``node`` of the formula left after ``read`` letters, on ``roadmap``, and the
-    sketches dropped."""
-    sketches, dropped = _sketches(mission, roadmap, so_far.word[:read] + (node,))
-    return plan_mission(roadmap, so_far.left[read], sketches, start=node), dropped
+def _plan(mission: Mission, so_far: Progress, node: str, read: int, roadmap: Roadmap) -> Plan:
+    """The plan from ``node`` of the formula left after ``read`` letters, on ``roadmap``."""
+    sketches, _ = _sketches(mission, roadmap, so_far.word[:read] + (node,))
+    return plan_mission(roadmap, so_far.left[read], sketches, start=node)
 
 
 def _why(mission: Mission, so_far: Progress, world: World, node: str, read: int, why: str) -> str:

@@ -122,6 +122,9 @@ def test_replan_alone_drops_the_cut_sketch_and_plans_the_rest_as_the_planner_wou
     assert "q3" not in run[1:] and "q0" not in run
     open_roadmap = roadmap.model_copy(update={"edges": [e for e in roadmap.edges if {e.u, e.v} != {"q2", "q3"}]})
     assert plan.cost == optimal_plan(open_roadmap, so_far.left[2], start="q3").cost.total
+    _, cut_off = replan(mission, so_far, world, Where(target="q3"), BlockEdge(5.5, "q1", "q4"), 5.5)
+    assert cut_off.plan is None and "sketch 1 dropped" in cut_off.reason
+    assert cut_off.stopped == "q2 is not reachable from q1 since q2–q3 closed at 5.0 s or q1–q4 closed at 5.5 s"
     world, opened = replan(mission, so_far, world, Where(target="q3"), UnblockEdge(6.0, "q3", "q2"), 6.0)
     assert world.blocked == set() and [*opened.prefix, *opened.suffix][:3] == ["q3", "q2", "q5"]  # the rest again
 
