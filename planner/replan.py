@@ -203,7 +203,8 @@ def replan(mission: Mission, so_far: Progress, world: World, where: Where,
     robot that has driven ``so_far`` and is ``where`` (see the module docstring).
 
     ``so_far`` must hold at least the start node's letter. Raises :class:`PlannerError` on an
-    event that names an edge the roadmap lacks or a box of no size, before anything changes.
+    event that names an edge the roadmap lacks (a robot stuck on one too) or a box of no size,
+    before anything changes.
     """
     clock = time.perf_counter()
     world, reason, where = _observe(mission, world, where, event, now, so_far.word[-1])
@@ -262,6 +263,18 @@ def _under(mission: Mission, box: Obstacle) -> set[Edge]:
     return out
 
 
+def _edge(mission: Mission, u: str, v: str) -> Edge:
+    """The roadmap's edge u–v (u ≤ v); ``PlannerError`` when there is none."""
+    ids = set(mission.roadmap.ids)
+    for name in (u, v):
+        if name not in ids:
+            raise PlannerError("event", f"edge {u},{v}", f"node {name!r} is not in the roadmap")
+    edge = _key(u, v)
+    if not any(_key(e.u, e.v) == edge for e in mission.roadmap.edges):
+        raise PlannerError("event", f"edge {u},{v}", "no such edge in the roadmap")
+    return edge
+
+
 def _observe(mission: Mission, world: World, where: Where, event: Event | Stuck | None, now: float,
              last: str) -> tuple[World, str, Where]:
     """The world and where the robot is after ``event`` (``last``: the node it last entered), and
@@ -270,13 +283,7 @@ def _observe(mission: Mission, world: World, where: Where, event: Event | Stuck 
     if event is None:
         reason = "start"
     elif isinstance(event, (BlockEdge, UnblockEdge)):
-        ids = set(mission.roadmap.ids)
-        for name in (event.u, event.v):
-            if name not in ids:
-                raise PlannerError("event", f"edge {event.u},{event.v}", f"node {name!r} is not in the roadmap")
-        edge = _key(event.u, event.v)
-        if not any(_key(e.u, e.v) == edge for e in mission.roadmap.edges):
-            raise PlannerError("event", f"edge {event.u},{event.v}", "no such edge in the roadmap")
+        edge = _edge(mission, event.u, event.v)
         if isinstance(event, BlockEdge):
             closed.setdefault(edge, now)
             reason = f"{event.u}–{event.v} closed"
@@ -296,7 +303,7 @@ def _observe(mission: Mission, world: World, where: Where, event: Event | Stuck 
     elif where.off is not None or event.node == last:
         reason = event.why
     else:
-        leg = _key(last, event.node)
+        leg = _edge(mission, last, event.node)
         closed.setdefault(leg, now)
         reason = f"{event.why}: {leg[0]}–{leg[1]} taken as closed"
         where = Where()

@@ -5,10 +5,12 @@ the dead end it came from."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from conftest import ROOT, examples
+from planner.errors import PlannerError
 from planner.events import BlockEdge, Stuck, UnblockEdge
 from planner.ltl import holds, parse
 from planner.maps import load_map
@@ -143,3 +145,14 @@ def test_a_robot_that_cannot_drive_on_takes_its_leg_as_a_closed_door_and_replans
     assert plan.start == "q1" and plan.read == 1 and plan.prefix[1] != leg
     world, off = replan(mission, so_far, world, Where(off=(0.3, 0.3)), Stuck(4.0, "q0", "stuck on the way back"), 4.0)
     assert off.plan is None and off.stopped and world.closed == {tuple(sorted(("q1", leg))): 3.0}
+
+
+def test_an_event_on_an_edge_the_roadmap_lacks_is_refused_and_changes_nothing() -> None:
+    roadmap = lab()
+    mission = Mission(roadmap, "F q2")
+    so_far = Progress.begin(mission.formula).enter("q0", frozenset({"q0"}), 0.0)
+    world, _ = replan(mission, so_far, World(), Where(), None, 0.0)
+    for event in (BlockEdge(1.0, "q0", "q5"), UnblockEdge(1.0, "q0", "nowhere"), Stuck(1.0, "q5", "aborted")):
+        with pytest.raises(PlannerError):
+            replan(mission, so_far, world, Where(target="q1"), event, 1.0)
+    assert world == World()
