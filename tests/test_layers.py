@@ -1,5 +1,5 @@
 """The layering, read off the import graph (docs/design/architecture.md, "Packages"): planner/
-decides and never imports robot_sim or the interface; robot_sim/ drives and takes from the
+decides and never imports robot_sim or the interface (nor pymunk or viser); robot_sim/ drives and takes from the
 planner only data types and the one replanning function (and two array helpers, below). Every module is parsed, so an import
 inside a function or under TYPE_CHECKING counts too."""
 
@@ -41,9 +41,9 @@ def imports(package: str) -> list[tuple[Path, str, tuple[str, ...]]]:
     return out
 
 
-def test_the_planner_never_imports_the_simulator_or_the_interface() -> None:
+def test_the_planner_never_imports_the_simulator_the_interface_or_their_libraries() -> None:
     bad = [f"{path.relative_to(ROOT)} imports {module}" for path, module, _ in imports("planner")
-           if module.split(".")[0] in ("robot_sim", "eltlvis_web")]
+           if module.split(".")[0] in ("robot_sim", "eltlvis_web", "pymunk", "viser")]
     assert bad == []
 
 
