@@ -5,7 +5,7 @@ The robot's pose comes from outside (nav2 through rosbridge); :class:`Mission` i
 reaches the node it was sent to (:meth:`Mission.reached`) and when a leg cannot be driven
 (:meth:`Mission.block`: nav2 aborted the goal, or the robot made no progress). It keeps the word
 of entered nodes and the formula progressed through it (:func:`planner.ltl.progress`), and
-plans what is left exactly as the live run does (:mod:`robot_sim.live`): from the node last
+plans what is left as a live run does (:func:`planner.replan.replan`): from the node last
 entered, with the formula progressed through the word without its last letter (the plan's first
 letter is that node's), on the roadmap without its blocked edges
 (:func:`planner.mission.plan_mission`). With no plan the robot is held at the node last entered
@@ -32,11 +32,11 @@ from typing import Sequence
 
 from planner.errors import NoPlanError, PlannerError
 from planner.ltl import TRUE, Formula, parse, progress
+from planner.ltl.monitor import ConjunctStatus, conjunct_progress
 from planner.mission import plan_mission
 from planner.plan import Plan
+from planner.replan import Replan
 from planner.roadmap import Roadmap
-from robot_sim.live import Replan
-from robot_sim.monitor import ConjunctStatus, conjunct_progress
 
 
 def edge_key(u: str, v: str) -> tuple[str, str]:

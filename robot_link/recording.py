@@ -162,7 +162,7 @@ def execution_recording(roadmap: Roadmap, execution: Any, occupancy_map: Occupan
 
 
 def add_replan(rec: Recording, roadmap: Roadmap, frame: MapFrame, replan: Any) -> None:
-    """A replan (:class:`robot_sim.live.Replan`) on ``/replans``, and its run on ``/plan``."""
+    """A replan (:class:`planner.replan.Replan`) on ``/replans``, and its run on ``/plan``."""
     add_status(rec, "/replans", replan.time, {
         "reason": replan.reason, "start": replan.start, "formula": replan.formula,
         "prefix": list(replan.prefix), "suffix": list(replan.suffix), "cost": replan.cost,

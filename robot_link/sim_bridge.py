@@ -63,7 +63,7 @@ class _Drive(Driving):
     """The TurtleBot driving to a list of stops (the poses of the current goal)."""
 
     def __init__(self, pose: tuple[float, float, float], occupancy_map: OccupancyMap | None) -> None:
-        self._set_up(TurtleBot(), pose, 0, occupancy_map, None)
+        self._set_up_alone(TurtleBot(), pose, 0, occupancy_map, None)
         self.stops: list[Stop] = []
         self.index = 0
         self._leg_start = pose[:2]

@@ -17,9 +17,8 @@ import yaml
 
 pytest.importorskip("roslibpy", reason="install the ros extra: pip install -e '.[ros]'")
 
-from eltlvis_web.commands.simulate import roadmap_map  # noqa: E402
 from planner.ltl import holds, parse  # noqa: E402
-from planner.maps import load_map  # noqa: E402
+from planner.maps import load_map, roadmap_map  # noqa: E402
 from planner.roadmap import Roadmap  # noqa: E402
 from robot_link.frame import MapFrame  # noqa: E402
 from robot_link.link import RobotLink  # noqa: E402

@@ -14,10 +14,9 @@ import argparse
 from pathlib import Path
 
 from eltlvis_web.commands import emit
-from eltlvis_web.commands.simulate import roadmap_map
 from planner.atomic import write_text_atomic
 from planner.errors import PlannerError
-from planner.maps import load_map
+from planner.maps import load_map, roadmap_map
 from planner.plan import Plan
 from planner.roadmap import Roadmap
 from robot_link.export import FORMATS, export_text

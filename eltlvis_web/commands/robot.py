@@ -18,10 +18,9 @@ import tempfile
 from pathlib import Path
 
 from eltlvis_web.commands import emit, ros_module
-from eltlvis_web.commands.simulate import roadmap_map
 from planner.errors import PlannerError
 from planner.ltlvis import SpecGraph, to_formula
-from planner.maps import load_map
+from planner.maps import load_map, roadmap_map
 from planner.roadmap import Roadmap
 
 
