@@ -100,7 +100,7 @@ def event_from_record(record: dict, where: str = "event") -> Event:
     shape = "{'t': seconds, and one of 'block'/'unblock': [u, v], 'box': [x, y, radius], 'push': [x, y]}"
     if len(kind) != 1 or set(record) != {"t", kind[0]} or not isinstance(record[kind[0]], list) \
             or len(record[kind[0]]) != kinds[kind[0]]:
-        raise PlannerError("event", where, f"write {shape}, got {record!r}")
+        raise PlannerError("event", where, f"write {shape}, got {str(record)[:80]}")
     args = record[kind[0]]
     try:
         t = float(record["t"])
@@ -109,8 +109,8 @@ def event_from_record(record: dict, where: str = "event") -> Event:
                 raise ValueError
             return (BlockEdge if kind[0] == "block" else UnblockEdge)(t, *args)
         numbers = [float(a) for a in args]
-    except (TypeError, ValueError):
-        raise PlannerError("event", where, f"write {shape}, got {record!r}") from None
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an integer too large for a float
+        raise PlannerError("event", where, f"write {shape}, got {str(record)[:80]}") from None
     if not all(math.isfinite(v) for v in [t, *numbers]):
-        raise PlannerError("event", where, f"numbers must be finite, got {record!r}")
+        raise PlannerError("event", where, f"numbers must be finite, got {str(record)[:80]}")
     return Obstacle(t, *numbers) if kind[0] == "box" else Push(t, *numbers)

@@ -53,7 +53,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import astuple, dataclass, field
 
 from planner.buchi import BuchiAutomaton, translate
 from planner.errors import NoPlanError, PlannerError, SketchError
@@ -67,7 +67,7 @@ from planner.maps.occupancy import OccupancyMap
 from planner.maps.way_back import FIT_MARGIN, Ways, free_space, straight_ways
 from planner.mission import plan_mission
 from planner.plan import Plan
-from planner.roadmap import Roadmap
+from planner.roadmap import MAX_COORDINATE, Roadmap
 from planner.sketch import Match, cwpd, match_sketch
 from planner.ts import TransitionSystem
 
@@ -280,6 +280,9 @@ def _observe(mission: Mission, world: World, where: Where, event: Event | Stuck 
     """The world and where the robot is after ``event`` (``last``: the node it last entered), and
     the event in words; a robot stuck on a leg takes the leg as a closed door."""
     closed, boxes = dict(world.closed), world.boxes
+    if isinstance(event, (Obstacle, Push)) and not all(abs(v) <= MAX_COORDINATE for v in astuple(event)[1:]):
+        raise PlannerError("event", f"at ({event.x:g}, {event.y:g})",
+                           f"a place and a radius are at most {MAX_COORDINATE:g} m, as a roadmap's coordinates")
     if event is None:
         reason = "start"
     elif isinstance(event, (BlockEdge, UnblockEdge)):

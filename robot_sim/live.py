@@ -43,7 +43,11 @@ from robot_sim.robot import TurtleBot
 from robot_sim.run import COLUMNS, GIVE_UP, WAIT, Driving
 from robot_sim.world import WALL, Occupancy
 
-__all__ = ["COLUMNS", "BlockEdge", "Execution", "LiveRun", "Obstacle", "Push", "Replan", "UnblockEdge", "execute"]
+__all__ = ["COLUMNS", "MAX_DURATION", "BlockEdge", "Execution", "LiveRun", "Obstacle", "Push", "Replan", "UnblockEdge",
+           "execute"]
+
+MAX_DURATION = 3600.0
+"""The longest run :func:`execute` drives (s of robot time): its trajectory has 60 rows a second."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -340,8 +344,11 @@ def execute(
     ``events`` (applied in time order, each at the step nearest to its ``t``).
 
     Raises :class:`~planner.errors.NoPlanError` when there is no plan at the start, and the
-    package's other errors on bad input (an event naming an edge the roadmap lacks).
+    package's other errors on bad input (an event naming an edge the roadmap lacks, a
+    ``duration`` that is not a number of seconds from 0 to :data:`MAX_DURATION`).
     """
+    if isinstance(duration, bool) or not isinstance(duration, (int, float)) or not 0 < duration <= MAX_DURATION:
+        raise PlannerError("duration", str(duration)[:20], f"a live run lasts more than 0 and at most {MAX_DURATION:g} s")
     run = LiveRun(roadmap, formula, start=start, occupancy_map=occupancy_map, sketches=sketches, seed=seed,
                   robot=robot, clearance=clearance, segments=segments)
     if run.stopped is not None:

@@ -33,6 +33,7 @@ from typing import Literal, Sequence
 import numpy as np
 import pymunk
 
+from planner.errors import PlannerError
 from planner.plan import Plan
 from planner.roadmap import Roadmap
 from robot_sim.follower import Pursuit, Stop, pursuit, start_pose, stops, turn_at
@@ -48,6 +49,35 @@ WAIT = 1.0
 GIVE_UP = 6.0
 #: Trajectory columns.
 COLUMNS = ("t", "x", "y", "theta", "v", "omega")
+#: The most times a run drives a plan's loop (the interface's Loops field stops there too).
+MAX_LOOPS = 100
+
+
+def check_loops(loops: int) -> int:
+    """``loops`` if it is a whole number from 1 to :data:`MAX_LOOPS`, else a ``PlannerError``.
+
+    >>> check_loops(1000)
+    Traceback (most recent call last):
+    ...
+    planner.errors.PlannerError: loops: 1000: a plan's loop is driven 1 to 100 times
+    """
+    if isinstance(loops, bool) or not isinstance(loops, int) or not 1 <= loops <= MAX_LOOPS:
+        raise PlannerError("loops", str(loops)[:20], f"a plan's loop is driven 1 to {MAX_LOOPS} times")
+    return loops
+
+
+def wheel_slip(seed: int) -> np.random.Generator:
+    """The random source of a run's wheel slip; a ``PlannerError`` unless ``seed`` is a whole
+    number of at least 0 (numpy's seeds).
+
+    >>> wheel_slip(-1)
+    Traceback (most recent call last):
+    ...
+    planner.errors.PlannerError: seed: -1: a seed is a whole number of at least 0
+    """
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise PlannerError("seed", str(seed)[:20], "a seed is a whole number of at least 0")
+    return np.random.default_rng(seed)
 
 
 @dataclass(frozen=True)
@@ -155,7 +185,7 @@ class Driving:
                       segments: list[tuple[float, float, float, float]] | None) -> None:
         """:meth:`_set_up` for a robot alone on the map, with the walls of ``segments`` or
         ``occupancy_map`` (:func:`walled_space`) and the slip of ``seed``."""
-        self._set_up(robot, pose, np.random.default_rng(seed), walled_space(occupancy_map, segments))
+        self._set_up(robot, pose, wheel_slip(seed), walled_space(occupancy_map, segments))
         count_wall_contacts(self.space, [self])
 
     def _row(self) -> tuple[float, ...]:
@@ -252,7 +282,7 @@ class Simulation(Driving):
         seed: int = 0,
         segments: list[tuple[float, float, float, float]] | None = None,
     ) -> None:
-        planned = stops(roadmap, plan, loops, WAIT)
+        planned = stops(roadmap, plan, check_loops(loops), WAIT)
         begin = roadmap.node(plan.start)
         self._set_up_alone(robot, start_pose([Stop(begin.id, begin.x, begin.y), *planned]), seed, occupancy_map,
                            segments)

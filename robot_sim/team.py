@@ -35,7 +35,7 @@ from planner.team import Schedule, TeamPlan
 from robot_sim.follower import Stop, start_pose
 from robot_sim.monitor import Verdict, check_word
 from robot_sim.robot import ROBOT, TurtleBot
-from robot_sim.run import COLUMNS, WAIT, Driving, count_wall_contacts, step_space, walled_space
+from robot_sim.run import COLUMNS, WAIT, Driving, count_wall_contacts, step_space, walled_space, wheel_slip
 from robot_sim.world import Occupancy
 
 #: Room between two robots' discs that the schedule keeps (metres).
@@ -137,7 +137,7 @@ class TeamSimulation:
         self.robot = robot
         self.labels = {n.id: n.props for n in roadmap.nodes}
         self.space = walled_space(occupancy_map, segments)
-        rngs = np.random.default_rng(seed).spawn(len(team.plans))
+        rngs = wheel_slip(seed).spawn(len(team.plans))
         self.members = {name: _Member(self.space, robot, roadmap, schedule.positions[name], rng, team.shares[name])
                         for name, rng in zip(team.plans, rngs)}
         count_wall_contacts(self.space, list(self.members.values()))
