@@ -87,7 +87,7 @@ def test_heuristic_allocation_is_between_its_bound_and_greedy(seed: int, n_robot
     robots, tasks = [f"r{i}" for i in range(n_robots)], [f"t{j}" for j in range(n_tasks)]
     cost = monotone_cost(seed, robots, tasks)
     optimum = brute_force(robots, tasks, cost)
-    result = allocate(robots, tasks, cost, exact_limit=0)
+    result = allocate(robots, tasks, cost, exact_limit=0, budget=0)
     assert not result.exact
     assert result.lower_bound <= optimum[0] <= result.max_cost
     assert (result.max_cost, result.sum_cost) == (max(result.costs.values()), sum(result.costs.values()))

@@ -7,15 +7,20 @@ drives least wins. A robot's cost for a set of tasks is given by ``cost(robot, t
 ``math.inf`` when no run does them all. Adding a task never makes a robot cheaper (a run that
 does more tasks also does fewer), which gives the bounds of the search:
 
-- **exact** (:func:`allocate` when ``len(robots) ** len(tasks) <= exact_limit``): depth-first
-  branch and bound, tasks taken dearest first, a task tried on each robot (robots with the same
-  start and no task yet are interchangeable, so only one of them is tried); a branch is cut when
-  the costs it has already reached, or the cheapest a remaining task can cost on any robot, are
-  no better than the best allocation found;
-- **heuristic** beyond that: greedy (each task, dearest first, to the robot that keeps the team
-  cheapest), then single-task moves and pairwise swaps while one improves. Its result carries a
-  lower bound (no allocation can beat ``max`` over tasks of the cheapest robot for it alone), so
-  the gap is known.
+- **exact**: depth-first branch and bound, tasks taken dearest first, a task tried on each robot,
+  cheapest first (robots with the same start and no task yet are interchangeable, so only one of
+  them is tried). A node's bound on ``max`` counts, for every task still to place, the cheapest
+  robot for it on top of what that robot already has, and a branch is cut when that bound or the
+  costs it has reached are no better than the best allocation found (at first the heuristic's,
+  below). The search runs in rounds under a rising threshold on ``max`` (:func:`_thresholds`):
+  a round that finds nothing at most θ proves a lower bound above θ, one that finds an
+  allocation is optimal. Each share is planned once (memoised by robot and task set). Up to
+  :data:`EXACT_LIMIT` allocations it always ends; beyond, it stops after
+  :data:`SEARCH_BUDGET` nodes;
+- **heuristic** (where the search stopped): greedy (each task, dearest first, to the robot that
+  keeps the team cheapest), then single-task moves and pairwise swaps while one improves, or the
+  better allocation the search reached. Its lower bound is the last threshold round's (at least
+  ``max`` over tasks of the cheapest robot for it alone), so the gap is known.
 
 >>> def cost(robot, tasks):
 ...     return sum({"r1": {"a": 1, "b": 5}, "r2": {"a": 4, "b": 2}}[robot][t] for t in tasks)
@@ -30,8 +35,12 @@ import math
 from dataclasses import dataclass
 from typing import Callable, Hashable, Mapping, Sequence
 
-#: Up to this many allocations (robots ** tasks) the search is exact.
+#: Up to this many allocations (robots ** tasks) the search always runs to its end.
 EXACT_LIMIT = 4**10
+#: Beyond that, how many nodes the search may visit before it settles for its best so far.
+SEARCH_BUDGET = 200_000
+#: How much each threshold round raises the threshold at least (a fraction of it).
+THRESHOLD_STEP = 0.02
 
 Cost = Callable[[str, frozenset[str]], float]
 
@@ -87,12 +96,16 @@ def allocate(
     *,
     kinds: Mapping[str, Hashable] | None = None,
     exact_limit: int = EXACT_LIMIT,
+    budget: int = SEARCH_BUDGET,
 ) -> Allocation:
     """The allocation of ``tasks`` to ``robots`` of least ``(max, sum)`` cost (module docstring).
 
     ``kinds`` marks interchangeable robots (same start, same abilities): robots of one kind are
     tried once while they have no task. Every robot gets a share, maybe empty (its cost for no
-    task, e.g. the safety rules alone). Ties go to the earlier robot, then the earlier task.
+    task, e.g. the safety rules alone). Up to ``exact_limit`` allocations (robots ** tasks) the
+    search always runs to its end; beyond, it stops after ``budget`` search nodes, and the result
+    is exact only if it ended within them. Among equally cheap children the earlier robot is
+    tried first.
     """
     if not robots:
         raise ValueError("a team needs at least one robot")
@@ -100,52 +113,108 @@ def allocate(
     kinds = kinds or {r: r for r in robots}
     alone = {r: cost(r, frozenset()) for r in robots}
     single = {t: min(cost(r, frozenset([t])) for r in robots) for t in tasks}
-    lower_bound = max([*alone.values(), *single.values()])
     order = sorted(tasks, key=lambda t: (-single[t], list(tasks).index(t)))
-    if len(robots) ** len(tasks) <= exact_limit:
-        return _result(robots, _branch_and_bound(robots, order, cost, kinds, alone, single), cost, True, lower_bound)
-    return _result(robots, _improve(robots, _greedy(robots, order, cost), cost), cost, False, lower_bound)
+    incumbent = _improve(robots, _greedy(robots, order, cost), cost)
+    nodes = math.inf if len(robots) ** len(tasks) <= exact_limit else budget
+    shares, lower_bound, exact = _thresholds(robots, order, cost, kinds, incumbent,
+                                             max([*alone.values(), *single.values()]), nodes)
+    return _result(robots, shares, cost, exact, lower_bound)
+
+
+def _thresholds(robots: Sequence[str], order: list[str], cost: Cost, kinds: Mapping[str, Hashable],
+                incumbent: dict[str, frozenset[str]], lower_bound: float,
+                nodes: float) -> tuple[dict[str, frozenset[str]], float, bool]:
+    """``(shares, lower bound, exact)``: branch and bound under rising thresholds on ``max``.
+
+    Each round searches only allocations whose dearest robot costs at most a threshold θ, starting
+    at ``lower_bound`` and rising by at least :data:`THRESHOLD_STEP`; a round that finds none
+    proves that every allocation costs more than θ, indeed at least the least cost it cut above θ,
+    which is the next lower bound (the rising bound of IDA*, Korf 1985). A round that finds one
+    has searched every allocation at most θ, so its best is optimal; once θ reaches the incumbent's
+    ``max`` the round is a plain branch and bound below it. The rounds share ``nodes``.
+
+    >>> def cost(robot, tasks):
+    ...     return len(tasks) * {"r1": 2, "r2": 3}[robot]
+    >>> shares, bound, exact = _thresholds(["r1", "r2"], ["a", "b", "c"], cost, {"r1": 1, "r2": 2},
+    ...                                    {"r1": frozenset("abc"), "r2": frozenset()}, 1, math.inf)
+    >>> sorted(shares["r2"]), bound, exact
+    (['b'], 4, True)
+    """
+    top = max(cost(r, incumbent[r]) for r in robots)
+    theta, spent = lower_bound, 0
+    while True:
+        ceiling = (top, sum(cost(r, incumbent[r]) for r in robots)) if theta >= top else (theta, math.inf)
+        found, cut, used, complete = _branch_and_bound(robots, order, cost, kinds, ceiling, nodes - spent)
+        spent += used
+        if not complete:
+            return found or incumbent, lower_bound, False
+        if theta >= top:
+            return found or incumbent, top if found is None else max(cost(r, found[r]) for r in robots), True
+        if found is not None:
+            return found, max(cost(r, found[r]) for r in robots), True
+        lower_bound = cut
+        theta = min(max(cut, theta * (1 + THRESHOLD_STEP)), top)
 
 
 def _branch_and_bound(robots: Sequence[str], order: list[str], cost: Cost, kinds: Mapping[str, Hashable],
-                      alone: dict[str, float], single: dict[str, float]) -> dict[str, frozenset[str]]:
-    greedy = _greedy(robots, order, cost)
-    best_shares = greedy
-    best = _key({r: cost(r, greedy[r]) for r in robots})
-    # The dearest that the tasks from position i on can cost, each on its cheapest robot.
-    tail = [0.0] * (len(order) + 1)
-    for i in range(len(order) - 1, -1, -1):
-        tail[i] = max(tail[i + 1], single[order[i]])
-    shares = {r: frozenset() for r in robots}
-    costs = dict(alone)
+                      ceiling: tuple[float, float],
+                      nodes: float) -> tuple[dict[str, frozenset[str]] | None, float, int, bool]:
+    """``(best shares or None, least max cut above the ceiling, nodes used, whether it ended)``.
 
-    def search(i: int) -> None:
-        nonlocal best, best_shares
-        top, total = _key(costs)
-        bound = (max(top, tail[i]), total)
-        if bound >= best:
-            return
+    Depth-first over ``order``, each task on each robot. A node's bound on ``max`` is the dearest
+    of its robots' costs and, for each task still to place, the cheapest robot for it *on top of
+    what that robot already has* (a share only grows, and a cost with it); its bound on ``sum``
+    is the costs reached. A node whose bound is not below the best so far (at first ``ceiling``,
+    whose ``max`` is allowed) is cut.
+    """
+    shares = {r: frozenset() for r in robots}
+    costs = {r: cost(r, shares[r]) for r in robots}
+    # need[t][r]: what robot r would cost with task t on top of its share.
+    need = {t: {r: cost(r, frozenset([t])) for r in robots} for t in order}
+    best, best_shares = ceiling, None
+    cut, used = math.inf, 0
+
+    def search(i: int) -> bool:
+        nonlocal best, best_shares, cut, used
+        if used >= nodes:
+            return False
+        used += 1
+        top = max([*costs.values(), *(min(need[t].values()) for t in order[i:])])
+        total = sum(costs.values())
+        if (top, total) >= best:
+            if top > best[0]:
+                cut = min(cut, top)
+            return True
         if i == len(order):
-            best, best_shares = bound, dict(shares)
-            return
+            best, best_shares = (top, total), dict(shares)
+            return True
         task = order[i]
         tried_empty: set[Hashable] = set()
+        children = []
         for r in robots:
             if not shares[r]:
                 if kinds[r] in tried_empty:
                     continue
                 tried_empty.add(kinds[r])
-            share = shares[r] | {task}
-            c = cost(r, share)
-            if c == math.inf or c > best[0]:
+            children.append((need[task][r], robots.index(r), r))
+        for c, _, r in sorted(children):
+            if c > best[0]:
+                cut = min(cut, c)
                 continue
-            old_share, old_cost = shares[r], costs[r]
-            shares[r], costs[r] = share, c
-            search(i + 1)
+            old_share, old_cost, old_need = shares[r], costs[r], {t: need[t][r] for t in order[i + 1:]}
+            shares[r], costs[r] = old_share | {task}, c
+            for t in order[i + 1:]:
+                need[t][r] = cost(r, shares[r] | {t})
+            ended = search(i + 1)
             shares[r], costs[r] = old_share, old_cost
+            for t, value in old_need.items():
+                need[t][r] = value
+            if not ended:
+                return False
+        return True
 
-    search(0)
-    return best_shares
+    ended = search(0)
+    return best_shares, cut, used, ended
 
 
 def _greedy(robots: Sequence[str], order: list[str], cost: Cost) -> dict[str, frozenset[str]]:
