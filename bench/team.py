@@ -19,10 +19,14 @@ Run: ``.venv/bin/python bench/team.py [--loops 5] [--no-sim]``; the warehouse ne
 from __future__ import annotations
 
 import argparse
+import itertools
+import math
 import random
 import sys
 import time
 from pathlib import Path
+
+import networkx as nx
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
@@ -31,7 +35,8 @@ from planner.maps import load_map  # noqa: E402
 from planner.maps.autoroadmap import auto_roadmap  # noqa: E402
 from planner.plan import optimal_plan  # noqa: E402
 from planner.roadmap import Roadmap  # noqa: E402
-from planner.team import Conflicts, plan_team, schedule_team  # noqa: E402
+from planner.team import Conflicts, allocate, plan_team, schedule_team  # noqa: E402
+from planner.team.allocate import Cost  # noqa: E402
 from planner.team.schedule import execution  # noqa: E402
 from real_maps import real_maps  # noqa: E402
 from robot_sim.team import MARGIN, simulate_team  # noqa: E402
@@ -77,11 +82,111 @@ def row(name: str, roadmap: Roadmap, robots: dict[str, str], mission: str | dict
     print("| " + " | ".join(cells) + " |", flush=True)
 
 
+# --- Allocation past the exact range ----------------------------------------------------------
+
+ALLOCATION_SEEDS = range(8)
+#: The search budget of the last column: a search stopped early, and the lower bound it proved.
+STOPPED = 10
+
+
+def random_roadmap(seed: int) -> Roadmap:
+    """24 random nodes on 12 × 12 m, each joined to its two nearest and to its nearest earlier one."""
+    rng = random.Random(seed)
+    points = [(rng.uniform(0, 12), rng.uniform(0, 12)) for _ in range(24)]
+    edges = set()
+    for k, p in enumerate(points):
+        others = sorted((j for j in range(len(points)) if j != k), key=lambda j: math.dist(p, points[j]))
+        earlier = [min(range(k), key=lambda j: math.dist(p, points[j]))] if k else []
+        edges |= {(min(j, k), max(j, k)) for j in others[:2] + earlier}
+    return Roadmap.model_validate({"nodes": [{"id": f"p{i}", "x": x, "y": y} for i, (x, y) in enumerate(points)],
+                                   "edges": [{"u": f"p{i}", "v": f"p{j}"} for i, j in sorted(edges)]})
+
+
+def allocation_instance(seed: int, n_robots: int,
+                        n_tasks: int) -> tuple[Roadmap, dict[str, str], dict[str, str], Cost]:
+    """``random_roadmap(seed)``, robots on random nodes, each task the patrol of another node
+    (``robots``: start, ``places``: task → node); a robot's cost for its tasks is its round: the
+    shortest closed walk from its start through all their nodes (Held–Karp on shortest paths)."""
+    roadmap = random_roadmap(seed)
+    rng = random.Random(seed)
+    distance = dict(nx.all_pairs_dijkstra_path_length(roadmap.graph()))
+    robots = dict(zip([f"r{i}" for i in range(n_robots)], rng.sample(roadmap.ids, n_robots)))
+    others = [q for q in roadmap.ids if q not in robots.values()]
+    places = dict(zip([f"t{j}" for j in range(n_tasks)], rng.sample(others, n_tasks)))
+    walks: dict[str, dict[frozenset[str], float]] = {}
+    for r, start in robots.items():
+        ends = {(frozenset([t]), t): distance[start][places[t]] for t in places}
+        for size in range(2, n_tasks + 1):
+            for share in map(frozenset, itertools.combinations(places, size)):
+                for t in share:
+                    rest = share - {t}
+                    ends[share, t] = min(ends[rest, u] + distance[places[u]][places[t]] for u in rest)
+        walks[r] = {frozenset(): 0.0}
+        for (share, last), length in ends.items():
+            walks[r][share] = min(walks[r].get(share, math.inf), length + distance[places[last]][start])
+    return roadmap, robots, places, lambda r, share: walks[r][share]
+
+
+def brute_force(robots: list[str], tasks: list[str], cost: Cost) -> tuple[float, float]:
+    """The least ``(max, sum)`` over every allocation, each tried in turn."""
+    best = (math.inf, math.inf)
+    for owners in itertools.product(robots, repeat=len(tasks)):
+        costs = [cost(r, frozenset(t for t, o in zip(tasks, owners) if o == r)) for r in robots]
+        best = min(best, (max(costs), sum(costs)))
+    return best
+
+
+def allocation_rows(brute: bool) -> None:
+    print("\n| robots × tasks | seed | allocations | exact search (s) | nodes planned | cost (max, sum) | "
+          "brute force (s) | brute force (max, sum) | previous heuristic: max, lower bound | above optimum | "
+          f"stopped after {STOPPED:,} nodes: max, lower bound | gap |")
+    print("|" + "---|" * 12)
+    for seed in ALLOCATION_SEEDS:
+        for n_robots, n_tasks in [(4, 11) if seed % 2 == 0 else (5, 9)] + [(5, 12)] * (seed < 2):
+            _, starts, places, cost = allocation_instance(seed, n_robots, n_tasks)
+            robots, tasks = list(starts), list(places)
+            shares: set[tuple[str, frozenset[str]]] = set()
+
+            def counted(r: str, share: frozenset[str]) -> float:
+                shares.add((r, share))
+                return cost(r, share)
+
+            began = time.perf_counter()
+            exact = allocate(robots, tasks, counted)
+            searched = time.perf_counter() - began
+            if brute and n_robots ** n_tasks <= 5**9 * 3:
+                began = time.perf_counter()
+                optimum = brute_force(robots, tasks, cost)
+                brute_cells = [f"{time.perf_counter() - began:.1f}", f"{optimum[0]:.2f}, {optimum[1]:.2f}"]
+            else:
+                optimum, brute_cells = (exact.max_cost, exact.sum_cost), ["—", "—"]
+            previous = allocate(robots, tasks, cost, exact_limit=0, budget=0)
+            stopped = allocate(robots, tasks, cost, exact_limit=0, budget=STOPPED)
+            print(f"| {n_robots} × {n_tasks} | {seed} | {n_robots ** n_tasks:,} | {searched:.2f} | {len(shares)} | "
+                  f"{exact.max_cost:.2f}, {exact.sum_cost:.2f}{'' if exact.exact else ' (stopped)'} | "
+                  + " | ".join(brute_cells) + f" | {previous.max_cost:.2f}, {previous.lower_bound:.2f} | {previous.max_cost / optimum[0] - 1:+.1%} | "
+                  f"{stopped.max_cost:.2f}, {stopped.lower_bound:.2f} | "
+                  f"{stopped.max_cost / stopped.lower_bound - 1:.1%} |", flush=True)
+    print("\n| planner costs: robots × patrols | seed | plan_team (s) | shares planned | cost (max, sum) | exact |")
+    print("|---|---|---|---|---|---|")
+    for seed in (0, 1):
+        roadmap, starts, places, _ = allocation_instance(seed, 5, 12)
+        began = time.perf_counter()
+        team = plan_team(roadmap, starts, formula=" & ".join(f"G F {p}" for p in places.values()))
+        print(f"| 5 × {len(team.allocation)} | {seed} | {time.perf_counter() - began:.1f} | {team.planned_shares} | "
+              f"{team.cost.max:.2f}, {team.cost.sum:.2f} | {'yes' if team.cost.exact else 'no'} |", flush=True)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--loops", type=int, default=5)
     parser.add_argument("--no-sim", action="store_true", help="plan and schedule only")
+    parser.add_argument("--allocation", action="store_true", help="only the allocation past the exact range")
+    parser.add_argument("--no-brute", action="store_true", help="leave out the brute force (about 10 s a row)")
     args = parser.parse_args()
+    if args.allocation:
+        allocation_rows(not args.no_brute)
+        return
     header = ["map", "robots", "team cost (max)", "largest loop", "÷ one robot's loop", "exact",
               "shares planned", "plan ms", "schedule ms", "detours", "predicted wait (robot·m)"]
     if not args.no_sim:
