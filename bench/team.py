@@ -12,8 +12,14 @@ every room, zero contacts, planning < 2 s; 10 robots on the warehouse in < 10 s.
 The last row gives the warehouse's 10 robots crossing patrols of their own (each two random
 nodes), where robots meet often and detours pay.
 
-Run: ``.venv/bin/python bench/team.py [--loops 5] [--no-sim]``; the warehouse needs
-``ELTLVIS_REAL_MAPS``. Prints Markdown tables; docs/team.md keeps them.
+``--allocation`` measures only the allocation past the exact range: on random roadmaps, 4–5 robots
+and 9–12 patrols (fixed seeds), the exact search's time and cost beside a brute force over every
+allocation, the previous heuristic (greedy, moves and swaps) with its lower bound, and a search
+stopped after a few nodes with the bound it proved; then ``plan_team`` itself, 5 robots and 12
+patrols planned by the single-robot planner.
+
+Run: ``.venv/bin/python bench/team.py [--loops 5] [--no-sim] [--allocation [--no-brute]]``; the
+warehouse needs ``ELTLVIS_REAL_MAPS``. Prints Markdown tables; docs/team.md keeps them.
 """
 
 from __future__ import annotations
@@ -137,7 +143,7 @@ def brute_force(robots: list[str], tasks: list[str], cost: Cost) -> tuple[float,
 
 
 def allocation_rows(brute: bool) -> None:
-    print("\n| robots × tasks | seed | allocations | exact search (s) | nodes planned | cost (max, sum) | "
+    print("\n| robots × tasks | seed | allocations | exact search (s) | shares costed | cost (max, sum) | "
           "brute force (s) | brute force (max, sum) | previous heuristic: max, lower bound | above optimum | "
           f"stopped after {STOPPED:,} nodes: max, lower bound | gap |")
     print("|" + "---|" * 12)
