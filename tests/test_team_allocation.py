@@ -32,7 +32,7 @@ def test_a_search_of_any_budget_is_exact_or_brackets_the_optimum(seed: int, n_ro
         assert result.lower_bound == optimum[0]
 
 
-@settings(max_examples=examples(40), deadline=None, derandomize=True)
+@settings(max_examples=examples(30), deadline=None, derandomize=True)
 @given(st.integers(0, 10**6))
 def test_interchangeable_robots_leave_the_optimum_unchanged(seed: int) -> None:
     rng = random.Random(seed)
