@@ -27,7 +27,7 @@ from typing import Any, Callable
 from planner.buchi import BuchiAutomaton, translate
 from planner.errors import PlannerError
 from robot_sim.follower import Pursuit
-from robot_sim.monitor import conjunct_progress
+from planner.ltl.monitor import conjunct_progress
 
 from eltlvis_web.automaton_view import automaton_svg, states_after
 from eltlvis_web.jobs import Jobs

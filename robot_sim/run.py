@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Literal, Sequence
 
 import numpy as np
 import pymunk
@@ -35,7 +36,7 @@ import pymunk
 from planner.errors import PlannerError
 from planner.plan import Plan
 from planner.roadmap import Roadmap
-from robot_sim.follower import Pursuit, Stop, pursuit, stops, turn_at
+from robot_sim.follower import Pursuit, Stop, pursuit, start_pose, stops, turn_at
 from robot_sim.monitor import Verdict, check_word
 from robot_sim.robot import ROBOT, Robot, TurtleBot
 from robot_sim.world import WALL, Occupancy, add_walls, map_segments
@@ -96,12 +97,59 @@ class Run:
     """The robot that drove (its size and limits)."""
 
 
+Arrival = Literal["moving", "waiting", "reached", "stuck"]
+"""How the robot stands to its current stop (:meth:`Driving.arrival`)."""
+
+
+def walled_space(occupancy_map: Occupancy | None, segments: list[tuple[float, float, float, float]] | None
+                 ) -> pymunk.Space:
+    """A pymunk space with the walls: ``segments``, else traced from ``occupancy_map``, else none."""
+    space = pymunk.Space()
+    if segments is None and occupancy_map is not None:
+        segments = map_segments(occupancy_map)
+    if segments:
+        add_walls(space, segments)
+    return space
+
+
+def count_wall_contacts(space: pymunk.Space, drivers: Sequence[Driving]) -> None:
+    """Count each driver's wall contacts in ``space``: a new one when its robot, touching no
+    wall, touches one."""
+    owner = {driver.robot.shape: driver for driver in drivers}
+
+    def split(arbiter: pymunk.Arbiter) -> tuple[Driving, pymunk.Shape]:
+        robot, wall = sorted(arbiter.shapes, key=lambda shape: shape.collision_type != ROBOT)
+        return owner[robot], wall
+
+    def begin(arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
+        driver, wall = split(arbiter)
+        if not driver.touching:
+            driver.collisions += 1
+        driver.touching.add(wall)
+
+    def separate(arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
+        driver, wall = split(arbiter)
+        driver.touching.discard(wall)
+
+    space.on_collision(ROBOT, WALL, begin=begin, separate=separate)
+
+
+def step_space(space: pymunk.Space, robots: Sequence[Robot], dt: float) -> None:
+    """Let the robots drive for ``dt`` seconds: pymunk in substeps of at most :data:`MAX_SUBSTEP`."""
+    substeps = max(1, math.ceil(dt / MAX_SUBSTEP - 1e-9))
+    for _ in range(substeps):
+        for robot in robots:
+            robot.drive()
+        space.step(dt / substeps)
+
+
 class Driving:
-    """What every run of a robot along stops keeps and does, whatever decides the stops
-    (:class:`Simulation` a fixed plan, :class:`robot_sim.live.LiveRun` a replanned one): the
-    robot's body ``robot`` in the pymunk ``space``, the wall contacts it counts as
-    ``collisions``, the clock ``time`` and the trajectory rows; :meth:`_drive` steps it towards
-    ``stops[index]``. A subclass sets these attributes up and moves ``index`` on."""
+    """One robot driving along stops, whatever decides the stops (:class:`Simulation` a fixed
+    plan, :class:`robot_sim.live.LiveRun` a replanned one, :class:`robot_sim.team.TeamSimulation`
+    a team's schedule): the robot's body ``robot`` in the pymunk ``space`` (its own, or the
+    team's), the wall contacts it counts as ``collisions``, the clock ``time`` and the trajectory
+    rows; :meth:`steer` steers it towards ``stops[index]``, :meth:`arrival` says how it
+    stands to that stop and :meth:`next_stop` moves on to the next. The run that uses it reacts."""
 
     turtlebot: TurtleBot
     """The robot's size and limits (:attr:`robot` is its body in the physics space)."""
@@ -111,38 +159,34 @@ class Driving:
     stops: list[Stop]
     index: int
     collisions: int
+    """Wall contacts so far (:func:`count_wall_contacts`)."""
+    touching: set[pymunk.Shape]
     time: float
-    _touching: set[pymunk.Shape]
-    _leg_start: tuple[float, float]
-    _waited: float
-    _rows: list[tuple[float, ...]]
 
-    def _set_up(self, robot: TurtleBot, pose: tuple[float, float, float], seed: int,
-                occupancy_map: Occupancy | None, segments: list[tuple[float, float, float, float]] | None) -> None:
-        """The physics of a run: the follower's limits for ``robot``, a space with the walls
-        (``segments``, else traced from ``occupancy_map``), the robot's body at ``pose`` with
-        the wheel slip of ``seed``, no wall contact yet, and the clock at 0."""
+    def _set_up(self, robot: TurtleBot, pose: tuple[float, float, float], rng: np.random.Generator,
+                space: pymunk.Space) -> None:
+        """The robot's body at ``pose`` in ``space`` with the wheel slip of ``rng``, the follower's
+        limits for ``robot``, no stops, no wall contact yet, and the clock at 0."""
         self.turtlebot = robot
-        self.params = Pursuit(max_speed=robot.max_speed, max_turn_rate=robot.max_turn_rate,
-                              braking=robot.max_accel / 2)
-        self.space = pymunk.Space()
-        if segments is None and occupancy_map is not None:
-            segments = map_segments(occupancy_map)
-        if segments:
-            add_walls(self.space, segments)
-        self.robot = Robot(self.space, robot, pose, wheel_slip(seed))
-        self._touching = set()
+        self.params = Pursuit.of(robot)
+        self.space = space
+        self.robot = Robot(space, robot, pose, rng)
+        self.touching = set()
         self.collisions = 0
-        self.space.on_collision(ROBOT, WALL, begin=self._begin, separate=self._separate)
         self.time = 0.0
+        self.stops = []
+        self.index = 0
+        self._leg_start = (pose[0], pose[1])
+        self._best, self._best_time, self._waited = math.inf, 0.0, 0.0
+        self._rows = [self._row()]
 
-    def _begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
-        if not self._touching:
-            self.collisions += 1
-        self._touching.add(arbiter.shapes[1])
-
-    def _separate(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
-        self._touching.discard(arbiter.shapes[1])
+    def _set_up_alone(self, robot: TurtleBot, pose: tuple[float, float, float], seed: int,
+                      occupancy_map: Occupancy | None,
+                      segments: list[tuple[float, float, float, float]] | None) -> None:
+        """:meth:`_set_up` for a robot alone on the map, with the walls of ``segments`` or
+        ``occupancy_map`` (:func:`walled_space`) and the slip of ``seed``."""
+        self._set_up(robot, pose, wheel_slip(seed), walled_space(occupancy_map, segments))
+        count_wall_contacts(self.space, [self])
 
     def _row(self) -> tuple[float, ...]:
         return (self.time, *self.robot.pose, *self.robot.velocity)
@@ -163,9 +207,9 @@ class Driving:
         rows = self._rows[:: max(1, len(self._rows) // points)] + self._rows[-1:]
         return np.array([(row[1], row[2]) for row in rows], dtype=float)
 
-    def _drive(self, dt: float) -> None:
-        """Follow the current leg for ``dt`` seconds (still while waiting at a stop or after the
-        last one): the follower once, then pymunk in substeps of at most :data:`MAX_SUBSTEP`."""
+    def steer(self, dt: float) -> None:
+        """Ask the robot for the follower's command for the next ``dt`` seconds: along the
+        current leg, still while waiting at a stop or after the last one."""
         if self.index >= len(self.stops):
             v, w = 0.0, 0.0
         else:
@@ -176,12 +220,47 @@ class Driving:
                 v, w = pursuit(self.pose, self._leg_start, (target.x, target.y),
                                turn_at(self.stops, self.index), self.params, self.robot.v)
         self.robot.command(v, w, dt)
-        substeps = max(1, math.ceil(dt / MAX_SUBSTEP - 1e-9))
-        for _ in range(substeps):
-            self.robot.drive()
-            self.space.step(dt / substeps)
+
+    def hold_still(self, dt: float) -> None:
+        """Stand still for the next ``dt`` seconds without giving up on the current stop (the
+        robot waits for others)."""
+        self._best_time = self.time
+        self.robot.command(0.0, 0.0, dt)
+
+    def tick(self, dt: float) -> None:
+        """The clock moves on by ``dt``; one more trajectory row."""
         self.time += dt
         self._rows.append(self._row())
+
+    def _drive(self, dt: float) -> None:
+        """Follow the current leg alone for ``dt`` seconds: the follower once, then pymunk."""
+        self.steer(dt)
+        step_space(self.space, [self.robot], dt)
+        self.tick(dt)
+
+    def arrival(self, dt: float) -> Arrival:
+        """How the robot stands to the current stop after a step of ``dt``: reached (and done
+        waiting there), waiting there, moving (it came 2 cm closer within :data:`GIVE_UP` s), or
+        stuck."""
+        target = self.stops[self.index]
+        x, y, _ = self.pose
+        distance = math.dist((x, y), (target.x, target.y))
+        if distance <= self.params.tolerance:
+            if self._waited < target.wait:
+                self._waited += dt
+                return "waiting"
+            return "reached"
+        if distance < self._best - 0.02:
+            self._best, self._best_time = distance, self.time
+            return "moving"
+        return "moving" if self.time - self._best_time < GIVE_UP else "stuck"
+
+    def next_stop(self) -> None:
+        """On to the next stop, the leg starting at the one dealt with."""
+        target = self.stops[self.index]
+        self._leg_start = (target.x, target.y)
+        self.index += 1
+        self._best, self._best_time, self._waited = math.inf, self.time, 0.0
 
 
 class Simulation(Driving):
@@ -203,21 +282,15 @@ class Simulation(Driving):
         seed: int = 0,
         segments: list[tuple[float, float, float, float]] | None = None,
     ) -> None:
-        self.stops: list[Stop] = stops(roadmap, plan, check_loops(loops), WAIT)
+        planned = stops(roadmap, plan, check_loops(loops), WAIT)
+        begin = roadmap.node(plan.start)
+        self._set_up_alone(robot, start_pose([Stop(begin.id, begin.x, begin.y), *planned]), seed, occupancy_map,
+                           segments)
+        self.stops = planned
         self.word = [roadmap.node(s.node).props for s in self.stops]
         self.labels = {node.id: node.props for node in roadmap.nodes}
-        begin = roadmap.node(plan.start)
-        first = next((s for s in self.stops if (s.x, s.y) != (begin.x, begin.y)), None)
-        heading = math.atan2(first.y - begin.y, first.x - begin.x) if first else 0.0
-        self._set_up(robot, (begin.x, begin.y, heading), seed, occupancy_map, segments)
-        self.index = 0
         self.reached: list[str] = []
         self.skipped: list[str] = []
-        self._leg_start = (begin.x, begin.y)
-        self._best = math.inf
-        self._best_time = 0.0
-        self._waited = 0.0
-        self._rows = [self._row()]
 
     @property
     def finished(self) -> bool:
@@ -249,24 +322,11 @@ class Simulation(Driving):
     def _advance(self, dt: float) -> None:
         """Move on to the next stop when the current one is reached (or hopeless)."""
         while not self.finished:
-            target = self.stops[self.index]
-            x, y, _ = self.pose
-            distance = math.dist((x, y), (target.x, target.y))
-            if distance <= self.params.tolerance:
-                if self._waited < target.wait:
-                    self._waited += dt
-                    return
-                self.reached.append(target.node)
-            elif distance < self._best - 0.02:
-                self._best, self._best_time = distance, self.time
+            arrival = self.arrival(dt)
+            if arrival in ("moving", "waiting"):
                 return
-            elif self.time - self._best_time < GIVE_UP:
-                return
-            else:
-                self.skipped.append(target.node)
-            self._leg_start = (target.x, target.y)
-            self.index += 1
-            self._best, self._best_time, self._waited = math.inf, self.time, 0.0
+            (self.reached if arrival == "reached" else self.skipped).append(self.stops[self.index].node)
+            self.next_stop()
             dt = 0.0
 
     def step(self, dt: float = 1 / 60) -> None:

@@ -10,8 +10,12 @@ Edits can be undone and redone (at least :data:`UNDO_LIMIT` steps). Every succes
 recorded, so the session can be saved as an ``eltlvis-session`` script (docs/design/contracts.md) and
 replayed headless with :meth:`Session.replay`.
 
-No viser here: the binding (``eltlvis_web.app``) converts clicks, drags and GUI events into
-these calls, and ``eltlvis replay`` drives the same model.
+Each intent is an update function of its mode (:mod:`~eltlvis_web.session.update` dispatches
+them); the session is the shell around them: it locks, records, rolls back and undoes, and
+performs the effects the updates return (notices, saves, opening a map), and keeps what is not
+state (the stroke being drawn, the live run, caches). No viser here: the binding
+(``eltlvis_web.app``) converts clicks, drags and GUI events into these calls, and ``eltlvis
+replay`` drives the same model.
 
 >>> s = Session()
 >>> s.add_node(0.0, 0.0); s.add_node(1.0, 0.0)
@@ -29,42 +33,28 @@ True
 
 from __future__ import annotations
 
-import threading
-from collections import deque
-from pathlib import Path
+import dataclasses
 from typing import Any
 
-from planner.errors import SpecError
-from planner.maps import OccupancyMap
-from planner.maps.clearance import Breach, breaches, for_planning, keeps_to
-from planner.mission import plan_mission
-from planner.plan import Plan
-from planner.roadmap import Roadmap
-from planner.ts import TransitionSystem
-from robot_sim import simulate as simulate_run
-from robot_sim.world import map_segments
+from robot_sim.live import Execution
 
-from eltlvis_web.geometry import edge_anchor, nearest, node_radius, padded_bounds
-from eltlvis_web.session.derive import PLAN_INPUTS, derive, spec_formula
-from eltlvis_web.session.gestures import GestureIntents
+from eltlvis_web.geometry import edge_anchor
+from eltlvis_web.session import (gestures, hits, live_mode, ltl_mode, map_files, pattern_picks, planning, roadmap_mode,
+                                 sketch_mode, team_mode)
+from eltlvis_web.session.derive import PLAN_INPUTS
 from eltlvis_web.session.intents import (
     ACTIONS,
     NOT_UNDO_STEPS,
     UNDO_LIMIT,
-    IntentMachine,
     Listener,
     SessionError,
     SessionScript,
     action,
+    intent,
     portable,
 )
-from eltlvis_web.session.ltl_mode import LtlIntents
-from eltlvis_web.session.map_files import MapIntents
-from eltlvis_web.session.pattern_picks import PatternIntents
-from eltlvis_web.session.roadmap_mode import RoadmapIntents
-from eltlvis_web.session.sketch_mode import SketchIntents
-from eltlvis_web.session.team_mode import TeamIntents
-from eltlvis_web.session.live_mode import LiveIntents
+from eltlvis_web.session.gestures import Drag
+from eltlvis_web.session.shell import Shell
 from eltlvis_web.session.state import MODES, Mode, Point, Sketch, State
 
 __all__ = [
@@ -73,8 +63,7 @@ __all__ = [
 ]
 
 
-class Session(MapIntents, RoadmapIntents, GestureIntents, SketchIntents, LtlIntents, PatternIntents, TeamIntents,
-              LiveIntents, IntentMachine):
+class Session(Shell):
     """The interface state and its intents. ``map_path`` opens a map (and its roadmap) first.
 
     ``autosave``: write the roadmap to its file (:meth:`roadmap_file`) when leaving Roadmap mode (the
@@ -83,110 +72,107 @@ class Session(MapIntents, RoadmapIntents, GestureIntents, SketchIntents, LtlInte
     the edits of bundled maps' roadmaps are stored. ``roadmap`` (and ``sha256``, the map image's
     hash then): start from this roadmap instead of the one on disk (a session script's).
 
-    The intents come from one module per job: :mod:`~eltlvis_web.session.map_files`,
-    :mod:`~eltlvis_web.session.roadmap_mode`, :mod:`~eltlvis_web.session.gestures`,
-    :mod:`~eltlvis_web.session.sketch_mode`, :mod:`~eltlvis_web.session.ltl_mode`,
-    :mod:`~eltlvis_web.session.pattern_picks`, :mod:`~eltlvis_web.session.team_mode`,
-    :mod:`~eltlvis_web.session.live_mode`, undo/redo and
-    replay from :mod:`~eltlvis_web.session.intents`; planning and the robot are here.
+    Each intent method is :func:`~eltlvis_web.session.intents.intent` of an update function (its
+    mode module documents it); undo and redo come from :mod:`~eltlvis_web.session.intents`; the
+    files, the effects, the stroke and the live run's controls from
+    :class:`~eltlvis_web.session.shell.Shell`.
     """
 
-    def __init__(
-        self, map_path: str | Path | None = None, *, autosave: bool = True, workdir: str | Path | None = None,
-        save_delay: float | None = None, roadmap: dict[str, Any] | None = None, sha256: str | None = None,
-    ) -> None:
-        super().__init__()
-        self.save_delay = save_delay
-        self._save_timer: threading.Timer | None = None
-        self.subscribe(self._save_soon)
-        self._formula_cache: tuple[Any, str, str] | None = None
-        self.autosave = autosave
-        self.workdir = Path(workdir) if workdir is not None else None
-        self.map: OccupancyMap | None = None
-        """The :class:`planner.maps.OccupancyMap` shown, or ``None`` for a bare roadmap."""
-        self._walls: list[tuple[float, float, float, float]] | None = None
-        """The map's wall segments for the robot simulation, traced on the first run on the map."""
-        self.saved_roadmap: Roadmap | None = None
-        """The roadmap as last loaded or saved beside the map (to know whether it changed)."""
-        self.notices: deque[str] = deque(maxlen=20)
-        """Messages for the user that are not errors (load warnings, autosave problems)."""
-        self.stroke: tuple[Point, ...] = ()
-        """The stroke being drawn (between ``begin_stroke`` and ``end_stroke``)."""
-        self.stroke_match: Any = None
-        """The live best matching path of ``stroke`` so far, or ``None``."""
-        self._matcher: Any = None
-        self._ts: tuple[Roadmap, TransitionSystem] | None = None
-        self._breaches: tuple[Roadmap, tuple[Breach, ...]] | None = None
-        self.edge_labels: dict[tuple[str, str], Point] = {}
-        """Where the browser drew each LTLvis edge's operators (map metres), as the binding tells
-        :meth:`place_edge_labels` once it placed the labels apart; an edge not in it has its
-        label at :func:`edge_anchor`."""
-        self.start_map = str(map_path) if map_path is not None else None
-        if map_path is not None:
-            with self._lock:
-                self._open_map(str(map_path), roadmap, sha256)
-                self._emit(frozenset({"map", "roadmap", "mode"}))
+    # ------------------------------------------------------------------ the intents
+
+    load_map = intent(map_files.load_map)
+    set_mode = intent(map_files.set_mode)
+    reset_roadmap = intent(map_files.reset_roadmap)
+    save_roadmap = intent(map_files.save_roadmap)
+
+    add_node = intent(roadmap_mode.add_node)
+    move_node = intent(roadmap_mode.move_node)
+    remove_node = intent(roadmap_mode.remove_node)
+    rename_node = intent(roadmap_mode.rename_node)
+    set_node_props = intent(roadmap_mode.set_node_props)
+    set_start = intent(roadmap_mode.set_start)
+    add_edge = intent(roadmap_mode.add_edge)
+    remove_edge = intent(roadmap_mode.remove_edge)
+    toggle_edge = intent(roadmap_mode.toggle_edge)
+    set_clearance = intent(roadmap_mode.set_clearance)
+    auto_roadmap = intent(roadmap_mode.auto_roadmap)
+    select = intent(roadmap_mode.select)
+
+    click = intent(gestures.click)
+    drag = intent(gestures.drag)
+
+    sketch = intent(sketch_mode.sketch)
+    remove_sketch = intent(sketch_mode.remove_sketch)
+    clear_sketches = intent(sketch_mode.clear_sketches)
+    set_sketch_settings = intent(sketch_mode.set_sketch_settings)
+
+    add_spec_node = intent(ltl_mode.add_spec_node)
+    move_spec_node = intent(ltl_mode.move_spec_node)
+    set_spec_node = intent(ltl_mode.set_spec_node)
+    remove_spec_node = intent(ltl_mode.remove_spec_node)
+    add_spec_edge = intent(ltl_mode.add_spec_edge)
+    remove_spec_edge = intent(ltl_mode.remove_spec_edge)
+    set_edge_ops = intent(ltl_mode.set_edge_ops)
+    select_spec_node = intent(ltl_mode.select_spec_node)
+    select_spec_edge = intent(ltl_mode.select_spec_edge)
+    default_spec = intent(ltl_mode.default_spec)
+    set_formula = intent(ltl_mode.set_formula)
+
+    add_pattern = intent(pattern_picks.add_pattern)
+    arm_pattern = intent(pattern_picks.arm_pattern)
+    pick_location = intent(pattern_picks.pick_location)
+    finish_pattern = intent(pattern_picks.finish_pattern)
+
+    arm_robots = intent(team_mode.arm_robots)
+    add_robot = intent(team_mode.add_robot)
+    remove_robot = intent(team_mode.remove_robot)
+    set_team_mode = intent(team_mode.set_team_mode)
+    set_robot_task = intent(team_mode.set_robot_task)
+    use_graph_for_robot = intent(team_mode.use_graph_for_robot)
+    assign_sketch = intent(team_mode.assign_sketch)
+    plan_team = intent(team_mode.plan_team)
+    simulate_team = intent(team_mode.simulate_team)
+
+    plan = intent(planning.plan)
+    simulate = intent(planning.simulate)
+    execute = intent(live_mode.execute)
 
     # ------------------------------------------------------------------ reading the state
 
     @property
-    def formula(self) -> str:
-        """The specification as LTL text: the typed formula, else the graph's, else ``""``."""
-        st = self._state
-        key = (st.spec, st.formula_text)
-        if self._formula_cache is None or self._formula_cache[0] != key:
-            self._formula_cache = (key, *spec_formula(st))
-        return self._formula_cache[1]
-
-    @property
-    def formula_error(self) -> str:
-        """Why the graph has no formula (a rule of the graphical language it breaks), or ``""``."""
-        self.formula  # noqa: B018 (fills the cache)
-        assert self._formula_cache is not None
-        return self._formula_cache[2]
-
-    @property
-    def dirty(self) -> bool:
-        """The roadmap differs from the file beside the map."""
-        return self._state.roadmap != self.saved_roadmap
-
-    @property
     def bounds(self) -> tuple[float, float, float, float]:
         """``(xmin, ymin, xmax, ymax)`` of the map in metres, or of the roadmap when bare."""
-        if self.map is not None:
-            return self.map.bounds
-        return padded_bounds((n.x, n.y) for n in self._state.roadmap.nodes)
+        return hits.bounds(self._state, self.world())
 
     @property
     def node_radius(self) -> float:
         """Drawn radius of a node in metres; clicks within 1.5 of it hit the node."""
-        return node_radius(self.bounds)
+        return hits.radius(self._state, self.world())
 
     def node_at(self, x: float, y: float) -> str | None:
         """The roadmap node under the point (within 1.5 node radii), nearest first."""
-        return nearest([(n.id, n.x, n.y) for n in self._state.roadmap.nodes], x, y, 1.5 * self.node_radius)
+        return hits.node_at(self._state, self.world(), x, y)
 
     def spec_node_at(self, x: float, y: float) -> str | None:
         """The LTLvis graph node under the point (its discs are twice a roadmap node)."""
-        spec = self._state.spec
-        if spec is None:
-            return None
-        return nearest([(n.id, n.x, n.y) for n in spec.nodes], x, y, 2.5 * self.node_radius)
+        return hits.spec_node_at(self._state, self.world(), x, y)
 
     def spec_edge_at(self, x: float, y: float) -> tuple[str, str] | None:
         """The LTLvis edge whose operator label (where it is drawn, :attr:`edge_labels`, else at
         :func:`edge_anchor`) is under the point."""
-        spec = self._state.spec
-        if spec is None:
-            return None
-        r = self.node_radius
-        anchors = [(f"{e.u}\t{e.v}", *self.edge_labels.get((e.u, e.v), edge_anchor(spec, e.u, e.v, r))) for e in spec.edges]
-        hit = nearest(anchors, x, y, 2.5 * r)
-        return tuple(hit.split("\t")) if hit is not None else None  # type: ignore[return-value]
+        return hits.spec_edge_at(self._state, self.world(), x, y)
 
     def nearest_node(self, x: float, y: float) -> str | None:
         """The roadmap node nearest to the point, at any distance (``None`` if there are none)."""
-        return nearest([(n.id, n.x, n.y) for n in self._state.roadmap.nodes], x, y, float("inf"))
+        return hits.nearest_node(self._state, x, y)
+
+    def edge_at(self, x: float, y: float) -> tuple[str, str] | None:
+        """The roadmap edge under the point (within 1.5 node radii of its segment, off its end nodes)."""
+        return hits.edge_at(self._state, self.world(), x, y)
+
+    def location_label(self, node_id: str) -> str:
+        """The label a pattern gets for a roadmap node: its propositions, joined by ``&``."""
+        return pattern_picks.location_label(self._state, node_id)
 
     def document(self) -> dict[str, Any]:
         """The user's work as plain data (what replay must reproduce; no timings; the map's path as a
@@ -213,7 +199,11 @@ class Session(MapIntents, RoadmapIntents, GestureIntents, SketchIntents, LtlInte
                 if st.plan is not None
                 else None
             ),
-            "run": _run_summary(st.run),
+            "run": (
+                {"reached": list(st.run.reached), "collisions": st.run.collisions, "finished": st.run.finished}
+                if st.run is not None
+                else None
+            ),
             "robots": [list(r) for r in st.robots],
             "team": (
                 st.team_plan.model_dump(mode="json", include={"allocation": True, "shares": True, "cost": True, "plans": {
@@ -223,86 +213,120 @@ class Session(MapIntents, RoadmapIntents, GestureIntents, SketchIntents, LtlInte
             ),
         }
 
-    # ------------------------------------------------------------------ derivations
-
-    def _notice(self, text: str) -> None:
-        self.notices.append(text)
-        self._touch("notices")
-
-    def take_notices(self) -> list[str]:
-        """The notices not yet shown, oldest first; they are then gone (the binding shows each once)."""
+    def upload_map(self, name: str, data: bytes, yaml_name: str | None = None, yaml_text: bytes | None = None) -> str:
+        """Store an uploaded image (and its map_server YAML) in ``workdir``
+        (:func:`~eltlvis_web.session.map_files.store_upload`) and open it; the script records
+        ``load_map`` of the stored file, which is returned."""
         with self._lock:
-            taken = list(self.notices)
-            self.notices.clear()
-            return taken
+            target = map_files.store_upload(self.workdir, name, data, yaml_name, yaml_text)
+            self.load_map(str(target))
+            return str(target)
 
-    def _set(self, **changes: Any) -> None:
-        """Replace state fields and derive what follows (:func:`~eltlvis_web.session.derive.derive`)."""
-        self._state = derive(self._state, changes, self._graph)
+    # ------------------------------------------------------------------ the stroke being drawn
 
-    def _graph(self, roadmap: Roadmap) -> Roadmap | TransitionSystem:
-        """What sketches are matched on: the roadmap's transition system, built once per roadmap
-        (every sketch is matched again after each roadmap edit). An empty roadmap is passed as
-        it is, so the matcher says why it cannot be matched."""
-        if not roadmap.nodes:
-            return roadmap
-        if self._ts is None or self._ts[0] is not roadmap:
-            self._ts = (roadmap, TransitionSystem.from_roadmap(roadmap))
-        return self._ts[1]
-    # ------------------------------------------------------------------ plan and robot
+    def end_stroke(self) -> Sketch | None:
+        """Finish the stroke: it becomes a sketch (recorded as ``sketch(points)``)."""
+        with self._lock:
+            points = self.stroke
+            self.cancel_stroke()
+            if len(points) < 2:
+                return None
+            return self.sketch([list(p) for p in points])
 
-    @action
-    def plan(self) -> Plan:
-        """Compute the cheapest run that satisfies the specification, following the sketches.
-
-        Only the sketches that match the roadmap take part; the plan's sketch reports are
-        numbered as the session's sketches (``Plan.sketches[k].index`` is the position in
-        ``state.sketches``, so the panel's "Sketch k" is the k-th sketch in the list)."""
-        formula = self.formula
-        if not formula:
-            raise SpecError(
-                "specification", "", self.formula_error or "there is none yet: sketch a path, build a graph in LTL mode or type a formula"
-            )
-        st = self._state
-        roadmap, notes = for_planning(st.roadmap, self.map)
-        for note in notes:
-            self._notice(note)
-        # a sketch whose match drives a node or edge left out of planning is left out too
-        matches = [sk.match if sk.match is not None and keeps_to(sk.match.nodes, roadmap) else None
-                   for sk in st.sketches]
-        made = plan_mission(roadmap, formula, matches, distance=st.distance, angle_deg=st.angle_deg)
-        self._set(plan=made, run=None)
-        return made
-
-    @action
-    def simulate(self, loops: int = 1, seed: int = 0) -> Any:
-        """Drive the plan with the simulated TurtleBot (prefix, then the suffix ``loops`` times).
-        The map's walls are traced on the first run on a map and kept for the next runs."""
-        if self._state.plan is None:
-            raise SessionError("run robot", "", "there is no plan yet: press Plan first")
-        run = simulate_run(self._state.roadmap, self._state.plan, loops=loops, seed=seed, segments=self.walls())
-        self._set(run=run)
-        return run
+    # ------------------------------------------------------------------ drags, by pointer
 
     @property
-    def breaches(self) -> tuple[Breach, ...]:
-        """The roadmap's nodes and edges that break its clearance on the map (drawn red, left out
-        of planning); computed once per roadmap."""
-        roadmap = self._state.roadmap
-        if self.map is None:
-            return ()
-        if self._breaches is None or self._breaches[0] is not roadmap:
-            self._breaches = (roadmap, breaches(roadmap, self.map))
-        return self._breaches[1]
+    def moving(self) -> tuple[str, float, float] | None:
+        """The roadmap node being dragged and where the pointer has it now (:attr:`Drag.moving`), or ``None``."""
+        return next((d.moving for d in list(self.drags.values()) if d.moving is not None), None)
 
-    def walls(self) -> list[tuple[float, float, float, float]] | None:
-        """The map's wall segments for the robot simulation (traced on first use per map)."""
-        if self.map is not None and self._walls is None:
-            self._walls = map_segments(self.map)
-        return self._walls
+    def press(self, pointer: int, x: float, y: float) -> Drag | None:
+        """``pointer`` presses at (x, y) and starts to drag: what that starts
+        (:func:`~eltlvis_web.session.gestures.read_press`; a stroke begins at once). Not recorded:
+        :meth:`release` does the recorded intent."""
+        with self._lock:
+            st = self._state
+            hit = self.node_at(x, y) if st.mode != "ltl" else None
+            spec_hit = self.spec_node_at(x, y) if st.mode == "ltl" else None
+            node = (hit, (st.roadmap.node(hit).x, st.roadmap.node(hit).y)) if hit is not None else None
+            spec_node = (spec_hit, (st.spec.node(spec_hit).x, st.spec.node(spec_hit).y)) if spec_hit is not None else None
+            drag = gestures.read_press(st.mode, (float(x), float(y)),
+                                       on_robot=self.robot_at(x, y) if self.live is not None else None,
+                                       node=node, spec_node=spec_node)
+            self.drags.pop(pointer, None)
+            if drag is not None:
+                self.drags[pointer] = drag
+                if drag.kind == "stroke":
+                    self.begin_stroke(*drag.start)
+            return drag
 
+    def drag_to(self, pointer: int, x: float, y: float) -> None:
+        """``pointer``'s drag is at (x, y) now: a stroke grows (its best matching path follows), a
+        dragged node or LTLvis edge follows the pointer (listeners hear
+        :data:`~eltlvis_web.session.gestures.TOLD`)."""
+        with self._lock:
+            drag = self.drags.get(pointer)
+            if drag is None:
+                return
+            self.drags[pointer] = dataclasses.replace(drag, at=(float(x), float(y)))
+            if drag.kind == "stroke":
+                self.extend_stroke(x, y)
+            elif drag.kind in gestures.TOLD:
+                self._touch(gestures.TOLD[drag.kind])
 
-def _run_summary(run: Any) -> Any:
-    if run is None:
-        return None
-    return {"reached": list(run.reached), "collisions": run.collisions, "finished": run.finished}
+    def release(self, pointer: int, x: float | None = None, y: float | None = None) -> None:
+        """``pointer`` lets go at (x, y) (``None``: off the map): the drag ends as its intent. A
+        stroke becomes a sketch; a node moves (:meth:`move_node`); an LTLvis drag is a
+        :meth:`drag` from its node (an edge, or a move); a pushed live robot is put down
+        (:meth:`push_robot`). Released off the map, a stroke ends where it got to and nothing
+        else happens."""
+        with self._lock, self.batch():
+            drag = self.drags.pop(pointer, None)
+            if drag is None:
+                return
+            point = (x, y) if x is not None and y is not None else None
+            try:
+                if drag.kind == "stroke":
+                    if point is not None and self.stroke:
+                        self.extend_stroke(*point)
+                    self.end_stroke()
+                elif point is None:
+                    return
+                elif drag.kind == "push":
+                    self.push_robot(*point)
+                elif drag.kind == "spec":
+                    self.drag(*drag.start, *point)
+                elif drag.node in self._state.roadmap.ids:
+                    self.move_node(drag.node, *point)
+            finally:
+                if drag.kind in gestures.TOLD:
+                    self._touch(gestures.TOLD[drag.kind])
+
+    def place_edge_labels(self, placed: dict[tuple[str, str], Point]) -> None:
+        """Where the browser drew each LTLvis edge's operators (map metres), once it placed the
+        labels apart: a click there selects the edge (:meth:`spec_edge_at`). Not recorded: it
+        follows the view. It takes no lock (one assignment): the binding tells it while it draws,
+        which may be while an intent runs."""
+        self.edge_labels = dict(placed)
+
+    # ------------------------------------------------------------------ the live run's records (docs/live.md)
+
+    def live_click(self, x: float, y: float) -> None:
+        """A click during the live run: on an edge it closes (or opens) its door, elsewhere it drops a box."""
+        edge = self.edge_at(x, y)
+        if edge is not None:
+            self.toggle_door(*edge)
+        else:
+            self.drop_box(x, y)
+
+    def end_live(self) -> Execution | None:
+        """Stop the live run and record it as one ``execute`` action (None if there was none)."""
+        with self._lock:
+            run = self.live
+            if run is None:
+                return None
+            self.live = None
+            self._touch("live")
+            if run.time <= 0:
+                return None
+            return self.execute(run.time, [e.record() for e in run.events], self._live_seed)

@@ -1,34 +1,31 @@
 """Clicks and drags on the map, read as the current mode reads them (the report's gestures).
 
-Mixed into :class:`~eltlvis_web.session.Session`: each gesture becomes the intent of its mode.
-A drag in the browser is three calls, :meth:`GestureIntents.press`, :meth:`GestureIntents.drag_to`
-(as the pointer moves) and :meth:`GestureIntents.release`, by pointer (one per browser); what
-the press starts is :func:`read_press`'s plain reading of the mode and what lies under it, a
-:class:`Drag`. The drags in progress are :attr:`GestureIntents.drags`; listeners hear
-``"moving"`` when a dragged roadmap node moves or is let go (:attr:`GestureIntents.moving`) and
-``"drags"`` when an LTLvis edge being dragged out does, so that the binding draws the preview.
+Each is an update ``f(st, world, **arguments) -> Step`` (:mod:`~eltlvis_web.session.step`) that
+becomes the update of its mode's intent (what it hits is read by :mod:`~eltlvis_web.session.hits`).
+A drag in the browser is three session calls, ``press``, ``drag_to`` (as the pointer moves) and
+``release``, by pointer (one per browser); what the press starts is :func:`read_press`'s plain
+reading of the mode and what lies under it, a :class:`Drag`.
 
->>> from eltlvis_web.session import Session
->>> s = Session()
->>> s.click(0.0, 0.0); s.click(1.0, 0.0)     # two new nodes
->>> s.click(0.0, 0.0); s.click(1.0, 0.0)     # select q0, then toggle the edge q0-q1
->>> [(e.u, e.v) for e in s.state.roadmap.edges]
+>>> world, st = World(), State()
+>>> for x, y in [(0.0, 0.0), (1.0, 0.0), (0.0, 0.0), (1.0, 0.0)]:
+...     st = click(st, world, x, y).state   # two new nodes; select q0, then toggle the edge q0-q1
+>>> [(e.u, e.v) for e in st.roadmap.edges]
 [('q0', 'q1')]
->>> s.press(1, 1.0, 0.0); s.drag_to(1, 1.5, 0.5); s.drags[1].moving
-Drag(kind='node', start=(1.0, 0.0), node='q1', at=None)
-('q1', 1.5, 0.5)
->>> s.release(1, 1.5, 0.5); s.state.roadmap.node("q1").x, s.drags
-(1.5, {})
 """
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
-from eltlvis_web.session.intents import IntentMachine, action
-from eltlvis_web.session.state import Mode, Point
+from eltlvis_web.session.hits import node_at, spec_edge_at, spec_node_at
+from eltlvis_web.session.ltl_mode import add_spec_edge, add_spec_node, move_spec_node, select_spec_edge, select_spec_node
+from eltlvis_web.session.pattern_picks import location_label, pick_location
+from eltlvis_web.session.roadmap_mode import add_node, move_node, toggle_edge
+from eltlvis_web.session.sketch_mode import sketch
+from eltlvis_web.session.state import Mode, Point, State
+from eltlvis_web.session.step import Step, World, edit
+from eltlvis_web.session.team_mode import add_robot, remove_robot
 
 
 TOLD = {"node": "moving", "spec": "drags"}
@@ -79,158 +76,67 @@ def read_press(mode: Mode, point: Point, *, on_robot: bool | None, node: tuple[s
     return Drag("node", node[1], node[0]) if node is not None else None
 
 
-class GestureIntents(IntentMachine):
-    """The click and drag intents of a :class:`~eltlvis_web.session.Session`."""
+def click(st: State, world: World, x: float, y: float) -> Step[None]:
+    """A click on the map at (x, y) metres, as the current mode reads it.
 
-    def __init__(self) -> None:
-        super().__init__()
-        self.drags: dict[int, Drag] = {}
-        """The drags in progress, by pointer (a browser)."""
+    Roadmap mode (the report's Fig. 2): on empty map a new node; on a node, select it; on
+    another node while one is selected, add or remove the edge between them; on the selected
+    node, unselect it. Sketch mode: on empty map a new node. LTL mode: on empty map a new
+    graph node labelled from the nearest roadmap node; on a graph node or an edge's operator
+    label, select it; while a mission pattern is armed, on a roadmap node, give the pattern
+    that location. In any mode, while robots are being placed (the Robots tab), a click
+    on a roadmap node puts a robot there or takes the one standing there away.
+    """
+    hit = node_at(st, world, x, y)
+    if st.robot_pick and hit is not None:
+        standing = next((name for name, at in st.robots if at == hit), None)
+        return _without_result(add_robot(st, world, hit) if standing is None else remove_robot(st, world, standing))
+    if st.mode == "ltl" and st.pattern_pick is not None and hit is not None:
+        return pick_location(st, world, location_label(st, hit))
+    if st.mode == "ltl":
+        graph_node = spec_node_at(st, world, x, y)
+        edge = spec_edge_at(st, world, x, y) if graph_node is None else None
+        if graph_node is not None:
+            return select_spec_node(st, world, graph_node)
+        if edge is not None:
+            return select_spec_edge(st, world, *edge)
+        return _without_result(add_spec_node(st, world, x, y))
+    if st.mode == "sketch":
+        return Step(st) if hit is not None else _without_result(add_node(st, world, x, y))
+    if hit is None:
+        added = add_node(st, world, x, y)
+        return Step(edit(added.state, world, selected=None), added.effects)
+    if st.selected is None:
+        return Step(edit(st, world, selected=hit))
+    if st.selected == hit:
+        return Step(edit(st, world, selected=None))
+    return toggle_edge(st, world, st.selected, hit)
 
-    @action
-    def click(self, x: float, y: float) -> None:
-        """A click on the map at (x, y) metres, as the current mode reads it.
 
-        Roadmap mode (the report's Fig. 2): on empty map a new node; on a node, select it; on
-        another node while one is selected, add or remove the edge between them; on the selected
-        node, unselect it. Sketch mode: on empty map a new node. LTL mode: on empty map a new
-        graph node labelled from the nearest roadmap node; on a graph node or an edge's operator
-        label, select it; while a mission pattern is armed, on a roadmap node, give the pattern
-        that location. In any mode, while robots are being placed (the Robots tab), a click
-        on a roadmap node puts a robot there or takes the one standing there away.
-        """
-        st = self._state
-        if st.robot_pick:
-            place = self.node_at(x, y)
-            if place is not None:
-                standing = next((name for name, at in st.robots if at == place), None)
-                if standing is None:
-                    self.add_robot(place)
-                else:
-                    self.remove_robot(standing)
-                return
-        if st.mode == "ltl" and st.pattern_pick is not None:
-            place = self.node_at(x, y)
-            if place is not None:
-                self.pick_location(self.location_label(place))
-                return
-        if st.mode == "ltl":
-            hit = self.spec_node_at(x, y)
-            edge = self.spec_edge_at(x, y) if hit is None else None
-            if hit is not None:
-                self.select_spec_node(hit)
-            elif edge is not None:
-                self.select_spec_edge(*edge)
-            else:
-                self.add_spec_node(x, y)
-            return
-        hit = self.node_at(x, y)
-        if st.mode == "sketch":
-            if hit is None:
-                self.add_node(x, y)
-            return
-        if hit is None:
-            self.add_node(x, y)
-            self._set(selected=None)
-        elif st.selected is None:
-            self._set(selected=hit)
-        elif st.selected == hit:
-            self._set(selected=None)
-        else:
-            self.toggle_edge(st.selected, hit)
+def drag(st: State, world: World, x0: float, y0: float, x1: float, y1: float) -> Step[None]:
+    """A finished drag from (x0, y0) to (x1, y1), as the current mode reads it.
 
-    @action
-    def drag(self, x0: float, y0: float, x1: float, y1: float) -> None:
-        """A finished drag from (x0, y0) to (x1, y1), as the current mode reads it.
+    Roadmap mode: a drag that starts on a node moves it. LTL mode: from a graph node onto
+    another (or onto itself) adds an edge with the default label; onto empty map moves it.
+    Sketch mode: the drag is a stroke (see :func:`~eltlvis_web.session.sketch_mode.sketch`).
+    """
+    if st.mode == "roadmap":
+        hit = node_at(st, world, x0, y0)
+        return move_node(st, world, hit, x1, y1) if hit is not None else Step(st)
+    if st.mode == "ltl":
+        graph_node = spec_node_at(st, world, x0, y0)
+        if graph_node is None:
+            return Step(st)
+        target = spec_node_at(st, world, x1, y1)
+        if target is None:
+            return move_spec_node(st, world, graph_node, x1, y1)
+        return add_spec_edge(st, world, graph_node, target)
+    return _without_result(sketch(st, world, [[x0, y0], [x1, y1]]))
 
-        Roadmap mode: a drag that starts on a node moves it. LTL mode: from a graph node onto
-        another (or onto itself) adds an edge with the default label; onto empty map moves it.
-        Sketch mode: the drag is a stroke (see :meth:`sketch`).
-        """
-        st = self._state
-        if st.mode == "roadmap":
-            hit = self.node_at(x0, y0)
-            if hit is not None:
-                self.move_node(hit, x1, y1)
-        elif st.mode == "ltl":
-            hit = self.spec_node_at(x0, y0)
-            if hit is None:
-                return
-            target = self.spec_node_at(x1, y1)
-            if target is None:
-                self.move_spec_node(hit, x1, y1)
-            else:
-                self.add_spec_edge(hit, target)
-        else:
-            self.sketch([(x0, y0), (x1, y1)])
 
-    @property
-    def moving(self) -> tuple[str, float, float] | None:
-        """The roadmap node being dragged and where the pointer has it now (:attr:`Drag.moving`), or ``None``."""
-        return next((d.moving for d in list(self.drags.values()) if d.moving is not None), None)
+def _without_result(step: Step[Any]) -> Step[None]:
+    return Step(step.state, step.effects)
 
-    def press(self, pointer: int, x: float, y: float) -> Drag | None:
-        """``pointer`` presses at (x, y) and starts to drag: what that starts (:func:`read_press`;
-        a stroke begins at once). Not recorded: :meth:`release` does the recorded intent."""
-        with self._lock:
-            st = self._state
-            hit = self.node_at(x, y) if st.mode != "ltl" else None
-            spec_hit = self.spec_node_at(x, y) if st.mode == "ltl" else None
-            node = (hit, (st.roadmap.node(hit).x, st.roadmap.node(hit).y)) if hit is not None else None
-            spec_node = (spec_hit, (st.spec.node(spec_hit).x, st.spec.node(spec_hit).y)) if spec_hit is not None else None
-            drag = read_press(st.mode, (float(x), float(y)), on_robot=self.robot_at(x, y) if self.live is not None else None,
-                              node=node, spec_node=spec_node)
-            self.drags.pop(pointer, None)
-            if drag is not None:
-                self.drags[pointer] = drag
-                if drag.kind == "stroke":
-                    self.begin_stroke(*drag.start)
-            return drag
 
-    def drag_to(self, pointer: int, x: float, y: float) -> None:
-        """``pointer``'s drag is at (x, y) now: a stroke grows (its best matching path follows), a
-        dragged node or LTLvis edge follows the pointer (listeners hear :data:`TOLD`)."""
-        with self._lock:
-            drag = self.drags.get(pointer)
-            if drag is None:
-                return
-            self.drags[pointer] = dataclasses.replace(drag, at=(float(x), float(y)))
-            if drag.kind == "stroke":
-                self.extend_stroke(x, y)
-            elif drag.kind in TOLD:
-                self._touch(TOLD[drag.kind])
-
-    def release(self, pointer: int, x: float | None = None, y: float | None = None) -> None:
-        """``pointer`` lets go at (x, y) (``None``: off the map): the drag ends as its intent. A
-        stroke becomes a sketch; a node moves (:meth:`move_node`); an LTLvis drag is a
-        :meth:`drag` from its node (an edge, or a move); a pushed live robot is put down
-        (:meth:`push_robot`). Released off the map, a stroke ends where it got to and nothing
-        else happens."""
-        with self._lock, self.batch():
-            drag = self.drags.pop(pointer, None)
-            if drag is None:
-                return
-            point = (x, y) if x is not None and y is not None else None
-            try:
-                if drag.kind == "stroke":
-                    if point is not None and self.stroke:
-                        self.extend_stroke(*point)
-                    self.end_stroke()
-                elif point is None:
-                    return
-                elif drag.kind == "push":
-                    self.push_robot(*point)
-                elif drag.kind == "spec":
-                    self.drag(*drag.start, *point)
-                elif drag.node in self._state.roadmap.ids:
-                    self.move_node(drag.node, *point)
-            finally:
-                if drag.kind in TOLD:
-                    self._touch(TOLD[drag.kind])
-
-    def place_edge_labels(self, placed: dict[tuple[str, str], Point]) -> None:
-        """Where the browser drew each LTLvis edge's operators (map metres), once it placed the
-        labels apart: a click there selects the edge (:meth:`spec_edge_at`). Not recorded: it
-        follows the view. It takes no lock (one assignment): the binding tells it while it draws,
-        which may be while an intent runs."""
-        self.edge_labels = dict(placed)
+UPDATES = (click, drag)
+"""The gestures."""

@@ -1,4 +1,5 @@
-"""The intent machinery: every user intent is an :func:`action` of an :class:`IntentMachine`.
+"""The intent machinery: every user intent is an :func:`action` of an :class:`IntentMachine`
+(:func:`intent` makes one of a mode's update function).
 
 An action is locked, rolled back when it raises (the state stays exactly as it was), recorded
 for the session script, and observed: listeners get one event per intent (or per
@@ -133,6 +134,35 @@ def action(method: Callable[..., Any]) -> Callable[..., Any]:
             return result
 
     return intent
+
+
+def intent(update: Callable[..., Any]) -> Callable[..., Any]:
+    """The :func:`action` method of an update function ``update(st, world, **arguments) -> Step``
+    (:mod:`~eltlvis_web.session.step`): it takes the update's arguments after ``st`` and ``world``,
+    has the session dispatch the intent record ``{"do": name, **arguments}`` (the arguments given,
+    as a script records them) and returns the step's result.
+
+    >>> from eltlvis_web.session import Session
+    >>> str(inspect.signature(Session.add_node))
+    '(self, x: float, y: float, id: str | None = None) -> str'
+    """
+    name = update.__name__
+    hints = typing.get_type_hints(update)
+    parameters = [p.replace(annotation=hints.get(p.name, p.annotation))
+                  for p in list(inspect.signature(update).parameters.values())[2:]]
+    (result,) = typing.get_args(hints["return"])  # Step[result]
+    signature = inspect.Signature([inspect.Parameter("self", inspect.Parameter.POSITIONAL_OR_KEYWORD), *parameters],
+                                  return_annotation=None if result is type(None) else result)
+
+    def method(self: Any, *args: Any, **kwargs: Any) -> Any:
+        arguments = list(signature.bind(self, *args, **kwargs).arguments.items())[1:]
+        return self._dispatch({"do": name, **dict(arguments)})
+
+    method.__name__ = method.__qualname__ = name
+    method.__module__, method.__doc__ = update.__module__, update.__doc__
+    method.__annotations__ = {p.name: p.annotation for p in parameters} | {"return": signature.return_annotation}
+    vars(method)["__signature__"] = signature
+    return action(method)
 
 
 class IntentMachine:
