@@ -6,8 +6,9 @@ one leg at a time: each next node goes to nav2 as a one-pose ``navigate_through_
 (``follow_waypoints`` if that is the action offered) when rosbridge offers actions (2.0 and
 later: ``/rosapi/action_servers`` answers), else as a ``geometry_msgs/PoseStamped`` on
 ``/goal_pose``. A goal nav2 aborts, or one the robot comes no closer to for ``stall`` seconds
-of ROS time, closes its leg and replans (:meth:`Mission.block`); :meth:`RobotLink.stop`
-cancels the goal, which stops the robot. The plan goes out on ``/eltlvis/plan``
+of ROS time, is the robot stuck on its leg (:meth:`Mission.stuck`): the planner closes the leg
+and replans (:func:`planner.replan.replan`); :meth:`RobotLink.stop` cancels the goal, which
+stops the robot. The plan goes out on ``/eltlvis/plan``
 (``nav_msgs/Path``) at every replan and the monitor on ``/eltlvis/status``.
 
 Goal shapes differ by distribution (:func:`goal_message`): Humble and Jazzy take
@@ -206,7 +207,7 @@ class RobotLink:
             return
         t = self.rows[-1][0] if self.rows else 0.0
         if target == self.mission.here:
-            if t - self.mission.times[-1] >= WAIT:  # a wait at the node: its letter again, after WAIT s
+            if t - self.mission.progress.times[-1] >= WAIT:  # a wait at the node: its letter again, after WAIT s
                 self.mission.reached(t)
                 self.log(f"waited at {target} ({t:.1f} s)")
             return
@@ -232,16 +233,16 @@ class RobotLink:
     def _reached(self, t: float) -> None:
         node = self.mission.reached(t)
         self.goal_sent, self.goal_id = None, None
-        self.log(f"at {node} ({t:.1f} s); left to do: {self.mission.left[-1]}")
+        self.log(f"at {node} ({t:.1f} s); left to do: {self.mission.progress.left[-1]}")
         self._publish_status()
         self._send_goal()
 
     def _blocked(self, t: float, why: str) -> None:
-        leg = self.mission.leg()
+        target = self.mission.target
         self.goal_sent, self.goal_id = None, None
-        if leg is None:
+        if target is None or target == self.mission.here:
             return
-        replan = self.mission.block(*leg, t, why)
+        replan = self.mission.stuck(t, why)
         self.log(f"replanned: {replan.reason}; " + (f"stopped: {replan.stopped}" if replan.stopped else
                                                      f"run {' '.join(replan.prefix)} ({' '.join(replan.suffix)})ω"))
         self._publish_plan(t)
@@ -261,7 +262,8 @@ class RobotLink:
     def status(self) -> dict[str, Any]:
         """The run so far as plain data (what ``eltlvis robot`` prints)."""
         m = self.mission
-        return {"word": list(m.word), "times": [round(t, 3) for t in m.times], "left": str(m.left[-1]),
+        return {"word": list(m.word), "times": [round(t, 3) for t in m.progress.times],
+                "left": str(m.progress.left[-1]),
                 "replans": [{"time": round(r.time, 3), "reason": r.reason, "start": r.start, "prefix": list(r.prefix),
                              "suffix": list(r.suffix), "cost": r.cost, "stopped": r.stopped} for r in m.replans],
                 "blocked": [list(e) for e in sorted(m.closed)],

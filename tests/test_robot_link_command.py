@@ -65,7 +65,8 @@ def test_a_mission_cut_off_holds_says_why_and_resumes_when_an_edge_opens() -> No
     mission = Mission(roadmap, "F q5")
     while mission.here != "q2":
         mission.reached(float(len(mission.word)))
-    stopped = mission.block("q2", "q5", 10.0, "nav2 aborted the goal")
+    assert mission.target == "q5"
+    stopped = mission.stuck(10.0, "nav2 aborted the goal")
     assert mission.target is None and "q2–q5" in stopped.stopped
     resumed = mission.unblock("q2", "q5", 12.0)
     assert resumed.stopped is None and mission.target == "q5"

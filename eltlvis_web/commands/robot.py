@@ -81,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
         link.log("stopped (Ctrl-C)")
     if args.mcap:
         recording = ros_module("recording").mission_recording(
-            roadmap, mission.replans, mission.word, mission.times, link.trajectory(), occupancy, spec)
+            roadmap, mission.replans, mission.word, mission.progress.times, link.trajectory(), occupancy, spec)
         ros_module("mcap_file").write_mcap(args.mcap, recording)
     emit({"url": args.url, "formula": str(formula), **link.status()})
     return 0
