@@ -17,6 +17,7 @@ import pytest
 from browser_harness import Ui, need_a_browser, open_ui, wait_for
 from eltlvis_web import scene as S
 from eltlvis_web.labels import breach_text
+from planner.maps.clearance import Breach
 
 need_a_browser()
 pytestmark = pytest.mark.browser
@@ -131,18 +132,27 @@ def test_a_breach_shows_its_reason_beside_the_red_item(ui: Ui) -> None:
     assert found
     shown = ui.app.view.labels["breaches"]
     wait_for(lambda: len(shown) == len(found))
-    ui.settle()
-    after = ui.pixels()
-    ui.shot("breach-reasons.png")
-    for breach in found:
+
+    def reason_drawn(after: np.ndarray, breach: Breach) -> tuple[bool, str, float, float]:
         (_, text, (x, y)) = next(v for v in shown.values() if v[1] == breach_text(breach.describe()))
-        assert breach.why.split(";")[0] in text
         w, h = S.measure(text)
         u, v = ui.screen(x, y)
         box = (slice(int(v - h / 2), int(v + h / 2)), slice(int(u - w / 2), int(u + w / 2)))
         ink = (after[box].max(axis=2) < 90).sum()  # the letters (walls are lightened to 100 and more)
         changed = (np.abs(after[box] - before[box]).max(axis=2) > 60).sum()
-        assert ink > 40 and changed > 40, f"{breach.where}: its reason is not drawn at {x:.2f}, {y:.2f}"
+        return ink > 40 and changed > 40, text, x, y
+
+    def all_drawn() -> list[np.ndarray] | None:
+        """The screen, once every reason is on it (the browser draws a label a frame or more after it arrives)."""
+        img = ui.pixels()
+        return [img] if all(reason_drawn(img, b)[0] for b in found) else None
+
+    after = wait_for(all_drawn)[0]
+    ui.shot("breach-reasons.png")
+    for breach in found:
+        drawn, text, x, y = reason_drawn(after, breach)
+        assert breach.why.split(";")[0] in text
+        assert drawn, f"{breach.where}: its reason is not drawn at {x:.2f}, {y:.2f}"
         au, av = ui.screen(*breach.at)
         near = after[int(av) - 3:int(av) + 4, int(au) - 3:int(au) + 4]
         assert ((near[..., 0] > 170) & (near[..., 1] < 90) & (near[..., 2] < 90)).any(), f"{breach.where} is not red at {au:.0f}, {av:.0f}: {near.tolist()}"
