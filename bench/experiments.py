@@ -23,8 +23,8 @@ import numpy as np
 from eltlvis_web.commands.replay import PROJECT_ROOT, perform, resolve_path
 from eltlvis_web.session import Session, SessionScript
 from planner.buchi.translate import clear_caches
-from planner.extended import plan_with_sketches
-from planner.plan import optimal_plan
+from planner.planning.extended import plan_with_sketches
+from planner.planning.plan import optimal_plan
 from planner.sketch import best_matching_path, match_sketch
 from robot_sim import simulate
 

@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from planner.extended import plan_with_sketches
+from planner.planning.extended import plan_with_sketches
 from planner.roadmap import Roadmap
 
 HERE = Path(__file__).resolve().parent

@@ -14,7 +14,7 @@ clock also counts the time other processes held the cores.
 A second table times the re-localisation after a push: the robot is put down at
 :data:`PUSHES` random points of the map that are not wall (seeded), one after the other, each
 after a few seconds of driving; per push, the search for the ways back through free space
-(:func:`planner.replan.ways_back`) and the whole :meth:`robot_sim.LiveRun.apply` (the search and
+(:func:`planner.planning.replan.ways_back`) and the whole :meth:`robot_sim.LiveRun.apply` (the search and
 the plan from the hub node that picks the node to drive back to), in CPU time. The first push
 also builds the free space's grid graph (kept for the next pushes); its time is apart.
 """
@@ -31,7 +31,7 @@ import numpy as np
 from planner.maps import load_map
 from planner.maps.autoroadmap import auto_roadmap
 from planner.maps.way_back import free_space
-from planner.replan import ways_back
+from planner.planning.replan import ways_back
 from planner.roadmap import Roadmap
 from real_maps import real_maps
 from robot_sim import BlockEdge, LiveRun, Obstacle, Push, UnblockEdge

@@ -40,11 +40,11 @@ from scipy.sparse.csgraph import dijkstra
 from planner.buchi import translate
 from planner.errors import PlannerError
 from planner.ltl.parser import parse
-from planner.paths import csr
-from planner.plan import Plan, cheapest_lasso, optimal_plan, plan_from_lasso
-from planner.product import build_product
+from planner.planning.paths import csr
+from planner.planning.plan import Plan, cheapest_lasso, optimal_plan, plan_from_lasso
+from planner.planning.product import build_product
 from planner.roadmap import Roadmap
-from planner.ts import TransitionSystem
+from planner.planning.ts import TransitionSystem
 
 ROOT = Path(__file__).resolve().parent.parent
 NAMES = "abcdefghij"

@@ -18,7 +18,7 @@ import roslibpy
 import websockets
 
 from planner.maps import load_map
-from planner.mission import plan_mission
+from planner.planning.mission import plan_mission
 from planner.roadmap import Roadmap
 from robot_link.foxglove import LiveChannels
 from robot_link.link import goal_message

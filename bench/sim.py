@@ -16,7 +16,7 @@ import networkx as nx
 import numpy as np
 
 from planner.maps import load_map
-from planner.plan import Cost, Plan
+from planner.planning.plan import Cost, Plan
 from planner.roadmap import Roadmap
 from real_maps import real_maps
 from robot_sim import Simulation, simulate
@@ -111,7 +111,7 @@ def deviation(run, stops) -> float:
 
 def collisions_table(seeds: int = 3) -> None:
     from planner.maps.autoroadmap import auto_roadmap
-    from planner.plan import optimal_plan
+    from planner.planning.plan import optimal_plan
     from robot_sim.follower import stops
 
     maps = [(n, REAL / f"{n}.yaml") for n in ("turtlebot3_world", "depot", "warehouse")]

@@ -24,7 +24,7 @@ import numpy as np
 
 from planner.roadmap import Roadmap
 from planner.sketch import SketchMatcher, best_matching_path, match_sketch, nearest_node, resample
-from planner.ts import TransitionSystem
+from planner.planning.ts import TransitionSystem
 
 ROOT = Path(__file__).resolve().parent.parent
 LAB = ROOT / "maps" / "lab" / "lab.roadmap.json"

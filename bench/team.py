@@ -39,7 +39,7 @@ sys.path.insert(0, str(ROOT))
 
 from planner.maps import load_map  # noqa: E402
 from planner.maps.autoroadmap import auto_roadmap  # noqa: E402
-from planner.plan import optimal_plan  # noqa: E402
+from planner.planning.plan import optimal_plan  # noqa: E402
 from planner.roadmap import Roadmap  # noqa: E402
 from planner.team import Conflicts, allocate, plan_team, schedule_team  # noqa: E402
 from planner.team.allocate import Cost  # noqa: E402

@@ -24,7 +24,7 @@ import viser
 from eltlvis_web import layers as L
 from eltlvis_web.camera import ASPECT, FOV, fit_pose, ground, pixel_metres, straightened
 from eltlvis_web.geometry import node_spacing
-from eltlvis_web.guard import Guard
+from eltlvis_web.guard import ServerGuard
 from eltlvis_web.jobs import Jobs
 from eltlvis_web.panel import LAYERS, SECTION, Panel
 from eltlvis_web.picture import png_bytes, session_picture
@@ -62,7 +62,7 @@ class App:
     def __init__(self, session: Session, server: viser.ViserServer, maps: dict[str, Path], token: str | None = None) -> None:
         self.session = session
         self.server = server
-        self.guard = Guard(server, server.get_host(), token,
+        self.guard = ServerGuard(server, server.get_host(), token,
                            tell=lambda client_id, title, body: self.panel.show_error("files", f"{title.lower()}: {body}"))
         self.jobs = Jobs()
         self._fitted: dict[int, tuple[float, tuple[float, ...]]] = {}

@@ -240,7 +240,7 @@ class _Quiet(logging.Filter):
         return True
 
 
-class Guard:
+class ServerGuard:
     """Installs the checks on ``server``; ``token`` (None on a loopback bind) is the secret the
     page's websocket URL must carry; ``tell(client_id, title, body)`` shows a refused upload (by
     default a red notification to that browser; the interface writes it in its panel)."""

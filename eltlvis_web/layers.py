@@ -29,7 +29,7 @@ from typing import Any, Iterable, Sequence, Union
 import numpy as np
 
 from planner.maps.clearance import Breach
-from planner.plan import Plan
+from planner.planning.plan import Plan
 from planner.roadmap import Roadmap
 
 from eltlvis_web.labels import LABELS_UP_TO, leaders

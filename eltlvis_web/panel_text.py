@@ -21,7 +21,7 @@ from typing import Any, Callable, Sequence
 
 from planner.ltlvis import SpecGraph, explain
 from planner.maps.clearance import Breach
-from planner.plan import Plan
+from planner.planning.plan import Plan
 
 from eltlvis_web.markup import as_text, code
 from eltlvis_web.palette import LEGEND, hex_colour
@@ -173,7 +173,7 @@ def spec_text(spec: SpecGraph | None, node: str | None, edge: tuple[str, str] | 
 
 
 def sketch_report(report: Any) -> str:
-    """A plan's report on one sketch (:class:`planner.plan.SketchReport`) as the panel says it:
+    """A plan's report on one sketch (:class:`planner.planning.plan.SketchReport`) as the panel says it:
     ``Sketch 2: **adjusted** (q2 must be avoided: G !q2; CWPD 0.10 → 0.45 m)``."""
     text = f"Sketch {report.index + 1}: **{report.status}**"
     if report.status == "adjusted":

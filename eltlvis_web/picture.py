@@ -42,11 +42,11 @@ from eltlvis_web.labels import MapLabels, Placed, font, leaders, map_labels
 from eltlvis_web.palette import BMP, EDGE, GREEN, INK, NODE, PAPER, PREFIX, RED, RGB, SAMPLE, STROKE, SUFFIX, TEAM, TRAIL
 from eltlvis_web.picture_caption import (SUPER, SketchPiece, arrow_head, caption_lines, footer_image, legend_items,
                                          team_lines)
-from planner.atomic import write_bytes_atomic
+from planner.io.atomic import write_bytes_atomic
 from planner.ltlvis import SpecGraph
 from planner.maps import OccupancyMap
 from planner.maps.clearance import Breach
-from planner.plan import Plan
+from planner.planning.plan import Plan
 from planner.roadmap import Roadmap
 from robot_sim import Run
 

@@ -16,7 +16,7 @@ from eltlvis_web.labels import font
 from eltlvis_web.palette import EDGE, INK, LEGEND, PAPER, RGB
 from planner.ltlvis import SpecGraph
 from planner.maps.clearance import Breach
-from planner.plan import Plan
+from planner.planning.plan import Plan
 from planner.roadmap import Roadmap
 from planner.sketch import Match
 from robot_sim import Run

@@ -16,7 +16,7 @@ the Plan & run tab does.
 ('q0', 'q1')
 >>> s.add_edge("q0", "q1"); s.add_robot("q0"); s.sketch([[0.0, 0.1], [1.0, 0.1]])
 'r1'
-Sketch(...)
+DrawnSketch(...)
 >>> s.assign_sketch(0, "r1"); s.set_formula("F q1"); _ = s.plan_team()
 >>> print(team_text(s).splitlines()[1])
     - Sketch 1: **followed**

@@ -28,7 +28,7 @@ from pydantic import Field, ValidationInfo, field_validator, model_validator
 
 from planner.budget import check
 from planner.errors import FormulaSyntaxError, SpecError
-from planner.fileformat import FileModel, LocatedError, Part
+from planner.io.fileformat import FileModel, LocatedError, Part
 from planner.ltl.parser import parse
 from planner.roadmap import Roadmap, check_identifier
 

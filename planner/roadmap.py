@@ -21,7 +21,7 @@ import networkx as nx
 from pydantic import Field, field_validator, model_validator
 
 from planner.errors import RoadmapError
-from planner.fileformat import FileModel, LocatedError, Part
+from planner.io.fileformat import FileModel, LocatedError, Part
 from planner.ltl.formula import RESERVED_NAMES
 
 IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")

@@ -10,7 +10,7 @@
   marked, closed doors listed as the edge ids nav2_route's dynamic edges service closes;
 - :func:`path_message`: the plan as a ``nav_msgs/Path`` (JSON, the shape rosbridge publishes).
 
->>> from planner.plan import Cost, Plan
+>>> from planner.planning.plan import Cost, Plan
 >>> from planner.roadmap import Roadmap
 >>> rm = Roadmap.model_validate({"nodes": [{"id": "a", "x": 0, "y": 0}, {"id": "b", "x": 2, "y": 0}],
 ...                              "edges": [{"u": "a", "v": "b"}]})
@@ -31,7 +31,7 @@ import json
 from typing import Any, Iterable
 
 from planner.errors import PlannerError
-from planner.plan import Plan
+from planner.planning.plan import Plan
 from planner.roadmap import Roadmap
 from robot_link import messages as msg
 from robot_link.frame import MapFrame, quaternion

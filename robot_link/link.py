@@ -7,7 +7,7 @@ one leg at a time: each next node goes to nav2 as a one-pose ``navigate_through_
 later: ``/rosapi/action_servers`` answers), else as a ``geometry_msgs/PoseStamped`` on
 ``/goal_pose``. A goal nav2 aborts, or one the robot comes no closer to for ``stall`` seconds
 of ROS time, is the robot stuck on its leg (:meth:`Mission.stuck`): the planner closes the leg
-and replans (:func:`planner.replan.replan`); :meth:`RobotLink.stop` cancels the goal, which
+and replans (:func:`planner.planning.replan.replan`); :meth:`RobotLink.stop` cancels the goal, which
 stops the robot. The plan goes out on ``/eltlvis/plan``
 (``nav_msgs/Path``) at every replan and the monitor on ``/eltlvis/status``.
 

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from mcap.writer import CompressionType, Writer
 
-from planner.atomic import write_bytes_atomic
+from planner.io.atomic import write_bytes_atomic
 from robot_link.cdr import Codec
 from robot_link.recording import Recording, Topic
 

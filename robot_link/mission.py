@@ -1,14 +1,14 @@
 """A mission driven by a robot we do not simulate: the word, what is left to do, and the plan
-to drive, replanned by :func:`planner.replan.replan` (docs/ros.md, "The real robot";
+to drive, replanned by :func:`planner.planning.replan.replan` (docs/ros.md, "The real robot";
 docs/live.md, "The replanning function"; docs/design/algorithms.md §7).
 
 The robot's pose comes from outside (nav2 through rosbridge); :class:`Mission` is told when it
 reaches the node it was sent to (:meth:`Mission.reached`) and when it cannot drive on to it
 (:meth:`Mission.stuck`: nav2 aborted the goal, or the robot made no progress), which is a
-:class:`planner.events.Stuck` event: the planner takes the leg as a closed door and plans what
+:class:`planner.planning.events.Stuck` event: the planner takes the leg as a closed door and plans what
 is left from the node last entered. With no plan the robot is held at the node last entered
 and the replan says why; opening an edge (:meth:`Mission.unblock`, an
-:class:`planner.events.UnblockEdge`) replans and resumes. The planner's plain data are kept
+:class:`planner.planning.events.UnblockEdge`) replans and resumes. The planner's plain data are kept
 here: :attr:`Mission.spec`, :attr:`Mission.progress` and :attr:`Mission.world`.
 
 >>> from planner.roadmap import Roadmap
@@ -31,12 +31,12 @@ from collections.abc import Mapping
 from typing import Sequence
 
 from planner.errors import PlannerError
-from planner.events import Stuck, UnblockEdge
+from planner.planning.events import Stuck, UnblockEdge
 from planner.ltl import TRUE, Formula
 from planner.ltl.monitor import ConjunctStatus
-from planner.plan import Plan
-from planner.replan import Mission as Specification
-from planner.replan import Progress, Replan, Where, World, replan
+from planner.planning.plan import Plan
+from planner.planning.replan import Mission as Specification
+from planner.planning.replan import Progress, Replan, Where, World, replan
 from planner.roadmap import Roadmap
 
 
@@ -127,7 +127,7 @@ class Mission:
         return self._replan(UnblockEdge(t, u, v), t)
 
     def _replan(self, event: Stuck | UnblockEdge | None, t: float) -> Replan:
-        """Replan on ``event`` (None: the start) with :func:`planner.replan.replan` and drive the
+        """Replan on ``event`` (None: the start) with :func:`planner.planning.replan.replan` and drive the
         result: the plan's nodes not yet entered, or hold where the robot is."""
         target = self.target
         where = Where(target=target) if target is not None and target != self.here else Where()

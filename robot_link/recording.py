@@ -25,7 +25,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from planner.maps.occupancy import OccupancyMap
-from planner.plan import Plan
+from planner.planning.plan import Plan
 from planner.roadmap import Roadmap
 from robot_link import messages as msg
 from robot_link.frame import MapFrame
@@ -162,7 +162,7 @@ def execution_recording(roadmap: Roadmap, execution: Any, occupancy_map: Occupan
 
 
 def add_replan(rec: Recording, roadmap: Roadmap, frame: MapFrame, replan: Any) -> None:
-    """A replan (:class:`planner.replan.Replan`) on ``/replans``, and its run on ``/plan``."""
+    """A replan (:class:`planner.planning.replan.Replan`) on ``/replans``, and its run on ``/plan``."""
     add_status(rec, "/replans", replan.time, {
         "reason": replan.reason, "start": replan.start, "formula": replan.formula,
         "prefix": list(replan.prefix), "suffix": list(replan.suffix), "cost": replan.cost,

@@ -4,7 +4,7 @@
 :class:`Run` (which keeps its robot); :class:`Simulation` is the same run one step at a time.
 ``execute(roadmap, formula, events=…)`` drives a mission live and replans when doors close,
 boxes appear or the robot is pushed (:class:`LiveRun` is its stepping API; what to drive after
-each event is decided by :func:`planner.replan.replan`).
+each event is decided by :func:`planner.planning.replan.replan`).
 """
 
 from robot_sim.live import BlockEdge, Execution, LiveRun, Obstacle, Push, Replan, UnblockEdge, execute

@@ -31,7 +31,7 @@ import math
 from dataclasses import dataclass
 
 from planner.errors import RoadmapError
-from planner.plan import Plan
+from planner.planning.plan import Plan
 from planner.roadmap import Roadmap
 from robot_sim.robot import TurtleBot
 
@@ -85,7 +85,7 @@ class Pursuit:
 def driven_nodes(plan: Plan, loops: int) -> list[str]:
     """The nodes the robot drives: prefix, suffix ``loops`` times, then back to ``suffix[0]``.
 
-    >>> from planner.plan import Cost
+    >>> from planner.planning.plan import Cost
     >>> p = Plan(formula="", start="q0", prefix=["q0", "q1"], suffix=["q2", "q1"],
     ...          cost=Cost(prefix=0, suffix=0, total=0))
     >>> driven_nodes(p, 2)

@@ -5,7 +5,7 @@ docs/design/algorithms.md §7).
 once per frame and :meth:`LiveRun.apply` when the user closes a door, drops a box or pushes the
 robot); :func:`execute` runs it headless for a given time with a list of timed events and
 returns an :class:`Execution`. What to drive after each event is the planner's:
-:func:`planner.replan.replan` takes the mission, the progress so far, the world and where the
+:func:`planner.planning.replan.replan` takes the mission, the progress so far, the world and where the
 robot is, and returns the new plan with its reason; this module keeps the physics (the box as
 a static circle, the robot carried to where it is pushed) and drives the plan it gets, the way
 back's corners first. When there is no plan the robot stops safely at the node it last entered
@@ -32,11 +32,11 @@ import numpy as np
 import pymunk
 
 from planner.errors import NoPlanError, PlannerError
-from planner.events import BlockEdge, Event, Obstacle, Push, Stuck, UnblockEdge
+from planner.planning.events import BlockEdge, Event, Obstacle, Push, Stuck, UnblockEdge
 from planner.ltl import Formula
 from planner.ltl.monitor import ConjunctStatus
-from planner.plan import Plan
-from planner.replan import Mission, Progress, Replan, Where, World, replan
+from planner.planning.plan import Plan
+from planner.planning.replan import Mission, Progress, Replan, Where, World, replan
 from planner.roadmap import Roadmap
 from robot_sim.follower import Stop
 from robot_sim.robot import TurtleBot
@@ -93,8 +93,8 @@ class LiveRun(Driving):
     ``occupancy_map`` gives the walls (or ``segments`` traced once with
     :func:`robot_sim.world.map_segments`) and the free space of the way back after a push;
     ``sketches`` (raw strokes or matches) and ``clearance`` are the mission's
-    (:class:`planner.replan.Mission`). :attr:`mission`, :attr:`progress` and :attr:`world` are
-    what :func:`planner.replan.replan` reads.
+    (:class:`planner.planning.replan.Mission`). :attr:`mission`, :attr:`progress` and :attr:`world` are
+    what :func:`planner.planning.replan.replan` reads.
     """
 
     def __init__(

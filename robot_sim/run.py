@@ -13,7 +13,7 @@ goes from touching no wall to touching one.
 A target the robot cannot get closer to for :data:`GIVE_UP` seconds (say, behind a wall) is
 skipped; the monitor then reports the run as violated at that step.
 
->>> from planner.plan import Cost
+>>> from planner.planning.plan import Cost
 >>> rm = Roadmap.model_validate({"format": "eltlvis-roadmap", "version": 1,
 ...     "nodes": [{"id": "a", "x": 0, "y": 0}, {"id": "b", "x": 1, "y": 0}],
 ...     "edges": [{"u": "a", "v": "b"}]})
@@ -34,7 +34,7 @@ import numpy as np
 import pymunk
 
 from planner.errors import PlannerError
-from planner.plan import Plan
+from planner.planning.plan import Plan
 from planner.roadmap import Roadmap
 from robot_sim.follower import Pursuit, Stop, pursuit, start_pose, stops, turn_at
 from robot_sim.monitor import Verdict, check_word

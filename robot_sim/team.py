@@ -28,8 +28,8 @@ import numpy as np
 import pymunk
 
 from planner.ltl.monitor import ConjunctStatus
-from planner.plan import Plan
-from planner.replan import Progress
+from planner.planning.plan import Plan
+from planner.planning.replan import Progress
 from planner.roadmap import Roadmap
 from planner.team import Schedule, TeamPlan
 from robot_sim.follower import Stop, start_pose
@@ -244,7 +244,7 @@ def simulate_team(
     rounds; a robot with a detour drives the detour) together, headless.
 
     The schedule keeps the robots apart by its clearance (:func:`planner.team.schedule_team`,
-    default :data:`planner.team.DEFAULT_CLEARANCE`, two of the report's robots and
+    default :data:`planner.team.DEFAULT_SEPARATION`, two of the report's robots and
     :data:`MARGIN` between them).
     """
     sim = TeamSimulation(roadmap, team, schedule, occupancy_map=occupancy_map, seed=seed, robot=robot,

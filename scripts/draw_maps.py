@@ -23,7 +23,7 @@ from scipy import ndimage
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from planner.atomic import write_bytes_atomic, write_text_atomic  # noqa: E402
+from planner.io.atomic import write_bytes_atomic, write_text_atomic  # noqa: E402
 from planner.maps import load_map, save_roadmap  # noqa: E402
 from planner.roadmap import Roadmap  # noqa: E402
 

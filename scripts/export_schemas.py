@@ -13,14 +13,14 @@ import importlib
 import json
 from pathlib import Path
 
-from planner.atomic import write_text_atomic
-from planner.fileformat import FileModel
+from planner.io.atomic import write_text_atomic
+from planner.io.fileformat import FileModel
 
 MODELS = {
     "eltlvis-roadmap": "planner.roadmap:Roadmap",
     "eltlvis-sketch": "planner.sketch:Sketch",
     "eltlvis-spec": "planner.ltlvis:SpecGraph",
-    "eltlvis-plan": "planner.plan:Plan",
+    "eltlvis-plan": "planner.planning.plan:Plan",
     "eltlvis-team-plan": "planner.team:TeamPlan",
     "eltlvis-session": "eltlvis_web.session:SessionScript",
 }

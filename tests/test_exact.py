@@ -22,9 +22,9 @@ from planner.errors import NoPlanError, PlannerError
 from planner.ltl.formula import Formula
 from planner.ltl.parser import parse
 from planner.ltl.semantics import holds
-from planner.plan import optimal_plan
+from planner.planning.plan import optimal_plan
 from planner.roadmap import Roadmap
-from planner.ts import TransitionSystem
+from planner.planning.ts import TransitionSystem
 
 BOUND = 6
 """The oracle sees every lasso of at most this many nodes (prefix and loop together)."""

@@ -14,12 +14,12 @@ from conftest import examples
 from ltl_strategies import formulas
 from test_plan import check_plan
 
-import planner.exact
+import planner.planning.exact
 from planner.errors import NoPlanError
-from planner.laps import Laps
+from planner.planning.laps import Laps
 from planner.ltl.formula import Formula
 from planner.ltl.parser import parse
-from planner.plan import optimal_plan
+from planner.planning.plan import optimal_plan
 from planner.roadmap import Roadmap
 
 WITH_X = [
@@ -56,11 +56,11 @@ def cost_of(roadmap: Roadmap, formula: Formula, lam: float) -> float | None:
 def check_same_cost(roadmap: Roadmap, formula: Formula, lam: float) -> None:
     laps = Laps(formula)
     blank = laps.step(laps.letter(())) if laps.num_states else 0
-    _, index = planner.exact.corridor_relation(laps, [blank])
+    _, index = planner.planning.exact.corridor_relation(laps, [blank])
     event(f"the unlabelled letter settles after {index} letters" if blank else "the unlabelled letter is the identity")
     contracted = cost_of(roadmap, formula, lam)
     with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(planner.exact, "corridor_relation", lambda laps, relations: (0, 0))
+        patch.setattr(planner.planning.exact, "corridor_relation", lambda laps, relations: (0, 0))
         plain = cost_of(roadmap, formula, lam)
     assert (contracted is None) == (plain is None), (str(formula), contracted, plain)
     if plain is not None:

@@ -18,11 +18,11 @@ from hypothesis import strategies as st
 from conftest import examples
 from scipy.sparse.csgraph import dijkstra
 
-from planner.paths import csr
+from planner.planning.paths import csr
 
-from planner.plan import optimal_plan
+from planner.planning.plan import optimal_plan
 from planner.roadmap import Roadmap
-from planner.ts import TransitionSystem
+from planner.planning.ts import TransitionSystem
 
 
 def held_karp(dist: np.ndarray, start: int, rooms: list[list[int]], lam: float) -> float:

@@ -16,12 +16,12 @@ from hypothesis import strategies as st
 from conftest import examples
 from test_exact import TEMPLATES, holds_on, roadmaps, shortest_word
 
-from planner.exact import Shortcut, cheapest_run
-from planner.laps import Laps
+from planner.planning.exact import Shortcut, cheapest_run
+from planner.planning.laps import Laps
 from planner.ltl.parser import parse
-from planner.product import formula_for
+from planner.planning.product import formula_for
 from planner.roadmap import Roadmap
-from planner.ts import TransitionSystem
+from planner.planning.ts import TransitionSystem
 
 BOUND = 5
 """The oracle sees every lasso of at most this many moves (prefix and loop together)."""

@@ -17,7 +17,7 @@ from eltlvis_web.cli import main
 from eltlvis_web.commands.replay import PROJECT_ROOT
 from planner.ltl import holds, parse
 from planner.ltl.formula import conjuncts
-from planner.plan import Plan
+from planner.planning.plan import Plan
 from planner.roadmap import Roadmap
 
 EXAMPLES = PROJECT_ROOT / "examples"

@@ -17,15 +17,15 @@ from test_product import PROPS, roadmaps
 
 from eltlvis_web.cli import main
 from planner.errors import NoPlanError, PlannerError, SketchError
-from planner.extended import Segments, aligned_cwpd, closest_walk, constrained_bmp, loop_start, plan_with_sketches
-from planner.laps import Laps
+from planner.planning.extended import Segments, aligned_cwpd, closest_walk, constrained_bmp, loop_start, plan_with_sketches
+from planner.planning.laps import Laps
 from planner.ltl.parser import parse
 from planner.ltl.semantics import holds
-from planner.plan import Plan, optimal_plan
+from planner.planning.plan import Plan, optimal_plan
 from planner.roadmap import Roadmap
 from planner.sketch import Match, Sketch, cwpd, match_sketch
-from planner.ts import TransitionSystem
-from planner.walk_reader import WalkReader
+from planner.planning.ts import TransitionSystem
+from planner.planning.walk_reader import WalkReader
 
 # --- the ring: q0..q7 on a circle of radius 2, and a chord q0 - q4 (4 m; the ring's half is 6.1 m)
 

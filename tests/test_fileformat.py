@@ -8,9 +8,9 @@ from typing import ClassVar
 import pytest
 from pydantic import model_validator
 
-from planner import fileformat
+from planner.io import fileformat
 from planner.errors import PlannerError, SketchError
-from planner.fileformat import FileModel, LocatedError, location
+from planner.io.fileformat import FileModel, LocatedError, location
 
 
 class Note(FileModel):
@@ -90,7 +90,7 @@ def test_atomic_write_keeps_ordinary_permissions(tmp_path):
     import os
     import stat
 
-    from planner.atomic import write_text_atomic
+    from planner.io.atomic import write_text_atomic
 
     fresh = tmp_path / "fresh.json"
     write_text_atomic(fresh, "{}")

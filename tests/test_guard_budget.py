@@ -20,13 +20,13 @@ from ltl_strategies import formulas, words
 from planner.budget import BudgetError, check, limits
 from planner.buchi import translate
 from planner.errors import NoPlanError
-from planner.extended import plan_with_sketches
+from planner.planning.extended import plan_with_sketches
 from planner.ltl import holds, parse
 from planner.ltl.simplify import assume_false
-from planner.plan import optimal_plan
-from planner.product import automaton_for
+from planner.planning.plan import optimal_plan
+from planner.planning.product import automaton_for
 from planner.roadmap import Roadmap
-from planner.ts import TransitionSystem
+from planner.planning.ts import TransitionSystem
 
 LAB = Roadmap.load(Path(__file__).resolve().parent.parent / "maps" / "lab" / "lab.roadmap.json")
 MANY_F = " & ".join(f"F p{i}" for i in range(30))

@@ -23,7 +23,7 @@ from PIL import Image
 
 from eltlvis_web.cli import main
 from eltlvis_web.session import Session, SessionError
-from planner.atomic import ORPHAN_AGE, write_text_atomic
+from planner.io.atomic import ORPHAN_AGE, write_text_atomic
 from planner.errors import MapError, RoadmapError
 from planner.maps import load_map_bytes, parse_map_yaml, roadmap_path
 from planner.roadmap import Roadmap

@@ -21,7 +21,7 @@ from websockets.exceptions import ConnectionClosed
 from websockets.sync.client import connect
 
 from eltlvis_web.app import App
-from eltlvis_web.guard import MAX_UPLOAD_BYTES, Guard, page_url
+from eltlvis_web.guard import MAX_UPLOAD_BYTES, ServerGuard, page_url
 from eltlvis_web.session import Session
 
 PROTOCOL = [f"viser-v{viser.__version__}"]
@@ -84,8 +84,8 @@ def test_the_own_page_and_a_local_script_are_admitted(served: tuple[App, int]) -
 
 
 def test_beyond_loopback_the_websocket_needs_the_printed_token(tmp_path: Path) -> None:
-    token = Guard.new_token("0.0.0.0")
-    assert token is not None and len(token) >= 24 and Guard.new_token("127.0.0.1") is None
+    token = ServerGuard.new_token("0.0.0.0")
+    assert token is not None and len(token) >= 24 and ServerGuard.new_token("127.0.0.1") is None
     app, port = serve(tmp_path, host="0.0.0.0", token=token)
     try:
         assert refused(port) == 1008

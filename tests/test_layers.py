@@ -14,18 +14,18 @@ from conftest import ROOT
 
 ALLOWED_IN_ROBOT_SIM = {
     "planner.errors": {"NoPlanError", "PlannerError", "RoadmapError"},
-    "planner.events": {"BlockEdge", "Event", "Obstacle", "Push", "Stuck", "UnblockEdge"},
+    "planner.planning.events": {"BlockEdge", "Event", "Obstacle", "Push", "Stuck", "UnblockEdge"},
     "planner.ltl": {"Formula"},
     "planner.ltl.monitor": {"ConjunctStatus"},
     "planner.maps.cells": {"pool_factor", "pooled"},
-    "planner.plan": {"Plan"},
-    "planner.replan": {"Mission", "Progress", "Replan", "Where", "World", "replan"},
+    "planner.planning.plan": {"Plan"},
+    "planner.planning.replan": {"Mission", "Progress", "Replan", "Where", "World", "replan"},
     "planner.roadmap": {"Roadmap"},
     "planner.team": {"Schedule", "TeamPlan"},
 }
 """What robot_sim may import from the planner: data types, ``replan``, and the two array helpers
 that pool a map's pixels into cells, which the physics' wall tracing shares with the way back."""
-FUNCTIONS = {("planner.replan", "replan"), ("planner.maps.cells", "pool_factor"), ("planner.maps.cells", "pooled")}
+FUNCTIONS = {("planner.planning.replan", "replan"), ("planner.maps.cells", "pool_factor"), ("planner.maps.cells", "pooled")}
 
 
 def imports(package: str) -> list[tuple[Path, str, tuple[str, ...]]]:

@@ -10,7 +10,7 @@ from eltlvis_web.panel_text import (BREACHES_LISTED, breaches_text, error_html, 
                                     spec_text, status_text)
 from eltlvis_web.session import Session
 from planner.maps.clearance import Breach
-from planner.plan import Cost, Plan
+from planner.planning.plan import Cost, Plan
 
 
 def test_the_status_line_counts_and_says_where_the_formula_comes_from() -> None:

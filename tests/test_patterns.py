@@ -19,7 +19,7 @@ from planner.errors import NoPlanError, PlannerError
 from planner.ltl import And, Finally, Prop, holds, parse
 from planner.ltlvis import SpecGraph, add_edge, add_node, conjoin, to_formula
 from planner.patterns import PATTERNS, formula, graph
-from planner.mission import plan_mission
+from planner.planning.mission import plan_mission
 from planner.roadmap import Roadmap
 
 LOCATIONS = ("l1", "l2", "l3", "l4", "l5")

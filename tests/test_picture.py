@@ -17,7 +17,7 @@ from eltlvis_web.picture import (
 from eltlvis_web.session import Session
 from planner import ltlvis
 from planner.maps import map_from_array
-from planner.plan import Cost, Plan, SketchReport
+from planner.planning.plan import Cost, Plan, SketchReport
 from planner.roadmap import Roadmap
 from planner.sketch import match_sketch
 from robot_sim import simulate

@@ -24,10 +24,10 @@ from planner.buchi.automaton import BuchiAutomaton
 from planner.errors import NoPlanError, PlannerError
 from planner.ltl.parser import parse
 from planner.ltl.semantics import holds
-from planner.plan import cheapest_lasso, optimal_plan, plan_from_lasso
-from planner.product import build_product
+from planner.planning.plan import cheapest_lasso, optimal_plan, plan_from_lasso
+from planner.planning.product import build_product
 from planner.roadmap import Roadmap
-from planner.ts import TransitionSystem
+from planner.planning.ts import TransitionSystem
 from eltlvis_web.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -194,7 +194,7 @@ def test_same_input_same_plan() -> None:
 
 SEEDED = """
 import json
-from planner.mission import plan_mission
+from planner.planning.mission import plan_mission
 from planner.roadmap import Roadmap
 from planner.sketch import Match
 square = Roadmap.model_validate({"nodes": [{"id": q, "x": x, "y": y, "props": [q]} for q, x, y in

@@ -8,9 +8,9 @@ from hypothesis import strategies as st
 
 from conftest import examples
 from planner.buchi.automaton import BuchiAutomaton
-from planner.product import build_product
+from planner.planning.product import build_product
 from planner.roadmap import Roadmap
-from planner.ts import TransitionSystem
+from planner.planning.ts import TransitionSystem
 
 PROPS = ("a", "b", "c")
 

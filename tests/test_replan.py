@@ -1,4 +1,4 @@
-"""Replanning as the planner does it for any robot (planner.replan, docs/live.md): a sketch is
+"""Replanning as the planner does it for any robot (planner.planning.replan, docs/live.md): a sketch is
 followed only from where the robot is along it, and a closure never sends the robot back into
 the dead end it came from."""
 
@@ -11,11 +11,11 @@ from hypothesis import strategies as st
 
 from conftest import ROOT, examples
 from planner.errors import PlannerError
-from planner.events import BlockEdge, Stuck, UnblockEdge
+from planner.planning.events import BlockEdge, Stuck, UnblockEdge
 from planner.ltl import holds, parse
 from planner.maps import load_map
-from planner.plan import optimal_plan
-from planner.replan import Mission, Progress, Where, World, replan
+from planner.planning.plan import optimal_plan
+from planner.planning.replan import Mission, Progress, Where, World, replan
 from planner.roadmap import Roadmap
 from robot_sim import LiveRun
 

@@ -16,7 +16,7 @@ from conftest import examples
 from eltlvis_web.cli import main
 from eltlvis_web.commands.replay import PROJECT_ROOT, perform, replay, resolve_path
 from eltlvis_web.session import Session, SessionError, SessionScript
-from planner.plan import Plan
+from planner.planning.plan import Plan
 from planner.roadmap import Roadmap
 
 

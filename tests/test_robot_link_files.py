@@ -25,7 +25,7 @@ from rosbags.highlevel import AnyReader  # noqa: E402
 from eltlvis_web.cli import main  # noqa: E402
 from planner.maps import load_map  # noqa: E402
 from planner.maps.occupancy import map_from_array  # noqa: E402
-from planner.mission import plan_mission  # noqa: E402
+from planner.planning.mission import plan_mission  # noqa: E402
 from planner.roadmap import Roadmap  # noqa: E402
 from robot_link.export import route_geojson, waypoints_yaml  # noqa: E402
 from robot_link.frame import MapFrame, yaw_of  # noqa: E402

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from eltlvis_web.cli import main
-from planner.plan import Cost, Plan
+from planner.planning.plan import Cost, Plan
 
 LAB = Path(__file__).resolve().parent.parent / "maps" / "lab"
 

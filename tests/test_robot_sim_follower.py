@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 from conftest import examples
 from planner.errors import RoadmapError
-from planner.plan import Cost, Plan
+from planner.planning.plan import Cost, Plan
 from planner.roadmap import Roadmap
 from robot_sim.follower import Pursuit, Stop, arrival_speed, pursuit, stops, turn_at, wrap
 

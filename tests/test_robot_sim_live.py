@@ -17,7 +17,7 @@ from conftest import examples
 from planner.ltl import parse
 from planner.maps import map_from_array
 from planner.ltl.formula import conjuncts
-from planner.plan import optimal_plan
+from planner.planning.plan import optimal_plan
 from planner.roadmap import Roadmap
 from robot_sim import BlockEdge, LiveRun, Obstacle, Push, UnblockEdge, execute
 from planner.geometry import point_segment_distance as segment_distance

@@ -8,7 +8,7 @@ import networkx as nx
 import numpy as np
 
 from planner.maps import load_map
-from planner.plan import Cost, Plan
+from planner.planning.plan import Cost, Plan
 from planner.roadmap import Roadmap
 from robot_sim import TurtleBot, simulate
 
@@ -67,7 +67,7 @@ def test_a_far_node_on_the_real_turtlebot3_world_with_an_automatic_roadmap(real_
 def test_surveillance_on_automatic_roadmaps_keeps_the_clearance_without_collisions(real_maps: Path) -> None:
     """Two loops of ``G F a & G F b & G F c`` over far-apart nodes: the robot keeps to its path."""
     from planner.maps.autoroadmap import DEFAULT_CLEARANCE, auto_roadmap
-    from planner.plan import optimal_plan
+    from planner.planning.plan import optimal_plan
     from robot_sim.follower import stops
 
     for path in (real_maps / "turtlebot3_world.yaml", LAB / "lab.yaml"):

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from planner.maps import map_from_array
-from planner.plan import Cost, Plan
+from planner.planning.plan import Cost, Plan
 from planner.roadmap import Roadmap
 from robot_sim import Simulation, TurtleBot, simulate
 from robot_sim.run import COLUMNS

@@ -17,7 +17,7 @@ from planner.errors import NoPlanError
 from planner.maps import load_map, map_from_array
 from planner.maps.autoroadmap import auto_roadmap
 from planner.maps.clearance import nearest_obstacle
-from planner.plan import optimal_plan
+from planner.planning.plan import optimal_plan
 from planner.roadmap import Roadmap
 from robot_sim import BlockEdge, LiveRun, Obstacle, Push, execute
 from robot_sim.world import WALL_RADIUS, map_segments

@@ -21,7 +21,7 @@ from eltlvis_web.palette import BOX, DOOR, EDGE, GREEN, NEIGHBOUR, NODE, RED, SE
 from eltlvis_web.session import Session, State
 from eltlvis_web.session.gestures import Drag
 from planner.maps.clearance import Breach
-from planner.plan import Cost, Plan
+from planner.planning.plan import Cost, Plan
 from planner.roadmap import Roadmap
 
 R = 0.1

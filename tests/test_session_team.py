@@ -15,7 +15,7 @@ from eltlvis_web.session import Session, SessionError
 from planner.errors import PlannerError
 from planner.ltl import parse
 from planner.ltlvis import to_formula
-from planner.mission import plan_mission
+from planner.planning.mission import plan_mission
 
 OFFICE = Path(__file__).resolve().parent.parent / "maps" / "office" / "office.yaml"
 

@@ -21,7 +21,7 @@ from eltlvis_web.session.state import State
 from eltlvis_web.session.step import Autosave, CancelStroke, Fail, Notice, OpenMap, SaveRoadmap, Step, World
 from eltlvis_web.session.update import UPDATES, update
 from planner.errors import PlannerError
-from planner.plan import Plan
+from planner.planning.plan import Plan
 
 coordinate = st.integers(0, 4).map(float)
 node = st.sampled_from(["q0", "q1", "q2", "q3", "q7"])

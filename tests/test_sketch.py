@@ -33,7 +33,7 @@ from planner.sketch import (
     match_sketch,
     resample,
 )
-from planner.ts import TransitionSystem
+from planner.planning.ts import TransitionSystem
 
 # ---------------------------------------------------------------------------------------------
 # Helpers and strategies

@@ -29,7 +29,7 @@ from planner.errors import NoPlanError, PlannerError
 from planner.ltl.formula import conjuncts
 from planner.ltl.parser import parse
 from planner.ltl.semantics import holds
-from planner.plan import optimal_plan
+from planner.planning.plan import optimal_plan
 from planner.roadmap import Roadmap
 from planner.team import Conflicts, allocate, dependencies, plan_team, schedule, schedule_team, split_mission
 from planner.team.schedule import _earliest, _Reserved, cost, element, execution

@@ -1,4 +1,4 @@
-"""The Held–Karp bound (planner/tour_bound.py) and the missing-mark bound of the exact
+"""The Held–Karp bound (planner/planning/tour_bound.py) and the missing-mark bound of the exact
 planner's loop searches built on it (docs/design/exact-lasso.md) never exceed the cheapest
 tour or walk they bound, checked against brute force over every visiting order."""
 
@@ -12,11 +12,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.sparse.csgraph import dijkstra
 
-from planner.exact import _Missing
-from planner.laps import Laps
+from planner.planning.exact import _Missing
+from planner.planning.laps import Laps
 from planner.ltl.parser import parse
-from planner.paths import csr
-from planner.tour_bound import one_tree, penalties, spanning_tree
+from planner.planning.paths import csr
+from planner.planning.tour_bound import one_tree, penalties, spanning_tree
 
 
 @st.composite

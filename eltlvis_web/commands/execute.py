@@ -16,13 +16,13 @@ from pathlib import Path
 
 from eltlvis_web.commands import emit, ros_module
 from eltlvis_web.commands.simulate import trajectory_csv
-from planner.atomic import write_text_atomic
+from planner.io.atomic import write_text_atomic
 from planner.errors import PlannerError
 from planner.ltlvis import SpecGraph, to_formula
 from planner.maps import load_map, roadmap_map
 from planner.roadmap import Roadmap
 from planner.sketch import Sketch
-from planner.events import BlockEdge, Event, Obstacle, Push, UnblockEdge
+from planner.planning.events import BlockEdge, Event, Obstacle, Push, UnblockEdge
 from robot_sim.live import MAX_DURATION, execute
 
 NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"

@@ -14,10 +14,10 @@ import argparse
 from pathlib import Path
 
 from eltlvis_web.commands import emit
-from planner.atomic import write_text_atomic
+from planner.io.atomic import write_text_atomic
 from planner.errors import PlannerError
 from planner.maps import load_map, roadmap_map
-from planner.plan import Plan
+from planner.planning.plan import Plan
 from planner.roadmap import Roadmap
 from robot_link.export import FORMATS, export_text
 from robot_link.frame import MapFrame

@@ -1,7 +1,7 @@
 """``eltlvis plan ROADMAP (--formula F | --graph G) [--sketch S]… [--start N] [--suffix-weight L]
 [--method closest|paper]``.
 
-Prints the plan of :func:`planner.mission.plan_mission` as the docs/design/contracts.md ``plan`` JSON.
+Prints the plan of :func:`planner.planning.mission.plan_mission` as the docs/design/contracts.md ``plan`` JSON.
 When the roadmap's map is found (as ``eltlvis simulate`` finds it), nodes and edges that break the
 roadmap's clearance are left out of planning, one ``warning:`` line each on stderr
 (:func:`planner.maps.clearance.for_planning`). The plan is the exact cheapest run, or with
@@ -20,7 +20,7 @@ from planner.maps import roadmap_map
 from planner.maps.clearance import for_planning
 from planner.errors import MapError
 from planner.ltlvis import SpecGraph, to_formula
-from planner.mission import plan_mission
+from planner.planning.mission import plan_mission
 from planner.roadmap import Roadmap
 from planner.sketch import Sketch
 

@@ -45,9 +45,9 @@ from eltlvis_web.commands.simulate import trajectory_csv
 from eltlvis_web.picture import save_picture, session_picture
 from eltlvis_web.session import Session, SessionError, SessionScript
 from eltlvis_web.session.intents import perform as perform_actions
-from planner.atomic import write_text_atomic
+from planner.io.atomic import write_text_atomic
 from planner.maps import is_map_yaml, read_map_yaml, roadmap_path, save_roadmap
-from planner.reading import read_bounded
+from planner.io.reading import read_bounded
 
 MANIFEST = "manifest.json"
 """The file in DIR that lists what the replay wrote (so the next replay replaces exactly those)."""

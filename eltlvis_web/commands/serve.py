@@ -123,14 +123,14 @@ def serve(map_path: str | Path | None, host: str = "127.0.0.1", port: int = 8080
     import viser
 
     from eltlvis_web.app import App
-    from eltlvis_web.guard import Guard, page_url
+    from eltlvis_web.guard import ServerGuard, page_url
     from eltlvis_web.session import Session
 
     session = Session(map_path if map_path is not None else DEFAULT_MAP, workdir=data_dir(), save_delay=SAVE_DELAY)
     stop_foxglove = foxglove(session) if foxglove is not None else None
     with contextlib.redirect_stdout(sys.stderr):  # viser's banner: stdout carries only the URL
         server = viser.ViserServer(host=host, port=port, verbose=False)
-    token = Guard.new_token(host)
+    token = ServerGuard.new_token(host)
     app = App(session, server, bundled_maps(), token=token)
     url = page_url(socket.gethostname() if host in ("0.0.0.0", "", "::") else host, server.get_port(), token)
     print(url, flush=True)

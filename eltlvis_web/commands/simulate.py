@@ -18,9 +18,9 @@ from pathlib import Path
 import numpy as np
 
 from eltlvis_web.commands import emit, ros_module
-from planner.atomic import write_text_atomic
+from planner.io.atomic import write_text_atomic
 from planner.maps import load_map, roadmap_map
-from planner.plan import Plan
+from planner.planning.plan import Plan
 from planner.roadmap import Roadmap
 from robot_sim.run import COLUMNS, MAX_LOOPS, check_loops, simulate
 

@@ -55,11 +55,11 @@ from eltlvis_web.session.intents import (
 )
 from eltlvis_web.session.gestures import Drag
 from eltlvis_web.session.shell import Shell
-from eltlvis_web.session.state import MODES, Mode, Point, Sketch, State
+from eltlvis_web.session.state import MODES, DrawnSketch, Mode, Point, State
 
 __all__ = [
     "ACTIONS", "MODES", "NOT_UNDO_STEPS", "PLAN_INPUTS", "UNDO_LIMIT", "Listener", "Mode", "Point", "Session",
-    "SessionError", "SessionScript", "Sketch", "State", "action", "edge_anchor",
+    "SessionError", "SessionScript", "DrawnSketch", "State", "action", "edge_anchor",
 ]
 
 
@@ -224,7 +224,7 @@ class Session(Shell):
 
     # ------------------------------------------------------------------ the stroke being drawn
 
-    def end_stroke(self) -> Sketch | None:
+    def end_stroke(self) -> DrawnSketch | None:
         """Finish the stroke: it becomes a sketch (recorded as ``sketch(points)``)."""
         with self._lock:
             points = self.stroke

@@ -23,9 +23,9 @@ from planner import ltlvis
 from planner.errors import PlannerError, SpecError
 from planner.roadmap import Roadmap
 from planner.sketch import match_sketch
-from planner.ts import TransitionSystem
+from planner.planning.ts import TransitionSystem
 
-from eltlvis_web.session.state import Sketch, State
+from eltlvis_web.session.state import DrawnSketch, State
 
 PLAN_INPUTS = frozenset({"roadmap", "sketches", "spec", "formula_text", "distance", "angle_deg"})
 """Changing any of these makes the current plan (and its robot run) out of date."""
@@ -84,13 +84,13 @@ def spec_formula(st: State) -> tuple[str, str]:
         return "", str(exc)
 
 
-def rematch(sketch: Sketch, graph: Graph, st: State) -> Sketch:
+def rematch(sketch: DrawnSketch, graph: Graph, st: State) -> DrawnSketch:
     """The sketch matched again on ``graph`` with the state's d_m / θ_m (or why it cannot be)."""
     try:
         match = match_sketch(graph, list(sketch.points), distance=st.distance, angle_deg=st.angle_deg)
     except PlannerError as exc:
-        return Sketch(points=sketch.points, match=None, error=str(exc), robot=sketch.robot)
-    return Sketch(points=sketch.points, match=match, robot=sketch.robot)
+        return DrawnSketch(points=sketch.points, match=None, error=str(exc), robot=sketch.robot)
+    return DrawnSketch(points=sketch.points, match=match, robot=sketch.robot)
 
 
 def default_spec(st: State) -> ltlvis.SpecGraph | None:

@@ -39,7 +39,7 @@ from pydantic import Field, TypeAdapter, ValidationError
 
 from planner.budget import BudgetError
 from planner.errors import NoPlanError, PlannerError
-from planner.fileformat import FileModel
+from planner.io.fileformat import FileModel
 
 from eltlvis_web.session.state import State
 

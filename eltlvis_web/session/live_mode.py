@@ -25,7 +25,7 @@ from __future__ import annotations
 from typing import Any
 
 from planner.errors import SpecError
-from planner.events import event_from_record
+from planner.planning.events import event_from_record
 from planner.sketch import Match
 from robot_sim.live import Execution, LiveRun
 from robot_sim.live import execute as drive_live
@@ -63,7 +63,7 @@ def live_run(st: State, world: World, seed: int = 0) -> LiveRun:
 def execute(st: State, world: World, duration: float, events: list[dict[str, Any]] = (),
             seed: int = 0) -> Step[Execution]:
     """Drive the specification live for ``duration`` s with ``events`` (records of
-    :meth:`planner.events.BlockEdge.record`), headless: what a live run in the browser recorded."""
+    :meth:`planner.planning.events.BlockEdge.record`), headless: what a live run in the browser recorded."""
     parsed = [event_from_record(e, f"events[{i}]") for i, e in enumerate(events)]
     formula, sketches = _inputs(st)
     result = drive_live(st.roadmap, formula, sketches=sketches, duration=float(duration), events=parsed, seed=seed,

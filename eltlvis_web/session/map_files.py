@@ -28,7 +28,7 @@ from typing import Any
 
 import yaml
 
-from planner.atomic import write_bytes_atomic
+from planner.io.atomic import write_bytes_atomic
 from planner.errors import MapError
 from planner.maps import (
     OccupancyMap,

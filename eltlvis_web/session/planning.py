@@ -21,8 +21,8 @@ from __future__ import annotations
 
 from planner.errors import PlannerError, SpecError
 from planner.maps.clearance import for_planning, keeps_to
-from planner.mission import plan_mission
-from planner.plan import Plan
+from planner.planning.mission import plan_mission
+from planner.planning.plan import Plan
 from robot_sim import Run
 from robot_sim import simulate as drive
 

@@ -1,4 +1,4 @@
-"""Sketch mode's update functions: keep a stroke as a sketch, delete sketches, set d_m and θ_m.
+"""DrawnSketch mode's update functions: keep a stroke as a sketch, delete sketches, set d_m and θ_m.
 
 Each is an update ``f(st, world, **arguments) -> Step`` (:mod:`~eltlvis_web.session.step`); a
 sketch is matched on ``world.graph(st.roadmap)``. The stroke being drawn, whose best matching
@@ -20,11 +20,11 @@ import math
 from planner.errors import SketchError
 from planner.sketch import match_sketch
 
-from eltlvis_web.session.state import Sketch, State
+from eltlvis_web.session.state import DrawnSketch, State
 from eltlvis_web.session.step import CancelStroke, Step, World, edit
 
 
-def sketch(st: State, world: World, points: list[list[float]]) -> Step[Sketch]:
+def sketch(st: State, world: World, points: list[list[float]]) -> Step[DrawnSketch]:
     """Add a whole stroke (map metres); its best matching path joins the preferred path set."""
     for i, p in enumerate(points):
         if len(p) != 2:
@@ -36,7 +36,7 @@ def sketch(st: State, world: World, points: list[list[float]]) -> Step[Sketch]:
         if not (math.isfinite(x) and math.isfinite(y)):
             raise SketchError("sketch", f"({x}, {y})", "coordinates must be finite numbers")
     match = match_sketch(world.graph(st.roadmap), list(pts), distance=st.distance, angle_deg=st.angle_deg)
-    made = Sketch(points=pts, match=match)
+    made = DrawnSketch(points=pts, match=match)
     return Step(edit(st, world, sketches=st.sketches + (made,)), result=made)
 
 
@@ -66,4 +66,4 @@ def set_sketch_settings(st: State, world: World, distance: float | None = None,
 
 
 UPDATES = (sketch, remove_sketch, clear_sketches, set_sketch_settings)
-"""Sketch mode's intents."""
+"""DrawnSketch mode's intents."""

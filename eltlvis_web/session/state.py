@@ -1,4 +1,4 @@
-"""What the interface shows, as one immutable value: :class:`State` and its :class:`Sketch` es.
+"""What the interface shows, as one immutable value: :class:`State` and its :class:`DrawnSketch` es.
 
 >>> st = State()
 >>> st.mode, st.angle_deg, st.plan
@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 from planner.ltlvis import SpecGraph
-from planner.plan import Plan
+from planner.planning.plan import Plan
 from planner.roadmap import Roadmap
 from planner.sketch import Match
 from planner.team import TeamPlan
@@ -27,7 +27,7 @@ Selection = tuple[Literal["node"], str] | tuple[Literal["edge"], tuple[str, str]
 
 
 @dataclass(frozen=True)
-class Sketch:
+class DrawnSketch:
     """One sketched stroke (raw points, map metres) and its match on the current roadmap.
 
     ``match`` is the stroke's :class:`~planner.sketch.Match` (samples p^0, path, BMP nodes, CWPD), or
@@ -61,7 +61,7 @@ class State:
     mode: Mode = "roadmap"
     selected: str | None = None
     """The roadmap node selected in Roadmap mode (drawn green, its neighbours red)."""
-    sketches: tuple[Sketch, ...] = ()
+    sketches: tuple[DrawnSketch, ...] = ()
     distance: float | None = None
     """d_m, the sample spacing in metres; ``None`` means half the median edge length."""
     angle_deg: float = 30.0

@@ -23,9 +23,9 @@ from typing import Any, ClassVar, Self
 
 from pydantic import BaseModel, ConfigDict, ValidationError, model_validator
 
-from planner.atomic import write_text_atomic
+from planner.io.atomic import write_text_atomic
 from planner.errors import PlannerError
-from planner.reading import read_bounded
+from planner.io.reading import read_bounded
 
 MAX_FILE_BYTES = 64 * 1024 * 1024
 

@@ -38,7 +38,7 @@ from planner.errors import MapError, PlannerError
 from planner.maps import netpbm
 from planner.maps.files import roadmap_path
 from planner.roadmap import MAX_COORDINATE, Roadmap
-from planner.reading import read_bounded
+from planner.io.reading import read_bounded
 
 BYTES_PER_PIXEL = 25
 """Memory that a map and its distance field cost per image pixel (measured on 2026-12-25: a

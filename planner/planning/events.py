@@ -4,7 +4,7 @@ box appears, the robot is carried somewhere else, or it cannot drive on to where
 The first four are what a user does to a live run (the browser's clicks, a session script's
 ``execute`` action, ``eltlvis execute --event``) and are written as plain JSON records
 (``record()``, read back by :func:`event_from_record`); :class:`Stuck` is what the robot itself reports, so a replay meets it
-again by driving. :func:`planner.replan.replan` reads every one of them.
+again by driving. :func:`planner.planning.replan.replan` reads every one of them.
 
 >>> BlockEdge(5.0, "q1", "q3").record(), Obstacle(2.0, 1.0, 0.5, 0.2).record()
 ({'t': 5.0, 'block': ['q1', 'q3']}, {'t': 2.0, 'box': [1.0, 0.5, 0.2]})

@@ -1,7 +1,7 @@
 """The exact cheapest robot lasso: min c(u) + λ·c(v) over every robot run u·v^ω that satisfies
 the formula (docs/design/exact-lasso.md; the objective of docs/design/algorithms.md §3).
 
-The automaton is the formula's pruned TGBA and its lap relations (:mod:`planner.laps`). A node
+The automaton is the formula's pruned TGBA and its lap relations (:mod:`planner.planning.laps`). A node
 is *dead* when its label lets the automaton go nowhere (the robot may never be there), a
 *corridor* node when its label's relation is the corridor relation E (:func:`corridor_relation`:
 the most frequent label relation whose powers settle, E^p = E^(p+1); the identity, p = 0, for an
@@ -28,7 +28,7 @@ of corridor letters read (a wait at a corridor node reads one more), each readin
 
 The cheapest closing over all roots is the optimum over all lassos. The A* potentials also
 count the marks a loop has still to collect (:class:`_Missing`: a spanning tree over them
-raised by Held–Karp penalties, :mod:`planner.tour_bound`, the TSP bound of a patrol); the moves
+raised by Held–Karp penalties, :mod:`planner.planning.tour_bound`, the TSP bound of a patrol); the moves
 out of a key node are built when a search first leaves it (:class:`_Moves`); no loop is
 searched when a wait already costs the *floor* (the cheapest prefix to a letter every accepted
 word reads, :func:`_floor`); corridors of a letter that is not the identity are dropped when
@@ -60,14 +60,14 @@ from scipy.sparse.csgraph import connected_components, dijkstra
 
 from planner.budget import check
 from planner.errors import PlannerError
-from planner.laps import Laps
-from planner.paths import TIE, csr
-from planner.tour_bound import penalties, spanning_tree
-from planner.ts import TransitionSystem
+from planner.planning.laps import Laps
+from planner.planning.paths import TIE, csr
+from planner.planning.tour_bound import penalties, spanning_tree
+from planner.planning.ts import TransitionSystem
 
 
 @dataclass(frozen=True)
-class Run:
+class CheapestRun:
     """A cheapest lasso as TS node indices: ``prefix`` (may be empty), then ``loop`` forever
     (from the knot, waits as repeats); ``cost`` = c(prefix) + λ·c(loop); ``settled`` and
     ``relaxed``: the search states settled and the edges relaxed."""
@@ -88,7 +88,7 @@ class Run:
 class Shortcut:
     """An extra move of the search (the extended planner's macro transitions): from ``walk[0]``
     to ``walk[-1]`` along ``walk`` (TS nodes, waits as repeats) at ``cost``, reading the lap
-    relation ``relation`` (a :class:`~planner.laps.Laps` id: the letters of ``walk[:-1]``, which
+    relation ``relation`` (a :class:`~planner.planning.laps.Laps` id: the letters of ``walk[:-1]``, which
     may be restricted to some automaton states at ``walk[0]``)."""
 
     walk: tuple[int, ...]
@@ -335,7 +335,7 @@ def corridor_relation(laps: Laps, relations: Sequence[int], most: int = 6) -> tu
 def cheapest_run(
     ts: TransitionSystem, laps: Laps, *, suffix_weight: float = 1.0, max_states: int | None = None,
     shortcuts: Sequence[Shortcut] = (),
-) -> Run | None:
+) -> CheapestRun | None:
     """The cheapest lasso of ``ts`` from its start whose word the automaton of ``laps``
     accepts, or ``None`` when there is none (see the module's docstring for the method).
 
@@ -459,7 +459,7 @@ def cheapest_run(
         return None
     parts = _Parts(g, d0, pred0, pre, d0n, lam, ksucc, shortcuts)
     prefix, loop, taken = parts.assemble(found)
-    return Run(prefix=prefix, loop=loop, cost=best, settled=budget.settled, relaxed=budget.relaxed,
+    return CheapestRun(prefix=prefix, loop=loop, cost=best, settled=budget.settled, relaxed=budget.relaxed,
                build_ms=(built - clock) * 1e3, taken=tuple(taken))
 
 
@@ -470,7 +470,7 @@ class _Missing:
     the mark) of each mark M of C missing from ``marks(e)``, in some order m1 … mk, from q back to
     the root r: at least λ·(d(q, m1) + d(m1, m2) + … + d(mk, r)), the distance between two marks
     being that of their nearest collectors. With the Held–Karp penalties π of C's marks
-    (:func:`~planner.tour_bound.penalties`, for the tour through all of them) added to every
+    (:func:`~planner.planning.tour_bound.penalties`, for the tour through all of them) added to every
     leg's ends, that order gains 2·Σπ over the missing marks and is one of the shapes "q joined
     to one mark, a spanning tree over the missing marks, one mark joined to r", so the rest costs
     at least min_m (d(q, m) + π_m) + the cheapest such tree + min_m (d(m, r) + π_m) − 2·Σπ,

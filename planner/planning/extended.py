@@ -2,10 +2,10 @@
 user's sketches wherever the specification allows (report §"Planning Using E-LTLvis", Alg. 3;
 docs/design/algorithms.md §6; the objective and every case are in docs/extended.md).
 
-It runs on the exact planner's core (:func:`planner.exact.cheapest_run`, docs/design/exact-lasso.md):
+It runs on the exact planner's core (:func:`planner.planning.exact.cheapest_run`, docs/design/exact-lasso.md):
 the minimum over *every* robot lasso, where a sketch's walk is one more move of the search (a
-*macro transition*, a :class:`~planner.exact.Shortcut`) with its own lap relation. The automaton is
-the formula's pruned TGBA read as in :mod:`planner.walk_reader` (the state kept at a node is the one
+*macro transition*, a :class:`~planner.planning.exact.Shortcut`) with its own lap relation. The automaton is
+the formula's pruned TGBA read as in :mod:`planner.planning.walk_reader` (the state kept at a node is the one
 before its label is read).
 
 Each sketch is matched to its Best Matching Path π = q_u … q_v (:mod:`planner.sketch`). π is a
@@ -57,16 +57,16 @@ from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
 from planner.errors import NoPlanError, PlannerError, SketchError
-from planner.exact import Shortcut, cheapest_run
-from planner.laps import Laps
+from planner.planning.exact import Shortcut, cheapest_run
+from planner.planning.laps import Laps
 from planner.ltl.formula import Formula, conjuncts
 from planner.ltl.parser import parse
-from planner.plan import Plan, SketchReport, Size, check_suffix_weight, explain_no_plan, optimal_plan, plan_of_walk
-from planner.product import formula_for
+from planner.planning.plan import Plan, SketchReport, Size, check_suffix_weight, explain_no_plan, optimal_plan, plan_of_walk
+from planner.planning.product import formula_for
 from planner.roadmap import Roadmap
 from planner.sketch import DEFAULT_ANGLE_DEG, Match, cwpd, match_sketch, segment_distance
-from planner.ts import TransitionSystem
-from planner.walk_reader import WalkReader
+from planner.planning.ts import TransitionSystem
+from planner.planning.walk_reader import WalkReader
 
 ALPHA = 1e-6
 """A macro transition's cost per unit of the smallest edge weight (the report's infinitesimal α)."""
@@ -152,7 +152,7 @@ def closest_walk(
     its CWPD is a lower bound for every ``state``; ``state`` is then ignored).
 
     The DP state is (walk state of :class:`Segments`, automaton state), every pair on the walk
-    live; a wait or a move reads the label of the node it leaves (:mod:`planner.walk_reader`).
+    live; a wait or a move reads the label of the node it leaves (:mod:`planner.planning.walk_reader`).
     Ties: a wait before a move, then the lowest state. O(N·E·|S|²) time, O(N·E·|S|)
     back-pointers."""
     ts, laps, size = segments.ts, reader.laps, reader.size
@@ -551,7 +551,7 @@ def plan_with_sketches(
     ``sketches`` are raw strokes (points in map metres, matched with ``distance`` and
     ``angle_deg`` as in :func:`planner.sketch.match_sketch`) or :class:`Match` objects. The run
     always satisfies ``formula``; its reported cost is its real cost. ``max_states`` bounds the
-    exact search as in :func:`planner.plan.optimal_plan`. Raises
+    exact search as in :func:`planner.planning.plan.optimal_plan`. Raises
     :class:`~planner.errors.NoPlanError` when no run satisfies the formula, and the package's
     other errors on bad input (the sketch named by its index).
     """

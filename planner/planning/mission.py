@@ -1,7 +1,7 @@
 """``plan_mission``: the one place that chooses a planner (docs/design/architecture.md).
 
-With sketches that match the roadmap, the extended planner (:func:`planner.extended.plan_with_sketches`,
-docs/design/algorithms.md §6); without, the exact cheapest run (:func:`planner.plan.optimal_plan`,
+With sketches that match the roadmap, the extended planner (:func:`planner.planning.extended.plan_with_sketches`,
+docs/design/algorithms.md §6); without, the exact cheapest run (:func:`planner.planning.plan.optimal_plan`,
 docs/design/exact-lasso.md). The interface (session, ``eltlvis plan``, replay) calls this and
 nothing else to plan.
 
@@ -17,9 +17,9 @@ from __future__ import annotations
 from typing import Literal, Sequence
 
 from planner.errors import PlannerError
-from planner.extended import Stroke, plan_with_sketches
+from planner.planning.extended import Stroke, plan_with_sketches
 from planner.ltl.formula import Formula
-from planner.plan import Plan, optimal_plan
+from planner.planning.plan import Plan, optimal_plan
 from planner.roadmap import Roadmap
 from planner.sketch import DEFAULT_ANGLE_DEG, Match
 
@@ -42,8 +42,8 @@ def plan_mission(
     ``sketches`` are raw strokes, :class:`~planner.sketch.Match` objects, or ``None`` for a
     sketch that does not match the roadmap (it takes no part); each sketch report's ``index`` is
     the sketch's position in ``sketches``. Without a sketch that takes part: the exact plan
-    (``objective`` as in :func:`~planner.plan.optimal_plan`); with one, the extended planner
-    (``method``, ``distance``, ``angle_deg`` as in :func:`~planner.extended.plan_with_sketches`),
+    (``objective`` as in :func:`~planner.planning.plan.optimal_plan`); with one, the extended planner
+    (``method``, ``distance``, ``angle_deg`` as in :func:`~planner.planning.extended.plan_with_sketches`),
     which has the run objective only. ``max_states`` bounds the exact search of either.
     Raises :class:`~planner.errors.NoPlanError` when no run satisfies the formula.
     """

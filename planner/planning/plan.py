@@ -1,7 +1,7 @@
 """A plan: the robot's run as a lasso, prefix then suffix forever (docs/design/contracts.md ``plan``), and the
 search for the cheapest one (report §"LTL Path Planning", docs/design/algorithms.md §3).
 
-:func:`optimal_plan` translates the formula, builds the product (:mod:`planner.product`) and
+:func:`optimal_plan` translates the formula, builds the product (:mod:`planner.planning.product`) and
 runs :func:`cheapest_lasso` on it, a function of a plain weighted graph; :func:`plan_from_lasso`
 turns the lasso back into roadmap nodes. When no run exists, :func:`explain_no_plan` says why.
 
@@ -24,16 +24,16 @@ from scipy.sparse.csgraph import connected_components, dijkstra
 
 from planner.budget import BudgetError, check
 from planner.errors import NoPlanError, PlannerError
-from planner.exact import cheapest_run
-from planner.fileformat import FileModel, Part
-from planner.laps import Laps
+from planner.planning.exact import cheapest_run
+from planner.io.fileformat import FileModel, Part
+from planner.planning.laps import Laps
 from planner.ltl.formula import And, Formula, conjuncts
 from planner.ltl.parser import parse
 from planner.ltl.semantics import holds
-from planner.paths import TIE, csr, path_tree, tied, walk_back
-from planner.product import Product, automaton_for, build_product, formula_for
+from planner.planning.paths import TIE, csr, path_tree, tied, walk_back
+from planner.planning.product import Product, automaton_for, build_product, formula_for
 from planner.roadmap import Roadmap
-from planner.ts import TransitionSystem
+from planner.planning.ts import TransitionSystem
 
 
 class Cost(Part):
@@ -340,7 +340,7 @@ def optimal_plan(
     """The cheapest run of ``roadmap`` from ``start`` that satisfies ``formula`` (docs/design/algorithms.md §3).
 
     ``objective="run"``: the exact minimum of c(prefix) + λ·c(suffix) over every robot lasso
-    (:func:`planner.exact.cheapest_run`, docs/design/exact-lasso.md); ``max_states`` bounds its
+    (:func:`planner.planning.exact.cheapest_run`, docs/design/exact-lasso.md); ``max_states`` bounds its
     settled search states. ``"classic"``: Smith et al.'s product objective (the knot at an
     accepting product state), for comparison. Raises :class:`~planner.errors.NoPlanError` with
     the reason when no run satisfies the formula, and the package's other errors on bad input

@@ -14,7 +14,7 @@ numpy arrays: the moves of every TS node (waits included) and the Büchi success
 expanded by array indexing.
 
 >>> from planner.roadmap import Roadmap
->>> from planner.ts import TransitionSystem
+>>> from planner.planning.ts import TransitionSystem
 >>> from planner.buchi.automaton import BuchiAutomaton
 >>> rm = Roadmap.model_validate({"nodes": [{"id": "q0", "x": 0, "y": 0}, {"id": "q1", "x": 1, "y": 0}],
 ...                              "edges": [{"u": "q0", "v": "q1"}]})
@@ -40,7 +40,7 @@ from planner.buchi.automaton import BuchiAutomaton
 from planner.budget import check
 from planner.ltl.formula import Formula
 from planner.ltl.simplify import assume_false
-from planner.ts import TransitionSystem
+from planner.planning.ts import TransitionSystem
 
 
 @dataclass(frozen=True, eq=False)

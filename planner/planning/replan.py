@@ -57,7 +57,7 @@ from dataclasses import astuple, dataclass, field
 
 from planner.buchi import BuchiAutomaton, translate
 from planner.errors import NoPlanError, PlannerError, SketchError
-from planner.events import BlockEdge, Event, Obstacle, Push, Stuck, UnblockEdge
+from planner.planning.events import BlockEdge, Event, Obstacle, Push, Stuck, UnblockEdge
 from planner.geometry import point_segment_distance
 from planner.ltl import FALSE, Formula, parse, progress
 from planner.ltl.formula import And, Globally, Next, Not, Prop
@@ -65,11 +65,11 @@ from planner.ltl.monitor import ConjunctStatus, conjunct_progress
 from planner.maps.clearance import roadmap_clearance
 from planner.maps.occupancy import OccupancyMap
 from planner.maps.way_back import FIT_MARGIN, Ways, free_space, straight_ways
-from planner.mission import plan_mission
-from planner.plan import Plan
+from planner.planning.mission import plan_mission
+from planner.planning.plan import Plan
 from planner.roadmap import MAX_COORDINATE, Roadmap
 from planner.sketch import Match, cwpd, match_sketch
-from planner.ts import TransitionSystem
+from planner.planning.ts import TransitionSystem
 
 __all__ = ["Mission", "Progress", "Replan", "Where", "World", "replan", "ways_back"]
 

@@ -1,5 +1,5 @@
 """The automaton reading robot walks on a roadmap, with the lap relations of
-:mod:`planner.laps` (docs/design/exact-lasso.md; the extended planner's use in
+:mod:`planner.planning.laps` (docs/design/exact-lasso.md; the extended planner's use in
 docs/design/algorithms.md §6).
 
 The convention is the exact planner's: the automaton state kept with a node is the one *before*
@@ -33,11 +33,11 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import breadth_first_order, connected_components
 
-from planner.laps import Laps
+from planner.planning.laps import Laps
 from planner.budget import check
-from planner.paths import csr
-from planner.product import expand_ranges, moves_with_waits
-from planner.ts import TransitionSystem
+from planner.planning.paths import csr
+from planner.planning.product import expand_ranges, moves_with_waits
+from planner.planning.ts import TransitionSystem
 
 
 class WalkReader:
@@ -46,7 +46,7 @@ class WalkReader:
     (``src``, ``dst``, ``weight``: pair q·S + s, waits included) and which of them are live
     (``live``, an (nodes, states) bool array; unreachable pairs are not live).
 
-    Built breadth first with numpy, as :func:`planner.product.build_product` builds its
+    Built breadth first with numpy, as :func:`planner.planning.product.build_product` builds its
     product, under the same budgets (``pairs``, ``product``)."""
 
     def __init__(self, ts: TransitionSystem, laps: Laps) -> None:

@@ -16,7 +16,7 @@ from planner.errors import SketchError
 from planner.geometry import segment_distance
 from planner.roadmap import Roadmap
 from planner.sketch.model import _as_points, _as_ts, _node_index
-from planner.ts import TransitionSystem
+from planner.planning.ts import TransitionSystem
 
 
 def cwpd(roadmap: Roadmap | TransitionSystem, samples: Sequence[Sequence[float]] | np.ndarray,

@@ -11,7 +11,7 @@ keys over the grid) and the numpy version do the same arithmetic with the same t
 return the same walk.
 
 >>> from planner.roadmap import Roadmap
->>> from planner.ts import TransitionSystem
+>>> from planner.planning.ts import TransitionSystem
 >>> ts = TransitionSystem.from_roadmap(Roadmap.model_validate({"nodes": [{"id": "a", "x": 0, "y": 0},
 ...     {"id": "b", "x": 2, "y": 0}], "edges": [{"u": "a", "v": "b"}]}))
 >>> _exact(_Graph(ts, 0), np.array([(0, 0), (0.2, 0.1), (1.9, 0.1), (2, 0)]), 1)[1]

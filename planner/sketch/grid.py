@@ -16,7 +16,7 @@ import numpy as np
 
 from planner import sketch as settings
 from planner.geometry import segment_distance
-from planner.ts import TransitionSystem
+from planner.planning.ts import TransitionSystem
 
 COST_STEP = 2.0**-30
 """The DP rounds each sample's distance to a multiple of this (about a nanometre, in metres):

@@ -21,7 +21,7 @@ from planner.sketch.grid import MAX_SAMPLES, UNREACHED, _cwpd_of, _Graph, _Keys
 from planner.sketch.match import _make_match, _no_walk, _too_many
 from planner.sketch.model import Match, _as_ts, _check_settings
 from planner.sketch.resample import DEFAULT_ANGLE_DEG, _gaps, _Resampler, default_distance
-from planner.ts import TransitionSystem
+from planner.planning.ts import TransitionSystem
 
 class SketchMatcher:
     """``match_sketch`` one raw point at a time, for live feedback while the user draws.

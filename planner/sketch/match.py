@@ -21,7 +21,7 @@ from planner.sketch.grid import MAX_SAMPLES, UNREACHED, _cwpd_of, _Graph
 from planner.sketch.model import Match, _as_points, _as_ts, _node_index
 from planner.sketch.paper import _paper
 from planner.sketch.resample import DEFAULT_ANGLE_DEG, default_distance, frame, nearest_node, resample
-from planner.ts import TransitionSystem
+from planner.planning.ts import TransitionSystem
 
 METHODS = {"exact": _exact, "paper": _paper}
 

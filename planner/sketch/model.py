@@ -14,9 +14,9 @@ import numpy as np
 from pydantic import FiniteFloat
 
 from planner.errors import SketchError
-from planner.fileformat import FileModel
+from planner.io.fileformat import FileModel
 from planner.roadmap import Roadmap
-from planner.ts import TransitionSystem
+from planner.planning.ts import TransitionSystem
 
 
 class Sketch(FileModel):

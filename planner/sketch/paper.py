@@ -1,7 +1,7 @@
 """The report's table (Alg. 1–2): one walk per node (not exact; kept to show the difference).
 
 >>> from planner.roadmap import Roadmap
->>> from planner.ts import TransitionSystem
+>>> from planner.planning.ts import TransitionSystem
 >>> ts = TransitionSystem.from_roadmap(Roadmap.model_validate({"nodes": [{"id": "a", "x": 0, "y": 0},
 ...     {"id": "b", "x": 2, "y": 0}], "edges": [{"u": "a", "v": "b"}]}))
 >>> _paper(_Graph(ts, 0), np.array([(0, 0), (0.2, 0.1), (1.9, 0.1), (2, 0)]), 1)[1]   # ties to the lowest j

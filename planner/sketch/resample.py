@@ -14,7 +14,7 @@ from scipy.spatial import cKDTree
 
 from planner.roadmap import Roadmap
 from planner.sketch.model import _as_points, _as_ts, _check_settings
-from planner.ts import TransitionSystem
+from planner.planning.ts import TransitionSystem
 
 DEFAULT_ANGLE_DEG = 30.0
 SINGLE_NODE_DISTANCE = 0.25

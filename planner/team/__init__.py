@@ -5,10 +5,10 @@ which the robots never meet (:mod:`~planner.team.schedule`). The design is in do
 from planner.team.allocate import Allocation, allocate
 from planner.team.mission import is_rule, split_mission
 from planner.team.plan import TeamCost, TeamPlan, plan_team, schedule_team
-from planner.team.schedule import DEFAULT_CLEARANCE, Conflicts, Schedule, Timing, dependencies, execution, prioritised, schedule
+from planner.team.schedule import DEFAULT_SEPARATION, Conflicts, Schedule, Timing, dependencies, execution, prioritised, schedule
 
 __all__ = [
-    "DEFAULT_CLEARANCE",
+    "DEFAULT_SEPARATION",
     "Allocation",
     "Conflicts",
     "Schedule",

@@ -24,16 +24,16 @@ from dataclasses import replace
 from typing import ClassVar, Literal, Mapping, Sequence
 
 from planner.errors import NoPlanError, PlannerError
-from planner.fileformat import FileModel, Part
+from planner.io.fileformat import FileModel, Part
 from planner.ltl.formula import TRUE, And, Formula
 from planner.ltl.parser import parse
-from planner.mission import plan_mission
-from planner.plan import Plan
+from planner.planning.mission import plan_mission
+from planner.planning.plan import Plan
 from planner.roadmap import Roadmap, check_identifier
 from planner.sketch import Match
 from planner.team.allocate import EXACT_LIMIT, allocate
 from planner.team.mission import split_mission
-from planner.team.schedule import (DEFAULT_CLEARANCE, Conflicts, Schedule, cost, dependencies, element, execution,
+from planner.team.schedule import (DEFAULT_SEPARATION, Conflicts, Schedule, cost, dependencies, element, execution,
                                    prioritised, schedule)
 
 Stroke = Sequence[tuple[float, float]]
@@ -114,7 +114,7 @@ def plan_team(
 
     Give ``formula`` (a team mission, shared out) or ``tasks`` (each robot's own formula; a robot
     without one stays where it is). ``sketches`` maps a robot to its strokes (raw, or matched as
-    :func:`~planner.mission.plan_mission` takes them). Raises
+    :func:`~planner.planning.mission.plan_mission` takes them). Raises
     :class:`~planner.errors.NoPlanError` when a task no robot can do, or a robot's own task, has
     no run, and :class:`~planner.errors.PlannerError` on bad input.
     """
@@ -218,7 +218,7 @@ def _routes(team: TeamPlan, plans: Mapping[str, Plan], loops: int, conflicts: Co
 
 
 def schedule_team(
-    roadmap: Roadmap, team: TeamPlan, *, loops: int = 1, clearance: float = DEFAULT_CLEARANCE,
+    roadmap: Roadmap, team: TeamPlan, *, loops: int = 1, clearance: float = DEFAULT_SEPARATION,
     improve: bool = True,
 ) -> Schedule:
     """When each robot drives what, for ``loops`` rounds of every loop, so that no two meet.
@@ -227,7 +227,7 @@ def schedule_team(
     :meth:`TeamPlan.routes`): a robot that has finished waits there, and the others pass it.
     The priority order is the one whose execution costs least (:func:`~planner.team.schedule.cost`);
     then each robot that still waits, longest waits first, is offered a **detour**: its share
-    planned again by :func:`~planner.mission.plan_mission` on the roadmap without the edges it
+    planned again by :func:`~planner.planning.mission.plan_mission` on the roadmap without the edges it
     waited to enter, kept (in :attr:`Schedule.detours`) when the team's execution then costs
     less, in passes while one keeps a detour (at most :data:`DETOUR_PASSES`). Each detour is
     tried in the best order so far; the order is searched again once the detours are chosen. A detour is a plan of the robot's share like any other, so its run

@@ -44,11 +44,11 @@ from typing import Callable, Mapping, Sequence
 
 from planner.geometry import point_segment_distance
 from planner.errors import NoPlanError, PlannerError
-from planner.plan import Plan
+from planner.planning.plan import Plan
 from planner.roadmap import Roadmap
 
 #: Centre-to-centre distance two TurtleBots (0.34 m across) need, with 6 cm to spare (metres).
-DEFAULT_CLEARANCE = 0.40
+DEFAULT_SEPARATION = 0.40
 
 Element = tuple[str, ...]
 """A node ``(id,)`` or an undirected edge ``(u, v)`` with ``u < v``."""
@@ -273,7 +273,7 @@ def schedule(
     roadmap: Roadmap,
     routes: Mapping[str, Sequence[str]],
     *,
-    clearance: float = DEFAULT_CLEARANCE,
+    clearance: float = DEFAULT_SEPARATION,
     conflicts: Conflicts | None = None,
     search: bool = True,
 ) -> Schedule:
