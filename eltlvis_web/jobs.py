@@ -32,7 +32,6 @@ from __future__ import annotations
 import queue
 import sys
 import threading
-import time
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
@@ -45,20 +44,13 @@ JOB_SECONDS = 30.0
 
 @dataclass
 class Job:
-    """One piece of work: its name, whether it is long, and (for long jobs) its cancel event and
-    the ``time.monotonic()`` it started at."""
+    """One piece of work: its name, whether it is long, what to call when it fails, and its cancel event."""
 
     name: str
     work: Callable[[], Any]
     long: bool = False
     failed: Callable[[Exception], None] | None = None
     cancel: threading.Event = field(default_factory=threading.Event)
-    started: float | None = None
-
-    @property
-    def elapsed(self) -> float:
-        """Seconds since the job started (0 before)."""
-        return 0.0 if self.started is None else time.monotonic() - self.started
 
 
 Listener = Callable[["Job | None"], None]
@@ -152,7 +144,6 @@ class Jobs:
             if job is None:
                 return
             if job.long:
-                job.started = time.monotonic()
                 self.running = job
                 self._tell(job)
             try:
@@ -170,7 +161,6 @@ class Jobs:
                 if self._closed:
                     return
                 job, self._next_aside = self._next_aside, None
-                job.started = time.monotonic()
                 self.running_aside = job
             self._tell(job)
             try:
