@@ -216,28 +216,38 @@ def main() -> None:
     if "lab" in args.tables:
         lab_table(args)
     if "patrols" in args.tables:
-        print()
-        print("| grid | rooms | seed | exact CPU ms | exact cost | product search CPU ms | product search cost "
-              "| Held–Karp cost |")
-        print("|---|---:|---:|---:|---:|---:|---:|---:|")
-        for n in args.room_sizes:
-            for rooms in args.rooms:
-                for seed in range(args.seeds):
-                    roadmap, formula = patrol(n, rooms, seed)
-                    oracle = f"{held_karp(roadmap, rooms):g}" if 2 <= rooms <= HELD_KARP_ROOMS else "–"
-                    print(f"| {n}×{n} | {rooms} | {seed} | {side_by_side(roadmap, formula, 1)} | {oracle} |", flush=True)
+        patrols_table(args)
     if "next" in args.tables:
-        print()
-        print("| grid | formula | share of a | seed | exact CPU ms | exact cost | product search CPU ms "
-              "| product search cost |")
-        print("|---|---|---:|---:|---:|---:|---:|---:|")
-        for n in args.next_sizes:
-            for nexts in range(1, 5):
-                for share in args.shares:
-                    for seed in range(args.seeds):
-                        roadmap, formula = response(n, share, nexts, seed)
-                        print(f"| {n}×{n} | `{formula}` | {share:.0%} | {seed} | "
-                              f"{side_by_side(roadmap, formula, 1)} |", flush=True)
+        next_table(args)
+
+
+def patrols_table(args: argparse.Namespace) -> None:
+    """Patrols of random rooms: exact vs product search, and an independent Held–Karp DP's cost."""
+    print()
+    print("| grid | rooms | seed | exact CPU ms | exact cost | product search CPU ms | product search cost "
+          "| Held–Karp cost |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|")
+    for n in args.room_sizes:
+        for rooms in args.rooms:
+            for seed in range(args.seeds):
+                roadmap, formula = patrol(n, rooms, seed)
+                oracle = f"{held_karp(roadmap, rooms):g}" if 2 <= rooms <= HELD_KARP_ROOMS else "–"
+                print(f"| {n}×{n} | {rooms} | {seed} | {side_by_side(roadmap, formula, 1)} | {oracle} |", flush=True)
+
+
+def next_table(args: argparse.Namespace) -> None:
+    """Next-step responses ``F c & G (a -> X^k !a)``: exact vs product search."""
+    print()
+    print("| grid | formula | share of a | seed | exact CPU ms | exact cost | product search CPU ms "
+          "| product search cost |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|")
+    for n in args.next_sizes:
+        for nexts in range(1, 5):
+            for share in args.shares:
+                for seed in range(args.seeds):
+                    roadmap, formula = response(n, share, nexts, seed)
+                    print(f"| {n}×{n} | `{formula}` | {share:.0%} | {seed} | "
+                          f"{side_by_side(roadmap, formula, 1)} |", flush=True)
 
 
 def surveillance_table(args: argparse.Namespace) -> None:
